@@ -1,0 +1,17 @@
+add_library(freecover STATIC)
+add_library(freecover::freecover ALIAS freecover)
+target_compile_features(freecover PUBLIC cxx_std_17)
+target_include_directories(freecover PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_include_directories(freecover PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(freecover
+  PUBLIC Eigen3::Eigen
+  PRIVATE CGAL::CGAL urdfdom::urdfdom_model freecover_kdl)
+target_compile_options(freecover PRIVATE -Wall -Wextra)
+
+# Each area lists its own sources.
+foreach(area IN ITEMS geometry surface robot feasibility pattern path)
+  add_subdirectory(src/${area})
+endforeach()
+target_sources(freecover PRIVATE src/error.cpp src/planner.cpp)

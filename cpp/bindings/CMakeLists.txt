@@ -1,0 +1,21 @@
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+
+pybind11_add_module(_core MODULE
+  module.cpp
+  bind_geometry.cpp
+  bind_robot.cpp
+  bind_surface.cpp
+  bind_feasibility.cpp
+  bind_pattern.cpp
+  bind_path.cpp
+  bind_planner.cpp)
+target_link_libraries(_core PRIVATE freecover::freecover)
+target_compile_definitions(_core PRIVATE FREECOVER_VERSION="${PROJECT_VERSION}")
+
+if(SKBUILD)
+  install(TARGETS _core DESTINATION freecover_cpp)
+elseif(FREECOVER_INPLACE_MODULE)
+  add_custom_command(TARGET _core POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:_core> ${PROJECT_SOURCE_DIR}/python/freecover_cpp/)
+endif()

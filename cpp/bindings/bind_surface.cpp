@@ -1,0 +1,9 @@
+#include "bindings.hpp"
+
+namespace py = pybind11;
+
+namespace freecover::bindings {
+
+void bind_surface(py::module_& m) { (void)m; }
+
+}  // namespace freecover::bindings

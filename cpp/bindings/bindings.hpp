@@ -1,0 +1,14 @@
+#pragma once
+// One bind_<area> per topic, called from module.cpp.
+#include <pybind11/pybind11.h>
+
+namespace freecover::bindings {
+void bind_errors(pybind11::module_& m);
+void bind_geometry(pybind11::module_& m);
+void bind_robot(pybind11::module_& m);
+void bind_surface(pybind11::module_& m);
+void bind_feasibility(pybind11::module_& m);
+void bind_pattern(pybind11::module_& m);
+void bind_path(pybind11::module_& m);
+void bind_planner(pybind11::module_& m);
+}  // namespace freecover::bindings

@@ -1,0 +1,57 @@
+#pragma once
+/// Spatial queries on a triangle mesh (CGAL AABB tree): ray casts, closest points, barycentric lookup.
+
+#include <freecover/geometry/mesh.hpp>
+
+#include <Eigen/Core>
+#include <limits>
+#include <memory>
+#include <optional>
+
+namespace freecover {
+
+/// A point on the mesh: the face it lies in, its barycentric weights there and its position.
+struct SurfacePoint {
+  int face = -1;                                   ///< face index into the mesh
+  Eigen::Vector3d barycentric = Eigen::Vector3d::Zero();  ///< weights of the face's 3 vertices, sum 1
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();        ///< position, metres, mesh frame
+  double distance = 0.0;  ///< metres: along the ray for first_hit, to the query point for closest_point
+};
+
+/// Immutable index over a triangle mesh. Build once, query from many threads:
+/// queries are const, allocation-free and thread-safe.
+class MeshIndex {
+ public:
+  /// Validates (validate_mesh) and copies the mesh, then builds the tree. Throws MeshError.
+  MeshIndex(const Vertices& vertices, const Faces& faces);
+  ~MeshIndex();
+  MeshIndex(MeshIndex&&) noexcept;
+  MeshIndex& operator=(MeshIndex&&) noexcept;
+  MeshIndex(const MeshIndex&) = delete;
+  MeshIndex& operator=(const MeshIndex&) = delete;
+
+  /// First face hit by the ray origin + t * direction, 0 <= t <= max_distance (direction need not be unit; t in metres along the unit direction).
+  std::optional<SurfacePoint> first_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
+                                        double max_distance = std::numeric_limits<double>::infinity()) const;
+
+  /// Closest point of the mesh to p.
+  SurfacePoint closest_point(const Eigen::Vector3d& p) const;
+
+  /// Barycentric weights of p (projected onto the face's plane) in face f; may lie outside [0, 1].
+  Eigen::Vector3d barycentric(int face, const Eigen::Vector3d& p) const;
+
+  /// Unit normal of face f (winding order).
+  const Eigen::Vector3d& face_normal(int face) const;
+
+  const Vertices& vertices() const;
+  const Faces& faces() const;
+  int num_faces() const;
+  /// Total area, square metres.
+  double area() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace freecover

@@ -1,0 +1,44 @@
+#pragma once
+/// Seeded, joint-limit-aware inverse kinematics for N-DOF chains (damped least squares).
+
+#include <freecover/robot/robot_model.hpp>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+
+namespace freecover {
+
+/// What the IK must match of the target tool pose.
+enum class IkMode {
+  Full,        ///< position and the whole orientation
+  FreeToolZ,   ///< position and the tool z axis; rotation about tool z is free (a symmetric nozzle)
+  ToolZCone,   ///< position; the tool z axis within cone_angle of the target's z axis, rotation about it free
+};
+
+struct IkOptions {
+  IkMode mode = IkMode::Full;
+  double cone_angle = 0.0;                 ///< rad, for ToolZCone
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< TCP in the tip frame; the target is the TCP pose
+  int max_iterations = 100;
+  double position_tolerance = 1e-7;        ///< m
+  double orientation_tolerance = 1e-6;     ///< rad
+};
+
+/// Outcome of one IK call. On failure `q` holds the best configuration found and `reason` says why.
+struct IkResult {
+  bool success = false;
+  Eigen::VectorXd q;
+  std::string reason;
+  double position_error = 0.0;     ///< m
+  double orientation_error = 0.0;  ///< rad (for ToolZCone: how far beyond the cone)
+  int iterations = 0;
+};
+
+/// Solves for the TCP pose `target` (base frame) starting from `seed`; the answer stays within
+/// the joint limits and is the solution the iteration reaches from the seed, so consecutive calls
+/// along a path seeded from the previous answer stay on one branch.
+IkResult solve_ik(const RobotModel& robot, const Eigen::Isometry3d& target, const Eigen::VectorXd& seed,
+                  const IkOptions& options = {});
+
+}  // namespace freecover

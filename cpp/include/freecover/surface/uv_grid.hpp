@@ -1,0 +1,61 @@
+#pragma once
+/// Paper Section III-D: a grid of du x dv cells on the uv domain, with barycentric lookup both ways.
+
+#include <freecover/geometry/mesh_index.hpp>
+#include <freecover/surface/uv_map.hpp>
+
+#include <Eigen/Core>
+#include <memory>
+#include <optional>
+#include <vector>
+
+namespace freecover {
+
+/// One uv-cell: centre (u_j, v_k) and the surface point there.
+struct UvCell {
+  int j = 0;                  ///< index along u: u = (j + 0.5) * du + u_min
+  int k = 0;                  ///< index along v: v = (k + 0.5) * dv + v_min
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();      ///< centre, m
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();   ///< centre on the mesh, m, mesh frame
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); ///< unit normal toward the tool side
+  int face = -1;              ///< face containing the centre
+};
+
+/// The cells of a uv map whose centres lie inside the uv domain.
+class UvGrid {
+ public:
+  /// Builds the grid. normal_sign = +1 keeps the mesh's winding normals as the tool side, -1 flips them.
+  /// Throws InvalidInputError for non-positive or non-finite du, dv.
+  UvGrid(const MeshIndex& mesh, const UvMap& map, double du, double dv, int normal_sign = +1);
+  ~UvGrid();
+  UvGrid(const UvGrid&);
+  UvGrid& operator=(const UvGrid&);
+  UvGrid(UvGrid&&) noexcept;
+  UvGrid& operator=(UvGrid&&) noexcept;
+
+  double du() const;  ///< m
+  double dv() const;  ///< m
+  const Eigen::Vector2d& uv_min() const;  ///< lower corner of the uv bounding box, m
+  int size() const;
+  const std::vector<UvCell>& cells() const;
+  const UvCell& cell(int index) const;
+  /// Cell index at grid position (j, k), or -1 when that cell is not in the domain.
+  int index(int j, int k) const;
+  /// Index of the cell whose centre is nearest to uv (the cell containing uv), or -1 outside the grid.
+  int cell_at(const Eigen::Vector2d& uv) const;
+  /// Neighbouring cells present in the grid: 4 (edge) or 8 (edge and corner).
+  std::vector<int> neighbours(int index, bool eight = false) const;
+  /// Closed boundary polygons of the flattened uv domain (outer first, counter-clockwise), m.
+  const std::vector<std::vector<Eigen::Vector2d>>& boundary() const;
+
+  /// uv -> surface: the face and barycentric point at uv, or nullopt outside the domain.
+  std::optional<SurfacePoint> surface_at(const Eigen::Vector2d& uv) const;
+  /// surface -> uv: barycentric interpolation of the vertex uv in `face`.
+  Eigen::Vector2d uv_of(int face, const Eigen::Vector3d& barycentric) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace freecover

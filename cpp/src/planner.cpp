@@ -1,0 +1,1 @@
+#include "freecover/planner.hpp"

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Sets up (scripts/setup.sh), then runs every test: GoogleTest (ctest), the install + consumer
+# project, and pytest against the installed package.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+FREECOVER_EXTRA_APT="chromium chromium-driver ${FREECOVER_EXTRA_APT:-}" scripts/setup.sh
+JOBS=${CMAKE_BUILD_PARALLEL_LEVEL:-2}
+
+echo "==> C++ build and GoogleTest"
+cmake -S . -B build/ctest -DCMAKE_BUILD_TYPE=Release -DFREECOVER_TESTS=ON -DCMAKE_INSTALL_PREFIX="$PWD/build/install" >/dev/null
+cmake --build build/ctest -j "$JOBS"
+ctest --test-dir build/ctest --output-on-failure -j "$JOBS"
+
+echo "==> install and build the consumer project against it"
+cmake --install build/ctest >/dev/null
+cmake -S tests/consumer -B build/consumer -DCMAKE_PREFIX_PATH="$PWD/build/install" >/dev/null
+cmake --build build/consumer -j "$JOBS"
+build/consumer/freecover_consumer
+
+echo "==> pytest"
+export FREECOVER_INSTALL_PREFIX="$PWD/build/install"
+.venv/bin/python -m pytest -q -p no:cacheprovider
