@@ -26,7 +26,6 @@ endif()
 option(FREECOVER_PYTHON "Build the pybind11 module freecover_cpp._core" ${_default_python})
 option(FREECOVER_TESTS "Build the GoogleTest suite" ${_default_tests})
 option(FREECOVER_BENCH "Build the C++ benchmarks in bench/" OFF)
-option(FREECOVER_INPLACE_MODULE "Copy _core next to python/freecover_cpp for PYTHONPATH=python (development)" OFF)
 option(FREECOVER_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)

@@ -15,7 +15,5 @@ target_compile_definitions(_core PRIVATE FREECOVER_VERSION="${PROJECT_VERSION}")
 
 if(SKBUILD)
   install(TARGETS _core DESTINATION freecover_cpp)
-elseif(FREECOVER_INPLACE_MODULE)
-  add_custom_command(TARGET _core POST_BUILD
-    COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:_core> ${PROJECT_SOURCE_DIR}/python/freecover_cpp/)
 endif()
+# In a plain CMake build, FREECOVER_CORE_DIR=<build>/cpp/bindings PYTHONPATH=python finds this _core.

@@ -4,5 +4,11 @@ The C++ core lives in ``freecover_cpp._core``; this package re-exports it and ad
 Python driver (mesh loading, job files, the command line, reports and the browser view).
 """
 
-from ._core import *  # noqa: F401,F403  (the C++ API: RobotModel, Planner, build_uv_grid, errors, ...)
-from ._core import __version__  # noqa: F401
+import os as _os
+
+# Development only: FREECOVER_CORE_DIR names a CMake build's cpp/bindings folder holding _core.
+if _os.environ.get("FREECOVER_CORE_DIR"):
+    __path__.append(_os.environ["FREECOVER_CORE_DIR"])  # noqa: F821 (package __path__)
+
+from ._core import *  # noqa: E402,F401,F403  (the C++ API: RobotModel, Planner, build_uv_grid, errors, ...)
+from ._core import __version__  # noqa: E402,F401

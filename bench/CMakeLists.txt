@@ -1,0 +1,10 @@
+# C++ benchmarks (not tests): bench/<area>_bench.cpp, each a plain executable that prints medians.
+# Build with -DFREECOVER_BENCH=ON; results are written to bench/results/<area>.md (see bench/README.md).
+foreach(area IN ITEMS geometry surface robot feasibility pattern path planner)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}_bench.cpp)
+    add_executable(${area}_bench ${area}_bench.cpp)
+    target_link_libraries(${area}_bench PRIVATE freecover::freecover)
+    target_include_directories(${area}_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(${area}_bench PRIVATE FREECOVER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endif()
+endforeach()
