@@ -1,9 +1,309 @@
 #include "bindings.hpp"
+#include "conversions.hpp"
+
+#include <freecover/planner.hpp>
+
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include <Python.h>
 
 namespace py = pybind11;
 
 namespace freecover::bindings {
 
-void bind_planner(py::module_& m) { (void)m; }
+namespace {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMatrixI = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+/// Rows of a 3-vector field of a list of structs, as an (n, 3) array.
+template <class T, class F>
+RowMatrix stack3(const std::vector<T>& items, F&& field) {
+  RowMatrix out(items.size(), 3);
+  for (size_t i = 0; i < items.size(); ++i) out.row(i) = field(items[i]).transpose();
+  return out;
+}
+
+template <class T, class F>
+RowMatrix stack2(const std::vector<T>& items, F&& field) {
+  RowMatrix out(items.size(), 2);
+  for (size_t i = 0; i < items.size(); ++i) out.row(i) = field(items[i]).transpose();
+  return out;
+}
+
+template <class T, class F>
+Eigen::VectorXi stack_int(const std::vector<T>& items, F&& field) {
+  Eigen::VectorXi out(items.size());
+  for (size_t i = 0; i < items.size(); ++i) out[i] = field(items[i]);
+  return out;
+}
+
+/// Joint vectors as rows; an empty vector (no configuration) becomes a row of NaN.
+RowMatrix stack_joints(const std::vector<Eigen::VectorXd>& qs, int dof) {
+  RowMatrix out = RowMatrix::Constant(qs.size(), dof, std::numeric_limits<double>::quiet_NaN());
+  for (size_t i = 0; i < qs.size(); ++i)
+    if (qs[i].size() == dof) out.row(i) = qs[i].transpose();
+  return out;
+}
+
+/// Wraps a Python progress callable for use from C++ threads that do not hold the GIL; also
+/// turns Ctrl-C into a KeyboardInterrupt raised out of plan().
+/// `callback` is borrowed: it must outlive the plan() call (it does: it is plan()'s argument), and
+/// no reference counting happens without the GIL.
+ProgressCallback python_progress(py::handle callback) {
+  return [callback](const std::string& stage, double fraction) {
+    py::gil_scoped_acquire gil;
+    if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    if (!callback.is_none()) callback(stage, fraction);
+  };
+}
+
+Vertices mesh_vertices(const py::object& mesh) { return mesh.attr("vertices").cast<Vertices>(); }
+Faces mesh_faces(const py::object& mesh) { return mesh.attr("faces").cast<Faces>(); }
+
+void bind_config(py::module_& m) {
+  py::enum_<ToolSide>(m, "ToolSide")
+      .value("auto", ToolSide::Auto)
+      .value("normals", ToolSide::Normals)
+      .value("flip", ToolSide::Flip);
+
+  py::class_<PathOptions>(m, "PathOptions", "Algorithm 3 settings (offset, max_angle and tool come from the config)")
+      .def(py::init<>())
+      .def_readwrite("epsilon", &PathOptions::epsilon, "eq. 18 interpolation step, fraction of a segment")
+      .def_readwrite("max_smoothing_rounds", &PathOptions::max_smoothing_rounds)
+      .def_readwrite("max_joint_step", &PathOptions::max_joint_step, "rad")
+      .def_property(
+          "roll",
+          [](const PathOptions& o) { return o.roll == ToolRoll::TravelDirection ? "travel_direction" : "minimal_change"; },
+          [](PathOptions& o, const std::string& s) {
+            if (s == "travel_direction") o.roll = ToolRoll::TravelDirection;
+            else if (s == "minimal_change") o.roll = ToolRoll::MinimalChange;
+            else throw InvalidInputError("path.roll must be travel_direction or minimal_change, got '" + s + "'");
+          });
+
+  py::class_<TimingOptions>(m, "TimingOptions", "trajectory sampling (speed and tool come from the config)")
+      .def(py::init<>())
+      .def_readwrite("sample_period", &TimingOptions::sample_period, "s");
+
+  py::class_<PlannerConfig>(m, "PlannerConfig", "Everything a plan needs, SI units; world = robot base frame")
+      .def(py::init<>())
+      .def_readwrite("robot", &PlannerConfig::robot)
+      .def_property(
+          "tool", [](const PlannerConfig& c) { return from_isometry(c.tool); },
+          [](PlannerConfig& c, const Eigen::MatrixXd& t) { c.tool = to_isometry(t, "tool"); }, "TCP in the tip frame, 4x4")
+      .def_property(
+          "mesh_pose", [](const PlannerConfig& c) { return from_isometry(c.mesh_pose); },
+          [](PlannerConfig& c, const Eigen::MatrixXd& t) { c.mesh_pose = to_isometry(t, "mesh_pose"); },
+          "mesh frame in world, 4x4")
+      .def_property(
+          "surface_frame", [](const PlannerConfig& c) { return from_isometry(c.surface_frame); },
+          [](PlannerConfig& c, const Eigen::MatrixXd& t) { c.surface_frame = to_isometry(t, "surface_frame"); },
+          "S_f in the mesh frame (metres), 4x4, z along the axis A")
+      .def_readwrite("start", &PlannerConfig::start, "seed configuration, rad")
+      .def_property(
+          "surface_type", [](const PlannerConfig& c) { return std::string(to_string(c.surface_type)); },
+          [](PlannerConfig& c, const py::object& t) {
+            c.surface_type = py::isinstance<py::str>(t) ? surface_type_from_string(t.cast<std::string>())
+                                                        : t.cast<SurfaceType>();
+          })
+      .def_property(
+          "tool_side",
+          [](const PlannerConfig& c) {
+            return c.tool_side == ToolSide::Auto ? "auto" : c.tool_side == ToolSide::Normals ? "normals" : "flip";
+          },
+          [](PlannerConfig& c, const std::string& s) { c.tool_side = tool_side_from_string(s); })
+      .def_readwrite("task", &PlannerConfig::task)
+      .def_readwrite("du", &PlannerConfig::du, "m")
+      .def_readwrite("dv", &PlannerConfig::dv, "m")
+      .def_readwrite("pattern", &PlannerConfig::pattern)
+      .def_readwrite("speed", &PlannerConfig::speed, "tool speed, m/s")
+      .def_readwrite("feasibility", &PlannerConfig::feasibility)
+      .def_readwrite("path", &PlannerConfig::path)
+      .def_readwrite("timing", &PlannerConfig::timing)
+      .def("validate", &PlannerConfig::validate, "every problem with the config, each naming its field");
+}
+
+py::dict metrics_dict(const PlanMetrics& m) {
+  py::dict d;
+  d["max_psi_deg"] = m.max_psi_deg;
+  d["avg_psi_deg"] = m.avg_psi_deg;
+  d["max_speed_cm_s"] = m.max_speed_cm_s;
+  d["avg_speed_cm_s"] = m.avg_speed_cm_s;
+  d["avg_accel_cm_s2"] = m.avg_accel_cm_s2;
+  d["exec_time_min"] = m.exec_time_min;
+  d["peak_joint_velocity_fraction"] = m.peak_joint_velocity_fraction;
+  d["min_joint_limit_margin"] = m.min_joint_limit_margin;
+  d["pass_spacing_mean"] = m.pass_spacing_mean;
+  d["pass_spacing_cv"] = m.pass_spacing_cv;
+  return d;
+}
+
+/// A PlanResult with the mesh pose it was planned with (to give C_0 back in the mesh frame) and the dof.
+struct PyPlanResult {
+  PlanResult r;
+  Eigen::Isometry3d mesh_pose;
+  int dof;
+};
+
+void bind_result(py::module_& m) {
+  using R = PyPlanResult;
+  py::class_<R>(m, "PlanResult", "Everything a plan produced; arrays in the world frame unless noted")
+      .def_property_readonly("feasible", [](const R& p) { return p.r.feasible; })
+      .def_property_readonly("reason", [](const R& p) { return p.r.reason; })
+      .def_property_readonly("failed_stage", [](const R& p) { return p.r.failed_stage; })
+      .def_property_readonly("normal_sign", [](const R& p) { return p.r.normal_sign; })
+      .def_property_readonly("timings_s", [](const R& p) { return p.r.timings_s; })
+      .def_property_readonly("du", [](const R& p) { return p.r.du; })
+      .def_property_readonly("dv", [](const R& p) { return p.r.dv; })
+      // Stage A
+      .def_property_readonly("cell_jk",
+                             [](const R& p) {
+                               RowMatrixI jk(p.r.cells.size(), 2);
+                               for (size_t i = 0; i < p.r.cells.size(); ++i) jk.row(i) << p.r.cells[i].j, p.r.cells[i].k;
+                               return jk;
+                             })
+      .def_property_readonly("cell_uv", [](const R& p) { return stack2(p.r.cells, [](const UvCell& c) { return c.uv; }); })
+      .def_property_readonly("cell_points",
+                             [](const R& p) { return stack3(p.r.cells, [](const UvCell& c) { return c.point; }); })
+      .def_property_readonly("cell_normals",
+                             [](const R& p) { return stack3(p.r.cells, [](const UvCell& c) { return c.normal; }); })
+      .def_property_readonly("cell_component",
+                             [](const R& p) {
+                               const auto& comp = p.r.feasibility.component;
+                               if (comp.size() == p.r.cells.size())
+                                 return Eigen::VectorXi(Eigen::Map<const Eigen::VectorXi>(comp.data(), comp.size()));
+                               return Eigen::VectorXi(Eigen::VectorXi::Constant(p.r.cells.size(), -1));
+                             })
+      .def_property_readonly("cell_status",
+                             [](const R& p) {
+                               std::vector<std::string> out;
+                               for (CellStatus s : p.r.feasibility.status) out.emplace_back(to_string(s));
+                               return out;
+                             })
+      .def_property_readonly("vertex_uv", [](const R& p) { return RowMatrix(p.r.uv_map.vertex_uv); })
+      .def_property_readonly("c0",
+                             [](const R& p) {
+                               const Eigen::Isometry3d to_mesh = p.mesh_pose.inverse();
+                               return stack3(p.r.uv_map.c0.points,
+                                             [&](const Eigen::Vector3d& x) -> Eigen::Vector3d { return to_mesh * x; });
+                             },
+                             "curve C_0, mesh frame, v = 0 first")
+      .def_property_readonly("uv_warnings", [](const R& p) { return p.r.uv_map.warnings; })
+      // Stage B
+      .def_property_readonly("edges",
+                             [](const R& p) {
+                               const auto& e = p.r.feasibility.edges;
+                               RowMatrixI out(e.size(), 2);
+                               for (size_t i = 0; i < e.size(); ++i) out.row(i) << e[i].first, e[i].second;
+                               return out;
+                             })
+      .def_property_readonly("num_components", [](const R& p) { return p.r.feasibility.num_components; })
+      .def_property_readonly("cell_q", [](const R& p) { return stack_joints(p.r.feasibility.cell_q, p.dof); })
+      .def_property_readonly("feasibility_stats",
+                             [](const R& p) {
+                               const FeasibilityResult& f = p.r.feasibility;
+                               py::dict d;
+                               d["pairs_checked"] = f.pairs_checked;
+                               d["jcells_visited"] = f.jcells_visited;
+                               d["pairs_exhausted"] = f.pairs_exhausted;
+                               d["pairs_budget_reached"] = f.pairs_budget_reached;
+                               d["start_cell"] = f.start_cell;
+                               return d;
+                             })
+      // Stage C
+      .def_property_readonly("pattern_ok", [](const R& p) { return p.r.pattern.ok; })
+      .def_property_readonly("pattern_reason", [](const R& p) { return p.r.pattern.reason; })
+      .def_property_readonly("pattern_direction", [](const R& p) { return p.r.pattern.direction; }, "rad")
+      .def_property_readonly("pattern_passes", [](const R& p) { return p.r.pattern.passes; })
+      .def_property_readonly("pattern_breaks", [](const R& p) { return p.r.pattern.breaks; })
+      .def_property_readonly("wp_cell", [](const R& p) { return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.cell; }); })
+      .def_property_readonly("wp_pass", [](const R& p) { return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.pass; }); })
+      .def_property_readonly("wp_uv", [](const R& p) { return stack2(p.r.waypoints(), [](const Waypoint& w) { return w.uv; }); })
+      .def_property_readonly("wp_points",
+                             [](const R& p) { return stack3(p.r.waypoints(), [](const Waypoint& w) { return w.point; }); })
+      .def_property_readonly("wp_normals",
+                             [](const R& p) { return stack3(p.r.waypoints(), [](const Waypoint& w) { return w.normal; }); })
+      // Stage D
+      .def_property_readonly("poses",
+                             [](const R& p) {
+                               const auto& poses = p.r.path.poses;
+                               py::array_t<double> out({static_cast<py::ssize_t>(poses.size()), py::ssize_t(4), py::ssize_t(4)});
+                               auto a = out.mutable_unchecked<3>();
+                               for (size_t i = 0; i < poses.size(); ++i)
+                                 for (int r = 0; r < 4; ++r)
+                                   for (int c = 0; c < 4; ++c) a(i, r, c) = poses[i].matrix()(r, c);
+                               return out;
+                             })
+      .def_property_readonly("joints", [](const R& p) { return stack_joints(p.r.path.joints, p.dof); })
+      .def_property_readonly("psi",
+                             [](const R& p) {
+                               return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(p.r.path.psi.data(), p.r.path.psi.size()));
+                             })
+      .def_property_readonly("singularities",
+                             [](const R& p) {
+                               py::list out;
+                               for (const Singularity& s : p.r.path.singularities)
+                                 out.append(py::dict(py::arg("waypoint") = s.waypoint, py::arg("kind") = s.kind,
+                                                     py::arg("fixed") = s.fixed));
+                               return out;
+                             })
+      .def_property_readonly("singularities_found", [](const R& p) { return p.r.path.singularities_found; })
+      .def_property_readonly("singularities_fixed", [](const R& p) { return p.r.path.singularities_fixed; })
+      .def_property_readonly("path_reason", [](const R& p) { return p.r.path.reason; })
+      .def_property_readonly("failed_waypoint", [](const R& p) { return p.r.path.failed_waypoint; })
+      .def_property_readonly("traj_time",
+                             [](const R& p) {
+                               const auto& t = p.r.trajectory.time;
+                               return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(t.data(), t.size()));
+                             })
+      .def_property_readonly("traj_q", [](const R& p) { return RowMatrix(p.r.trajectory.q); })
+      .def_property_readonly("traj_dq", [](const R& p) { return RowMatrix(p.r.trajectory.dq); })
+      .def_property_readonly("waypoint_time",
+                             [](const R& p) {
+                               const auto& t = p.r.trajectory.waypoint_time;
+                               return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(t.data(), t.size()));
+                             })
+      .def_property_readonly("slowdowns",
+                             [](const R& p) {
+                               py::list out;
+                               for (const Slowdown& s : p.r.trajectory.slowdowns)
+                                 out.append(py::dict(py::arg("from_waypoint") = s.from_waypoint,
+                                                     py::arg("to_waypoint") = s.to_waypoint, py::arg("speed") = s.speed,
+                                                     py::arg("limit") = s.limit));
+                               return out;
+                             })
+      .def_property_readonly("metrics", [](const R& p) { return metrics_dict(p.r.metrics); })
+      .def("__repr__", [](const R& p) {
+        return "<PlanResult feasible=" + std::string(p.r.feasible ? "True" : "False") + " cells=" +
+               std::to_string(p.r.cells.size()) + " waypoints=" + std::to_string(p.r.waypoints().size()) +
+               (p.r.reason.empty() ? "" : " reason='" + p.r.reason + "'") + ">";
+      });
+}
+
+}  // namespace
+
+void bind_planner(py::module_& m) {
+  bind_config(m);
+  bind_result(m);
+  py::class_<Planner>(m, "Planner", "Runs the stages in order: uv grid, feasibility, pattern, path, timing")
+      .def(py::init<PlannerConfig>(), py::arg("config"))
+      .def_property_readonly("config", &Planner::config)
+      .def(
+          "plan",
+          [](const Planner& planner, const py::object& mesh, const py::object& progress) {
+            const Vertices vertices = mesh_vertices(mesh);
+            const Faces faces = mesh_faces(mesh);
+            const ProgressCallback callback = python_progress(progress);
+            PyPlanResult out{{}, planner.config().mesh_pose, planner.config().robot.dof()};
+            {
+              py::gil_scoped_release release;
+              out.r = planner.plan(vertices, faces, callback);
+            }
+            return out;
+          },
+          py::arg("mesh"), py::arg("progress") = py::none(),
+          "Plans on `mesh` (any object with .vertices (n,3) metres and .faces (m,3)); releases the GIL");
+}
 
 }  // namespace freecover::bindings

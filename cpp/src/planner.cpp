@@ -1,1 +1,234 @@
 #include "freecover/planner.hpp"
+
+#include "freecover/geometry/mesh_index.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+namespace freecover {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string field_problem(const std::string& field, const std::string& rule, double value) {
+  std::ostringstream out;
+  out << field << " must be " << rule << ", got " << value;
+  return out.str();
+}
+
+void require_positive(std::vector<std::string>& problems, const std::string& field, double value) {
+  if (!(std::isfinite(value) && value > 0)) problems.push_back(field_problem(field, "> 0", value));
+}
+
+bool is_rigid(const Eigen::Isometry3d& t) {
+  const Eigen::Matrix3d r = t.linear();
+  return t.matrix().allFinite() && (r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-6 &&
+         r.determinant() > 0;
+}
+
+/// Vertices mapped by a rigid transform.
+Vertices transformed(const Vertices& vertices, const Eigen::Isometry3d& pose) {
+  Vertices out(vertices.rows(), 3);
+  for (Eigen::Index i = 0; i < vertices.rows(); ++i)
+    out.row(i) = (pose * Eigen::Vector3d(vertices.row(i).transpose())).transpose();
+  return out;
+}
+
+/// +1 when the winding normals face the robot base (origin of world), area-weighted, else -1.
+int normal_sign_facing_base(const MeshIndex& mesh) {
+  const Vertices& v = mesh.vertices();
+  const Faces& f = mesh.faces();
+  double score = 0.0;
+  for (int i = 0; i < mesh.num_faces(); ++i) {
+    const Eigen::Vector3d centroid = (v.row(f(i, 0)) + v.row(f(i, 1)) + v.row(f(i, 2))).transpose() / 3.0;
+    const double area = face_area(v, f, i);
+    score += area * mesh.face_normal(i).dot(-centroid.normalized());
+  }
+  return score >= 0.0 ? +1 : -1;
+}
+
+int resolve_normal_sign(ToolSide side, const MeshIndex& mesh) {
+  switch (side) {
+    case ToolSide::Normals: return +1;
+    case ToolSide::Flip: return -1;
+    case ToolSide::Auto: break;
+  }
+  return normal_sign_facing_base(mesh);
+}
+
+/// Measures each stage's wall time into PlanResult::timings_s.
+class StageClock {
+ public:
+  explicit StageClock(PlanResult& result) : result_(result) {}
+  void start() { t0_ = std::chrono::steady_clock::now(); }
+  void stop(const std::string& stage) {
+    result_.timings_s[stage] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+
+ private:
+  PlanResult& result_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
+bool cancelled(const std::atomic<bool>* cancel, PlanResult& result) {
+  if (cancel == nullptr || !cancel->load()) return false;
+  result.feasible = false;
+  result.reason = "cancelled";
+  return true;
+}
+
+void fail(PlanResult& result, const std::string& stage, const std::string& reason) {
+  result.feasible = false;
+  result.failed_stage = stage;
+  result.reason = reason;
+}
+
+}  // namespace
+
+ToolSide tool_side_from_string(const std::string& name) {
+  if (name == "auto") return ToolSide::Auto;
+  if (name == "normals") return ToolSide::Normals;
+  if (name == "flip") return ToolSide::Flip;
+  throw InvalidInputError("tool_side must be one of auto, normals, flip; got '" + name + "'");
+}
+
+std::vector<std::string> PlannerConfig::validate() const {
+  std::vector<std::string> problems;
+  const int n = robot.dof();
+  if (start.size() != n) {
+    problems.push_back("start must have " + std::to_string(n) + " joint values (robot " + robot.name() + "), got " +
+                       std::to_string(start.size()));
+  } else if (!start.allFinite()) {
+    problems.push_back("start has non-finite joint values");
+  } else {
+    const JointLimits& lim = robot.limits();
+    for (int i = 0; i < n; ++i)
+      if (start[i] < lim.lower[i] || start[i] > lim.upper[i]) {
+        std::ostringstream out;
+        out << "start[" << i << "] (" << robot.joint_names()[i] << ") = " << start[i] << " rad is outside its limits ["
+            << lim.lower[i] << ", " << lim.upper[i] << "]";
+        problems.push_back(out.str());
+      }
+  }
+  if (!is_rigid(tool)) problems.push_back("tool must be a rigid transform");
+  if (!is_rigid(mesh_pose)) problems.push_back("mesh_pose must be a rigid transform");
+  if (!is_rigid(surface_frame)) problems.push_back("surface_frame must be a rigid transform");
+  require_positive(problems, "task.offset", task.offset);
+  if (!(std::isfinite(task.max_angle) && task.max_angle > 0 && task.max_angle < kPi / 2))
+    problems.push_back(field_problem("task.max_angle", "in (0, pi/2) rad", task.max_angle));
+  if (!(std::isfinite(task.offset_tolerance) && task.offset_tolerance >= 0))
+    problems.push_back(field_problem("task.offset_tolerance", ">= 0 (0 = derived from the joint step)",
+                                     task.offset_tolerance));
+  require_positive(problems, "du", du);
+  require_positive(problems, "dv", dv);
+  require_positive(problems, "pattern.spacing", pattern.spacing);
+  if (std::isfinite(pattern.spacing) && std::isfinite(du) && std::isfinite(dv) && pattern.spacing > 0 &&
+      pattern.spacing < std::min(du, dv))
+    problems.push_back(field_problem("pattern.spacing", ">= the cell size min(du, dv)", pattern.spacing));
+  if (pattern.direction && !std::isfinite(*pattern.direction))
+    problems.push_back("pattern.direction must be finite (or unset for auto)");
+  require_positive(problems, "pattern.direction_step", pattern.direction_step);
+  require_positive(problems, "speed", speed);
+  require_positive(problems, "feasibility.step", feasibility.step);
+  if (feasibility.max_jcells_per_pair <= 0)
+    problems.push_back(field_problem("feasibility.max_jcells_per_pair", "> 0",
+                                     static_cast<double>(feasibility.max_jcells_per_pair)));
+  if (!(path.epsilon > 0 && path.epsilon <= 1)) problems.push_back(field_problem("path.epsilon", "in (0, 1]", path.epsilon));
+  if (path.max_smoothing_rounds < 0)
+    problems.push_back(field_problem("path.max_smoothing_rounds", ">= 0", path.max_smoothing_rounds));
+  require_positive(problems, "timing.sample_period", timing.sample_period);
+  return problems;
+}
+
+Planner::Planner(PlannerConfig config) : config_(std::move(config)) {
+  const std::vector<std::string> problems = config_.validate();
+  if (problems.empty()) return;
+  std::string message = "invalid planner config: ";
+  for (size_t i = 0; i < problems.size(); ++i) message += (i ? "; " : "") + problems[i];
+  throw InvalidInputError(message);
+}
+
+PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const ProgressCallback& progress,
+                         const std::atomic<bool>* cancel) const {
+  const PlannerConfig& c = config_;
+  PlanResult result;
+  StageClock clock(result);
+  auto report = [&](const std::string& stage, double fraction) {
+    if (progress) progress(stage, fraction);
+  };
+
+  // Stage A: everything below works in the world (robot base) frame.
+  clock.start();
+  report("uv_grid", 0.0);
+  validate_mesh(vertices, faces);
+  const MeshIndex mesh(transformed(vertices, c.mesh_pose), faces);
+  const Eigen::Isometry3d frame_world = c.mesh_pose * c.surface_frame;
+  result.uv_map = build_uv_map(mesh, c.surface_type, frame_world);
+  result.normal_sign = resolve_normal_sign(c.tool_side, mesh);
+  const UvGrid grid(mesh, result.uv_map, c.du, c.dv, result.normal_sign);
+  result.cells = grid.cells();
+  result.du = c.du;
+  result.dv = c.dv;
+  clock.stop("uv_grid");
+  report("uv_grid", 1.0);
+  if (cancelled(cancel, result)) return result;
+
+  // Stage B.
+  clock.start();
+  const TaskConstraintEvaluator constraints(c.robot, c.tool, mesh, grid, result.normal_sign, c.task);
+  const FeasibilityChecker checker(constraints, c.robot, c.feasibility);
+  result.feasibility = checker.run(c.start, -1, false, progress, cancel);
+  clock.stop("feasibility");
+  if (cancelled(cancel, result)) return result;
+  if (!result.feasibility.feasible) {
+    fail(result, "feasibility", result.feasibility.reason);
+    return result;
+  }
+
+  // Stage C.
+  clock.start();
+  report("pattern", 0.0);
+  result.pattern = PatternPlanner(grid, result.feasibility.edges, c.pattern).plan();
+  clock.stop("pattern");
+  report("pattern", 1.0);
+  if (!result.pattern.ok) {
+    fail(result, "pattern", result.pattern.reason);
+    return result;
+  }
+  if (cancelled(cancel, result)) return result;
+
+  // Stage D: start from the configuration the search reached in the first waypoint's cell.
+  clock.start();
+  report("path", 0.0);
+  PathOptions path_options = c.path;
+  path_options.offset = c.task.offset;
+  path_options.max_angle = c.task.max_angle;
+  path_options.tool = c.tool;
+  const Eigen::VectorXd& reached = result.feasibility.cell_q[result.pattern.waypoints.front().cell];
+  const Eigen::VectorXd q_start = reached.size() == c.robot.dof() ? reached : c.start;
+  result.path = plan_path(c.robot, result.pattern.waypoints, q_start, path_options);
+  clock.stop("path");
+  report("path", 1.0);
+  if (!result.path.feasible) {
+    fail(result, "path", result.path.reason);
+    return result;
+  }
+  if (cancelled(cancel, result)) return result;
+
+  clock.start();
+  report("timing", 0.0);
+  TimingOptions timing = c.timing;
+  timing.speed = c.speed;
+  timing.tool = c.tool;
+  result.trajectory = time_trajectory(c.robot, result.path.joints, timing);
+  result.metrics = compute_metrics(c.robot, c.tool, result.pattern.waypoints, result.path, result.trajectory);
+  clock.stop("timing");
+  report("timing", 1.0);
+
+  result.feasible = true;
+  return result;
+}
+
+}  // namespace freecover

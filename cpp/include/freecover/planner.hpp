@@ -5,6 +5,7 @@
 #include <freecover/error.hpp>
 #include <freecover/feasibility/feasibility_checker.hpp>
 #include <freecover/geometry/mesh.hpp>
+#include <freecover/path/metrics.hpp>
 #include <freecover/path/path_planner.hpp>
 #include <freecover/path/trajectory_timer.hpp>
 #include <freecover/pattern/pattern_planner.hpp>
@@ -47,15 +48,6 @@ struct PlannerConfig {
 
   /// Every problem with the config, each naming its field ("task.offset must be > 0, got -0.1"); empty if valid.
   std::vector<std::string> validate() const;
-};
-
-/// Table II of the paper, and what it omits.
-struct PlanMetrics {
-  double max_psi_deg = 0, avg_psi_deg = 0;
-  double max_speed_cm_s = 0, avg_speed_cm_s = 0, avg_accel_cm_s2 = 0;
-  double exec_time_min = 0;
-  double peak_joint_velocity_fraction = 0;  ///< max over joints and time of |dq| / dq_max
-  double min_joint_limit_margin = 0;        ///< rad, smallest distance to a position limit along the trajectory
 };
 
 struct PlanResult {

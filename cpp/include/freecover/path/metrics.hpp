@@ -1,0 +1,30 @@
+#pragma once
+/// The figures of the paper's Table II for a planned path and its timed trajectory, and what it omits.
+
+#include <freecover/path/path_planner.hpp>
+#include <freecover/path/trajectory_timer.hpp>
+#include <freecover/robot/robot_model.hpp>
+
+namespace freecover {
+
+struct PlanMetrics {
+  double max_psi_deg = 0, avg_psi_deg = 0;   ///< tilt of a from -b over the waypoints, deg
+  double max_speed_cm_s = 0, avg_speed_cm_s = 0;  ///< TCP speed over the samples (avg: time-weighted), cm/s
+  double avg_accel_cm_s2 = 0;                ///< time-weighted mean |TCP acceleration|, cm/s^2
+  double exec_time_min = 0;                  ///< trajectory duration, min
+  double peak_joint_velocity_fraction = 0;   ///< max over joints and samples of |dq| / dq_max
+  double min_joint_limit_margin = 0;         ///< rad, smallest distance to a position limit over the samples
+                                             ///< (negative: a limit is exceeded)
+  double pass_spacing_mean = 0;              ///< m, distance between neighbouring passes (0 if < 2 passes)
+  double pass_spacing_cv = 0;                ///< coefficient of variation (std / mean) of that spacing
+};
+
+/// Computes the metrics; `tool` is the TCP in the tip frame. The waypoints' `pass` fields give the
+/// passes: the spacing is the 3D distance from each waypoint h of a pass to the polyline of the next
+/// pass, counted where the nearest point lies inside that polyline (this approximates the on-surface
+/// distance for a spacing small against the curvature radius). Throws InvalidInputError when the
+/// sizes of path, waypoints and trajectory disagree.
+PlanMetrics compute_metrics(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
+                            const PathResult& path, const Trajectory& trajectory);
+
+}  // namespace freecover
