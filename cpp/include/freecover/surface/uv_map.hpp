@@ -35,7 +35,10 @@ Curve curve_c0(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d&
 struct UvMap {
   SurfaceType type = SurfaceType::SoT;
   Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();  ///< S_f in the mesh frame
-  Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> vertex_uv;  ///< one row (u, v) per vertex, m
+  /// One row (u, v) per vertex, m; NaN for a vertex that no section from the start reaches (see warnings).
+  Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> vertex_uv;
+  /// SoR only (empty otherwise): per vertex the length 2 pi r after which u wraps around the axis, m.
+  Eigen::VectorXd vertex_u_period;
   Curve c0;                        ///< curve C_0, v = 0 first
   std::vector<std::string> warnings;  ///< e.g. "curve C_0 is 12 mm long, the part is 400 mm tall"
 };

@@ -1,0 +1,62 @@
+#include "surface/mesh_topology.hpp"
+
+#include <algorithm>
+#include <cstdint>
+
+namespace freecover::surface_detail {
+
+namespace {
+
+std::uint64_t edge_key(int a, int b) {
+  const auto lo = static_cast<std::uint64_t>(std::min(a, b));
+  const auto hi = static_cast<std::uint64_t>(std::max(a, b));
+  return (hi << 32) | lo;
+}
+
+}  // namespace
+
+MeshTopology::MeshTopology(const Vertices& vertices, const Faces& faces) {
+  const int num_vertices = static_cast<int>(vertices.rows());
+  const int num_faces = static_cast<int>(faces.rows());
+
+  offsets_.assign(num_vertices + 1, 0);
+  for (int f = 0; f < num_faces; ++f)
+    for (int c = 0; c < 3; ++c) ++offsets_[faces(f, c) + 1];
+  for (int v = 0; v < num_vertices; ++v) offsets_[v + 1] += offsets_[v];
+  incident_.resize(offsets_.back());
+  std::vector<int> fill(offsets_.begin(), offsets_.end() - 1);
+  for (int f = 0; f < num_faces; ++f)
+    for (int c = 0; c < 3; ++c) incident_[fill[faces(f, c)]++] = f;
+
+  face_normals_.resize(num_faces);
+  face_areas_.resize(num_faces);
+  vertex_normals_.assign(num_vertices, Eigen::Vector3d::Zero());
+  for (int f = 0; f < num_faces; ++f) {
+    const Eigen::Vector3d a = vertices.row(faces(f, 0));
+    const Eigen::Vector3d doubled = (Eigen::Vector3d(vertices.row(faces(f, 1))) - a)
+                                        .cross(Eigen::Vector3d(vertices.row(faces(f, 2))) - a);
+    face_areas_[f] = 0.5 * doubled.norm();
+    face_normals_[f] = doubled.normalized();
+    for (int c = 0; c < 3; ++c) vertex_normals_[faces(f, c)] += doubled;  // area weighting
+  }
+  for (auto& n : vertex_normals_) n.normalize();
+
+  // An edge is a boundary edge when exactly one face uses it: sort all edge keys and count runs.
+  std::vector<std::uint64_t> keys;
+  keys.reserve(3 * static_cast<std::size_t>(num_faces));
+  for (int f = 0; f < num_faces; ++f)
+    for (int c = 0; c < 3; ++c) keys.push_back(edge_key(faces(f, c), faces(f, (c + 1) % 3)));
+  std::sort(keys.begin(), keys.end());
+  on_boundary_.assign(num_vertices, 0);
+  for (std::size_t i = 0; i < keys.size();) {
+    std::size_t j = i + 1;
+    while (j < keys.size() && keys[j] == keys[i]) ++j;
+    if (j - i == 1) {
+      on_boundary_[keys[i] & 0xffffffffu] = 1;
+      on_boundary_[keys[i] >> 32] = 1;
+    }
+    i = j;
+  }
+}
+
+}  // namespace freecover::surface_detail

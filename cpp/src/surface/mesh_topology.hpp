@@ -1,0 +1,36 @@
+#pragma once
+// Vertex-face adjacency, boundary flags and vertex normals of a triangle mesh (private to surface/).
+#include <freecover/geometry/mesh.hpp>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>  // cross products
+#include <vector>
+
+namespace freecover::surface_detail {
+
+/// Adjacency built once per mesh; read-only afterwards.
+class MeshTopology {
+ public:
+  MeshTopology(const Vertices& vertices, const Faces& faces);
+
+  /// Faces incident to vertex v, as a [begin, end) range of face indices.
+  const int* faces_begin(int v) const { return incident_.data() + offsets_[v]; }
+  const int* faces_end(int v) const { return incident_.data() + offsets_[v + 1]; }
+  /// True when v lies on an edge used by a single face.
+  bool on_boundary(int v) const { return on_boundary_[v] != 0; }
+  /// Area-weighted unit normal at v (winding order), in the frame of the vertices given.
+  const Eigen::Vector3d& vertex_normal(int v) const { return vertex_normals_[v]; }
+  /// Unit normal of face f (winding order).
+  const Eigen::Vector3d& face_normal(int f) const { return face_normals_[f]; }
+  double face_area(int f) const { return face_areas_[f]; }
+
+ private:
+  std::vector<int> offsets_;
+  std::vector<int> incident_;
+  std::vector<char> on_boundary_;
+  std::vector<Eigen::Vector3d> vertex_normals_;
+  std::vector<Eigen::Vector3d> face_normals_;
+  std::vector<double> face_areas_;
+};
+
+}  // namespace freecover::surface_detail

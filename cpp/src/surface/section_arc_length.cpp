@@ -1,0 +1,188 @@
+#include "surface/section_arc_length.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
+#include <utility>
+
+namespace freecover::surface_detail {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+int sign_of(double x, double tolerance) { return x > tolerance ? 1 : (x < -tolerance ? -1 : 0); }
+
+}  // namespace
+
+/// The state of one propagation: values grow away from the seeds along `direction`.
+class SectionArcLength::Sweep {
+ public:
+  Sweep(const SectionArcLength& owner, int direction)
+      : owner_(owner),
+        direction_(direction),
+        value_(owner.vertices_.rows(), kNaN),
+        settled_(owner.vertices_.rows(), 0),
+        extrapolate_(owner.vertices_.rows(), 0) {}
+
+  void seed(int v, double value) { heap_.emplace(value, v); }
+  /// v takes its value from neighbours (no face feeds it).
+  void mark_extrapolated(int v) { extrapolate_[v] = 1; }
+  const std::vector<double>& values() const { return value_; }
+
+  void run() {
+    while (!heap_.empty()) {
+      const auto [value, v] = heap_.top();
+      heap_.pop();
+      if (!settled_[v]) settle(v, value);
+    }
+  }
+
+  /// Settles what `run` could not reach but touches a settled vertex, by extrapolation; returns how many.
+  int fallback() {
+    int count = 0;
+    for (bool progress = true; progress;) {
+      progress = false;
+      for (int c = 0; c < static_cast<int>(value_.size()); ++c) {
+        if (settled_[c]) continue;
+        for (const int* f = owner_.topology_.faces_begin(c); f != owner_.topology_.faces_end(c); ++f)
+          for (int corner = 0; corner < 3; ++corner) {
+            const int x = owner_.faces_(*f, corner);
+            if (settled_[x]) heap_.emplace(extrapolated(x, c), c);
+          }
+      }
+      const std::size_t before = std::count(settled_.begin(), settled_.end(), 1);
+      run();
+      const std::size_t after = std::count(settled_.begin(), settled_.end(), 1);
+      count += static_cast<int>(after - before);
+      progress = after > before;
+    }
+    return count;
+  }
+
+ private:
+  void settle(int x, double value) {
+    value_[x] = value;
+    settled_[x] = 1;
+    for (int i = owner_.using_offsets_[x]; i < owner_.using_offsets_[x + 1]; ++i) {
+      const Link& link = owner_.links_[owner_.using_[i]];
+      if (link.side != -direction_ || settled_[link.c]) continue;
+      if (!settled_[link.a] || !settled_[link.b]) continue;
+      heap_.emplace((1.0 - link.t) * value_[link.a] + link.t * value_[link.b] + link.length, link.c);
+    }
+    for (const int* f = owner_.topology_.faces_begin(x); f != owner_.topology_.faces_end(x); ++f)
+      for (int corner = 0; corner < 3; ++corner) {
+        const int c = owner_.faces_(*f, corner);
+        if (extrapolate_[c] && !settled_[c]) heap_.emplace(extrapolated(x, c), c);
+      }
+  }
+
+  /// Value at c continued from settled neighbour x along the section through c.
+  double extrapolated(int x, int c) const {
+    const Eigen::Vector3d step = owner_.vertices_.row(c) - owner_.vertices_.row(x);
+    if (owner_.on_every_section(c)) return value_[x] + step.norm();
+    return value_[x] + direction_ * step.dot(owner_.tangent_[c]);
+  }
+
+  using Entry = std::pair<double, int>;
+  const SectionArcLength& owner_;
+  int direction_;
+  std::vector<double> value_;
+  std::vector<char> settled_, extrapolate_;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap_;
+};
+
+SectionArcLength::SectionArcLength(const Vertices& vertices, const Faces& faces, const MeshTopology& topology,
+                                   SectionPlanes planes, double tolerance)
+    : vertices_(vertices), faces_(faces), topology_(topology), planes_(std::move(planes)), tolerance_(tolerance) {
+  const int num_vertices = static_cast<int>(vertices_.rows());
+  tangent_.resize(num_vertices);
+  for (int v = 0; v < num_vertices; ++v) {
+    const Eigen::Vector3d t = topology_.vertex_normal(v).cross(planes_.normal[v]);
+    tangent_[v] = t.norm() > 0.0 ? Eigen::Vector3d(t.normalized()) : Eigen::Vector3d::Zero();
+  }
+  links_.reserve(2 * static_cast<std::size_t>(faces_.rows()));
+  for (int f = 0; f < static_cast<int>(faces_.rows()); ++f) add_links(f, links_);
+  index_links();
+}
+
+void SectionArcLength::add_links(int face, std::vector<Link>& out) const {
+  const Eigen::Vector3d& face_normal = topology_.face_normal(face);
+  for (int corner = 0; corner < 3; ++corner) {
+    const int c = faces_(face, corner);
+    if (on_every_section(c)) continue;
+    const int a = faces_(face, (corner + 1) % 3);
+    const int b = faces_(face, (corner + 2) % 3);
+    const Eigen::Vector3d pc = vertices_.row(c);
+    const Eigen::Vector3d pa = vertices_.row(a);
+    const Eigen::Vector3d pb = vertices_.row(b);
+    const Eigen::Vector3d& n = planes_.normal[c];
+    const Eigen::Vector3d along = face_normal.cross(n);  // section direction in this face
+    const auto on_c_side = [&](const Eigen::Vector3d& p) {
+      return !planes_.half_planes || p.head<2>().dot(pc.head<2>()) >= 0.0;
+    };
+    const auto add = [&](int from, int to, double t, const Eigen::Vector3d& m) {
+      const int side = sign_of((m - pc).dot(along), 0.0);
+      if (side != 0 && on_c_side(m)) out.push_back({c, from, to, t, (m - pc).norm(), face, side});
+    };
+    const double da = n.dot(pa - pc);
+    const double db = n.dot(pb - pc);
+    const int sa = sign_of(da, tolerance_);
+    const int sb = sign_of(db, tolerance_);
+    if (sa * sb < 0) {
+      const double t = da / (da - db);
+      add(a, b, t, pa + t * (pb - pa));
+    }
+    if (sa == 0) add(a, a, 0.0, pa);
+    if (sb == 0) add(b, b, 0.0, pb);
+  }
+}
+
+void SectionArcLength::index_links() {
+  const int num_vertices = static_cast<int>(vertices_.rows());
+  std::stable_sort(links_.begin(), links_.end(), [](const Link& l, const Link& r) { return l.c < r.c; });
+  link_offsets_.assign(num_vertices + 1, 0);
+  using_offsets_.assign(num_vertices + 1, 0);
+  for (const Link& link : links_) {
+    ++link_offsets_[link.c + 1];
+    ++using_offsets_[link.a + 1];
+    if (link.b != link.a) ++using_offsets_[link.b + 1];
+  }
+  for (int v = 0; v < num_vertices; ++v) {
+    link_offsets_[v + 1] += link_offsets_[v];
+    using_offsets_[v + 1] += using_offsets_[v];
+  }
+  using_.resize(using_offsets_.back());
+  std::vector<int> fill(using_offsets_.begin(), using_offsets_.end() - 1);
+  for (int i = 0; i < static_cast<int>(links_.size()); ++i) {
+    using_[fill[links_[i].a]++] = i;
+    if (links_[i].b != links_[i].a) using_[fill[links_[i].b]++] = i;
+  }
+}
+
+ArcLengths SectionArcLength::from_boundary(int direction, const std::vector<int>& axis_starts) const {
+  Sweep sweep(*this, direction);
+  for (int v : axis_starts) sweep.seed(v, 0.0);
+  for (int v = 0; v < static_cast<int>(vertices_.rows()); ++v) {
+    if (on_every_section(v)) {
+      sweep.mark_extrapolated(v);  // seeded above when it is a start
+      continue;
+    }
+    int behind = 0, ahead = 0;
+    for (int i = link_offsets_[v]; i < link_offsets_[v + 1]; ++i) (links_[i].side == direction ? ahead : behind)++;
+    if (behind > 0) continue;
+    if (ahead > 0 && topology_.on_boundary(v))
+      sweep.seed(v, 0.0);  // a section starts here
+    else
+      sweep.mark_extrapolated(v);
+  }
+  sweep.run();
+  ArcLengths result;
+  result.extrapolated = sweep.fallback();
+  result.value = sweep.values();
+  return result;
+}
+
+}  // namespace freecover::surface_detail

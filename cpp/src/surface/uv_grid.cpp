@@ -1,0 +1,350 @@
+// Paper Section III-D: cells of du x dv on the uv domain; uv -> surface by barycentric lookup in the
+// uv triangles (a uniform bucket grid over the uv bounding box), surface -> uv by interpolation.
+#include "freecover/surface/uv_grid.hpp"
+
+#include "freecover/error.hpp"
+#include "surface/uv_faces.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <string>
+
+namespace freecover {
+
+using namespace surface_detail;
+
+namespace {
+
+constexpr double kInsideTolerance = 1e-9;  // barycentric slack so that a point on a shared edge is found
+constexpr double kMaxPositions = 1e8;
+
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+/// Faces binned by their uv bounding boxes; each bin lists the faces that may contain its points.
+class UvLocator {
+ public:
+  UvLocator(const UvFaces& uv, Eigen::Vector2d lo, Eigen::Vector2d hi) : uv_(uv), lo_(lo) {
+    int usable = 0;
+    for (char u : uv.usable) usable += u;
+    const Eigen::Vector2d size = (hi - lo).cwiseMax(1e-12);
+    // About one face per bin on average.
+    const double bin = std::sqrt(size.x() * size.y() / std::max(usable, 1));
+    bins_u_ = std::clamp(static_cast<int>(std::ceil(size.x() / bin)), 1, 1 << 14);
+    bins_v_ = std::clamp(static_cast<int>(std::ceil(size.y() / bin)), 1, 1 << 14);
+    inv_bin_ = {bins_u_ / size.x(), bins_v_ / size.y()};
+    offsets_.assign(static_cast<std::size_t>(bins_u_) * bins_v_ + 1, 0);
+    for_each_bin([&](int b, int) { ++offsets_[b + 1]; });
+    for (std::size_t b = 1; b < offsets_.size(); ++b) offsets_[b] += offsets_[b - 1];
+    faces_.resize(offsets_.back());
+    std::vector<int> fill(offsets_.begin(), offsets_.end() - 1);
+    for_each_bin([&](int b, int f) { faces_[fill[b]++] = f; });
+  }
+
+  /// The usable face whose uv triangle contains uv (the most interior one on a shared edge).
+  std::optional<std::pair<int, Eigen::Vector3d>> locate(const Eigen::Vector2d& uv) const {
+    const Eigen::Vector2d cell = (uv - lo_).cwiseProduct(inv_bin_);
+    if (!(cell.x() >= 0 && cell.y() >= 0 && cell.x() <= bins_u_ && cell.y() <= bins_v_)) return std::nullopt;
+    const int b = std::min(static_cast<int>(cell.x()), bins_u_ - 1) * bins_v_ + std::min(static_cast<int>(cell.y()), bins_v_ - 1);
+    std::optional<std::pair<int, Eigen::Vector3d>> best;
+    double best_margin = -kInsideTolerance;
+    for (int i = offsets_[b]; i < offsets_[b + 1]; ++i) {
+      const int f = faces_[i];
+      const auto& q = uv_.corner_uv[f];
+      const double area = cross2(q[1] - q[0], q[2] - q[0]);
+      const Eigen::Vector3d w(cross2(q[1] - uv, q[2] - uv) / area, cross2(q[2] - uv, q[0] - uv) / area,
+                              cross2(q[0] - uv, q[1] - uv) / area);
+      if (w.minCoeff() >= best_margin) {
+        best_margin = w.minCoeff();
+        best = std::make_pair(f, w);
+      }
+    }
+    return best;
+  }
+
+ private:
+  template <class F>
+  void for_each_bin(F&& visit) const {
+    for (int f = 0; f < static_cast<int>(uv_.usable.size()); ++f) {
+      if (!uv_.usable[f]) continue;
+      const auto& q = uv_.corner_uv[f];
+      Eigen::Vector2d a = q[0].cwiseMin(q[1]).cwiseMin(q[2]), b = q[0].cwiseMax(q[1]).cwiseMax(q[2]);
+      a = (a - lo_).cwiseProduct(inv_bin_);
+      b = (b - lo_).cwiseProduct(inv_bin_);
+      const int i0 = std::clamp(static_cast<int>(a.x()), 0, bins_u_ - 1), i1 = std::clamp(static_cast<int>(b.x()), 0, bins_u_ - 1);
+      const int k0 = std::clamp(static_cast<int>(a.y()), 0, bins_v_ - 1), k1 = std::clamp(static_cast<int>(b.y()), 0, bins_v_ - 1);
+      for (int i = i0; i <= i1; ++i)
+        for (int k = k0; k <= k1; ++k) visit(i * bins_v_ + k, f);
+    }
+  }
+
+  const UvFaces& uv_;
+  Eigen::Vector2d lo_;
+  Eigen::Vector2d inv_bin_;
+  int bins_u_ = 1, bins_v_ = 1;
+  std::vector<int> offsets_;
+  std::vector<int> faces_;
+};
+
+/// Boundary loops of the usable uv triangles. An edge is inside the domain when two usable faces
+/// share it with the same uv at both ends; a corner lifted across the SoR seam is a separate point.
+std::vector<std::vector<Eigen::Vector2d>> boundary_loops(const Faces& faces, const UvFaces& uv,
+                                                         const VertexUv& vertex_uv) {
+  // Corner key: vertex index, and whether the seam lifted it.
+  const auto key = [&](int f, int c) -> std::int64_t {
+    const int v = faces(f, c);
+    return 2 * static_cast<std::int64_t>(v) + (uv.corner_uv[f][c].x() != vertex_uv(v, 0) ? 1 : 0);
+  };
+  // Directed edges in the uv orientation of the domain; an edge cancels against its reverse.
+  std::map<std::pair<std::int64_t, std::int64_t>, int> directed;  // -> face * 3 + corner of its start
+  for (int f = 0; f < static_cast<int>(faces.rows()); ++f) {
+    if (!uv.usable[f]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const int from = uv.orientation > 0 ? c : (c + 1) % 3;
+      const int to = uv.orientation > 0 ? (c + 1) % 3 : c;
+      const auto reverse = directed.find({key(f, to), key(f, from)});
+      if (reverse != directed.end())
+        directed.erase(reverse);
+      else
+        directed[{key(f, from), key(f, to)}] = 3 * f + from;
+    }
+  }
+  std::multimap<std::int64_t, std::pair<std::int64_t, int>> next;  // start key -> (end key, corner)
+  for (const auto& [edge, corner] : directed) next.emplace(edge.first, std::make_pair(edge.second, corner));
+
+  std::vector<std::vector<Eigen::Vector2d>> loops;
+  while (!next.empty()) {
+    std::vector<Eigen::Vector2d> loop;
+    auto it = next.begin();
+    const std::int64_t first = it->first;
+    while (it != next.end()) {
+      const int corner = it->second.second;
+      loop.push_back(uv.corner_uv[corner / 3][corner % 3]);
+      const std::int64_t end = it->second.first;
+      next.erase(it);
+      if (end == first) break;
+      it = next.find(end);
+    }
+    loops.push_back(std::move(loop));
+  }
+  const auto signed_area = [](const std::vector<Eigen::Vector2d>& p) {
+    double a = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) a += cross2(p[i], p[(i + 1) % p.size()]);
+    return 0.5 * a;
+  };
+  std::sort(loops.begin(), loops.end(),
+            [&](const auto& l, const auto& r) { return std::abs(signed_area(l)) > std::abs(signed_area(r)); });
+  for (std::size_t i = 0; i < loops.size(); ++i) {
+    const bool want_ccw = i == 0;
+    if ((signed_area(loops[i]) > 0.0) != want_ccw) std::reverse(loops[i].begin(), loops[i].end());
+  }
+  return loops;
+}
+
+}  // namespace
+
+/// What copies of a grid share: immutable after construction.
+struct GridData {
+  GridData(const MeshIndex& mesh, const UvMap& uv_map)
+      : map(uv_map),
+        vertices(mesh.vertices()),
+        faces(mesh.faces()),
+        uv(classify_uv_faces(vertices, faces, map.vertex_uv, map.vertex_u_period)) {}
+  UvMap map;
+  Vertices vertices;
+  Faces faces;
+  UvFaces uv;
+  std::vector<Eigen::Vector3d> face_normals;
+  std::optional<UvLocator> locator;
+};
+
+struct UvGrid::Impl {
+  std::shared_ptr<const GridData> data;
+  double du = 0, dv = 0;
+  Eigen::Vector2d uv_min = Eigen::Vector2d::Zero();
+  int num_u = 0, num_v = 0;
+  std::vector<UvCell> cells;
+  std::vector<int> index;  // num_u * num_v, -1 outside the domain
+  std::vector<std::vector<Eigen::Vector2d>> boundary;
+  std::vector<int> seam_next;  // SoR rows that close around the axis: per cell, the cell across the seam (+u), or -1
+  std::vector<int> seam_prev;  // ... (-u)
+
+  int at(int j, int k) const {
+    return (j < 0 || k < 0 || j >= num_u || k >= num_v) ? -1 : index[static_cast<std::size_t>(j) * num_v + k];
+  }
+  void link_seam();
+};
+
+namespace {
+
+void check_cell_size(double d, const char* name) {
+  if (!(std::isfinite(d) && d > 0.0))
+    throw InvalidInputError(std::string("uv grid: cell size ") + name + " must be positive and finite, got " +
+                            std::to_string(d));
+}
+
+}  // namespace
+
+UvGrid::UvGrid(const MeshIndex& mesh, const UvMap& map, double du, double dv, int normal_sign)
+    : impl_(std::make_unique<Impl>()) {
+  check_cell_size(du, "du");
+  check_cell_size(dv, "dv");
+  if (normal_sign != 1 && normal_sign != -1)
+    throw InvalidInputError("uv grid: normal_sign must be +1 or -1, got " + std::to_string(normal_sign));
+  if (map.vertex_uv.rows() != mesh.vertices().rows())
+    throw InvalidInputError("uv grid: the uv map has " + std::to_string(map.vertex_uv.rows()) +
+                            " vertices but the mesh has " + std::to_string(mesh.vertices().rows()));
+  auto data = std::make_shared<GridData>(mesh, map);
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    if (!data->uv.usable[f]) continue;
+    for (const Eigen::Vector2d& q : data->uv.corner_uv[f]) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  }
+  if (!lo.allFinite()) throw InvalidInputError("uv grid: the uv map has no usable face (see its warnings)");
+  data->face_normals.resize(mesh.num_faces());
+  for (int f = 0; f < mesh.num_faces(); ++f) data->face_normals[f] = normal_sign * mesh.face_normal(f);
+  data->locator.emplace(data->uv, lo, hi);
+
+  Impl& g = *impl_;
+  g.du = du;
+  g.dv = dv;
+  g.uv_min = lo;
+  const double positions = std::ceil((hi.x() - lo.x()) / du) * std::ceil((hi.y() - lo.y()) / dv);
+  if (positions > kMaxPositions)
+    throw InvalidInputError("uv grid: cells of " + std::to_string(du) + " x " + std::to_string(dv) +
+                            " m give " + std::to_string(positions) + " grid positions: choose larger cells");
+  g.num_u = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / du)));
+  g.num_v = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / dv)));
+  g.index.assign(static_cast<std::size_t>(g.num_u) * g.num_v, -1);
+  for (int j = 0; j < g.num_u; ++j)
+    for (int k = 0; k < g.num_v; ++k) {
+      const Eigen::Vector2d centre = lo + Eigen::Vector2d((j + 0.5) * du, (k + 0.5) * dv);
+      const auto hit = data->locator->locate(centre);
+      if (!hit) continue;
+      const auto [f, w] = *hit;
+      UvCell cell;
+      cell.j = j;
+      cell.k = k;
+      cell.uv = centre;
+      cell.face = f;
+      for (int c = 0; c < 3; ++c) cell.point += w[c] * Eigen::Vector3d(data->vertices.row(data->faces(f, c)));
+      cell.normal = data->face_normals[f];
+      g.index[static_cast<std::size_t>(j) * g.num_v + k] = static_cast<int>(g.cells.size());
+      g.cells.push_back(cell);
+    }
+  g.boundary = boundary_loops(data->faces, data->uv, data->map.vertex_uv);
+  g.data = std::move(data);
+  g.link_seam();
+}
+
+void UvGrid::Impl::link_seam() {
+  seam_next.assign(cells.size(), -1);
+  seam_prev.assign(cells.size(), -1);
+  const UvMap& map = data->map;
+  if (map.type != SurfaceType::SoR || map.vertex_u_period.size() == 0) return;
+  const Eigen::Isometry3d to_sf = map.frame.inverse();
+  for (int k = 0; k < num_v; ++k) {
+    int first = -1, last = -1;
+    for (int j = 0; j < num_u && first < 0; ++j) first = at(j, k);
+    for (int j = num_u - 1; j >= 0 && last < 0; --j) last = at(j, k);
+    if (first < 0 || first == last) continue;
+    // The row closes around the axis when the step from its last cell round to its first one is no
+    // longer than two cells (the circle's length is rarely a whole number of cells).
+    const double r = (to_sf * cells[last].point).head<2>().norm();
+    const double period = 2.0 * 3.14159265358979323846 * r;
+    if (cells[first].uv.x() + period - cells[last].uv.x() <= 2.0 * du) {
+      seam_next[last] = first;
+      seam_prev[first] = last;
+    }
+  }
+}
+
+UvGrid::~UvGrid() = default;
+UvGrid::UvGrid(const UvGrid& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
+UvGrid& UvGrid::operator=(const UvGrid& other) {
+  if (this != &other) impl_ = std::make_unique<Impl>(*other.impl_);
+  return *this;
+}
+UvGrid::UvGrid(UvGrid&&) noexcept = default;
+UvGrid& UvGrid::operator=(UvGrid&&) noexcept = default;
+
+double UvGrid::du() const { return impl_->du; }
+double UvGrid::dv() const { return impl_->dv; }
+const Eigen::Vector2d& UvGrid::uv_min() const { return impl_->uv_min; }
+int UvGrid::num_u() const { return impl_->num_u; }
+int UvGrid::num_v() const { return impl_->num_v; }
+int UvGrid::size() const { return static_cast<int>(impl_->cells.size()); }
+const std::vector<UvCell>& UvGrid::cells() const { return impl_->cells; }
+
+const UvCell& UvGrid::cell(int index) const {
+  if (index < 0 || index >= size())
+    throw InvalidInputError("uv grid: cell index " + std::to_string(index) + " outside [0, " + std::to_string(size()) + ")");
+  return impl_->cells[index];
+}
+
+int UvGrid::index(int j, int k) const { return impl_->at(j, k); }
+
+int UvGrid::cell_at(const Eigen::Vector2d& uv) const {
+  const Eigen::Vector2d g = (uv - impl_->uv_min).cwiseQuotient(Eigen::Vector2d(impl_->du, impl_->dv));
+  if (!(g.x() >= 0.0 && g.y() >= 0.0)) return -1;
+  return impl_->at(static_cast<int>(std::min(g.x(), 1e9)), static_cast<int>(std::min(g.y(), 1e9)));
+}
+
+std::vector<int> UvGrid::neighbours(int index, bool eight) const {
+  const UvCell& c = cell(index);
+  const Impl& g = *impl_;
+  std::vector<int> out;
+  const auto add = [&](int n) {
+    if (n >= 0 && n != index && std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
+  };
+  const auto across_seam = [&](int n, int dk) {  // the cell across the seam, dk rows away
+    if (n < 0) return -1;
+    if (dk == 0) return n;
+    const int k = g.cells[n].k + dk;
+    return g.at(g.cells[n].j, k) >= 0 ? g.at(g.cells[n].j, k) : -1;
+  };
+  for (int dj = -1; dj <= 1; ++dj)
+    for (int dk = -1; dk <= 1; ++dk) {
+      if ((dj == 0 && dk == 0) || (!eight && dj != 0 && dk != 0)) continue;
+      const int direct = g.at(c.j + dj, c.k + dk);
+      if (direct >= 0)
+        add(direct);
+      else if (dj == 1)
+        add(across_seam(g.seam_next[index], dk));
+      else if (dj == -1)
+        add(across_seam(g.seam_prev[index], dk));
+    }
+  return out;
+}
+
+const std::vector<std::vector<Eigen::Vector2d>>& UvGrid::boundary() const { return impl_->boundary; }
+
+std::optional<SurfacePoint> UvGrid::surface_at(const Eigen::Vector2d& uv) const {
+  const GridData& d = *impl_->data;
+  const auto hit = d.locator->locate(uv);
+  if (!hit) return std::nullopt;
+  SurfacePoint p;
+  p.face = hit->first;
+  p.barycentric = hit->second;
+  for (int c = 0; c < 3; ++c) p.point += p.barycentric[c] * Eigen::Vector3d(d.vertices.row(d.faces(p.face, c)));
+  return p;
+}
+
+Eigen::Vector2d UvGrid::uv_of(int face, const Eigen::Vector3d& barycentric) const {
+  const GridData& d = *impl_->data;
+  if (face < 0 || face >= static_cast<int>(d.faces.rows()))
+    throw InvalidInputError("uv_of: face " + std::to_string(face) + " outside [0, " + std::to_string(d.faces.rows()) + ")");
+  const auto& q = d.uv.corner_uv[face];
+  return barycentric[0] * q[0] + barycentric[1] * q[1] + barycentric[2] * q[2];
+}
+
+const UvMap& UvGrid::uv_map() const { return impl_->data->map; }
+
+}  // namespace freecover

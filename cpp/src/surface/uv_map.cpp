@@ -1,0 +1,397 @@
+// Paper Section III-C: per-vertex (u, v) for SoT, SoR and SoTR.
+//
+// Everything is computed in S_f coordinates (x, y, z), so a rigid motion of mesh and S_f together
+// changes nothing. The three types, in the conventions of INTERFACES.md:
+//
+//   SoT   u = z (eq. 1); v = arc length along the section z = z_c (eqs. 2-3).
+//   SoR   u = r phi with r the distance from the z axis and phi in [0, 2 pi) counter-clockwise from
+//         +x (eq. 4); v = arc length along the half-plane section phi = phi_c (eqs. 5-6).
+//   SoTR  u = signed arc length along the horizontal section z = z_c from C_0 (the plane y = 0),
+//         positive toward +y (eqs. 7-8: consecutive sections are joined point to point at equal z),
+//         in closed form from the point's foot on U (see guide_curve.hpp);
+//         v = arc length along the vertical plane P through the point, perpendicular to U at the
+//         foot of the point on U (eqs. 9-10).
+//
+// v = 0 rule: on C_0 it is the end nearer the origin of S_f; on every other section C_i it is the
+// end on the same boundary side. That side is "behind" along the section direction
+// +/-(normal x plane normal), a direction that the mesh's consistent winding carries from C_0 to
+// every section, so neighbouring sections never flip.
+//
+// Cell shapes on a SoR: u = r phi is the arc length along the circle of radius r at each height, so
+// a step du along u is du long on the surface everywhere, and the map preserves area (the Jacobian
+// determinant is 1). But a line u = const is not a meridian: it sits at phi = u / r(v), leaning as
+// r changes. A step dv along v at fixed u is therefore dv * sqrt(1 + (phi dr/dv)^2) long on the
+// surface, and the cells are sheared parallelograms of area du dv whose shear grows with phi and
+// with the slope dr/dv of the profile. On a vase this is strongest near the neck and the foot, where
+// the profile turns toward the axis (|dr/dv| near 1), and at large phi; at the top and bottom of a
+// closed vase r -> 0, each row holds only 2 pi r / du cells and the domain narrows to the axis
+// point. On a cylinder (dr/dv = 0) the cells are exact squares. The same shear appears on a SoTR
+// after a rounded corner when the profile leans (u then depends on the offset from U).
+#include "freecover/surface/uv_map.hpp"
+
+#include "freecover/error.hpp"
+#include "surface/guide_curve.hpp"
+#include "surface/mesh_topology.hpp"
+#include "surface/section_arc_length.hpp"
+#include "surface/sections.hpp"
+#include "surface/uv_faces.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <optional>
+#include <utility>
+
+namespace freecover {
+
+using namespace surface_detail;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// Above this fraction of the surface area unmapped, folded or collapsed, the grid would be garbage
+// over a large part of the surface: refuse. Below it, a fitting type and frame can still show a few
+// bad faces (slivers at the boundary, faces at the axis of a SoR), which are left out and reported.
+constexpr double kMaxBadAreaFraction = 0.10;
+// A C_0 shorter than this fraction of the longest section C_i is not a representative curve C.
+constexpr double kShortC0Fraction = 0.5;
+// Mean deviation of the face normals from the planes that contain the sweep direction, above which
+// the surface does not look like the type about this frame.
+constexpr double kMaxMeanDeviationDeg = 10.0;
+// The uv maps preserve area on a surface of their type; a larger mismatch means a wrong type or axis.
+constexpr double kMaxAreaMismatch = 0.10;
+
+std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
+  char text[512];
+  std::snprintf(text, sizeof text, fmt, a, b, c);
+  return text;
+}
+
+void check_frame(const Eigen::Isometry3d& frame) {
+  const Eigen::Matrix3d r = frame.linear();
+  if (!frame.matrix().allFinite()) throw InvalidInputError("surface frame S_f has non-finite entries");
+  if ((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() > 1e-6 || r.determinant() < 0.0)
+    throw InvalidInputError("surface frame S_f: its rotation part is not a rotation matrix");
+}
+
+Vertices in_frame(const Vertices& vertices, const Eigen::Isometry3d& frame) {
+  const Eigen::Isometry3d to_sf = frame.inverse();
+  Vertices out(vertices.rows(), 3);
+  for (Eigen::Index v = 0; v < vertices.rows(); ++v)
+    out.row(v) = (to_sf * Eigen::Vector3d(vertices.row(v))).transpose();
+  return out;
+}
+
+double diagonal(const Vertices& v) { return (v.colwise().maxCoeff() - v.colwise().minCoeff()).norm(); }
+
+const Polyline* longest(const std::vector<Polyline>& pieces) {
+  const Polyline* best = nullptr;
+  for (const Polyline& p : pieces)
+    if (p.length() > 0.0 && (!best || p.length() > best->length())) best = &p;
+  return best;
+}
+
+const Polyline* nearest_to_origin(const std::vector<Polyline>& pieces) {
+  const Polyline* best = nullptr;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (const Polyline& p : pieces) {
+    const double d = distance_to(p, Eigen::Vector3d::Zero());
+    if (p.length() > 0.0 && d < best_distance) {
+      best = &p;
+      best_distance = d;
+    }
+  }
+  return best;
+}
+
+/// Curve C_0 in S_f coordinates, v = 0 first; nullopt when the section misses the mesh.
+std::optional<Polyline> c0_in_frame(const Vertices& v, const Faces& f, SurfaceType type) {
+  const double tol = 1e-9 * diagonal(v);
+  std::vector<Polyline> pieces;
+  const Polyline* chosen = nullptr;
+  switch (type) {
+    case SurfaceType::SoT:
+      pieces = plane_section(v, f, Eigen::Vector3d::UnitZ(), 0.0, tol);
+      chosen = longest(pieces);
+      break;
+    case SurfaceType::SoR:
+      pieces = clip_to_half_space(plane_section(v, f, Eigen::Vector3d::UnitY(), 0.0, tol), Eigen::Vector3d::UnitX());
+      chosen = longest(pieces);
+      break;
+    case SurfaceType::SoTR:
+      pieces = plane_section(v, f, Eigen::Vector3d::UnitY(), 0.0, tol);
+      chosen = nearest_to_origin(pieces);  // p_0, the origin, lies on C_0
+      break;
+  }
+  if (!chosen) return std::nullopt;
+  Polyline c0 = *chosen;
+  start_near(c0, Eigen::Vector3d::Zero());
+  return c0;
+}
+
+/// Curve U of a SoTR in S_f coordinates, ordered so that it runs toward +y where it passes nearest
+/// to the origin (p_0).
+std::optional<Polyline> guide_in_frame(const Vertices& v, const Faces& f) {
+  const std::vector<Polyline> pieces = plane_section(v, f, Eigen::Vector3d::UnitZ(), 0.0, 1e-9 * diagonal(v));
+  const Polyline* chosen = nearest_to_origin(pieces);
+  if (!chosen) return std::nullopt;
+  Polyline u = *chosen;
+  std::size_t nearest = 0;
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i + 1 < u.points.size(); ++i) {
+    const double d = distance_to(Polyline{{u.points[i], u.points[i + 1]}, {0}, false}, Eigen::Vector3d::Zero());
+    if (d < best) {
+      best = d;
+      nearest = i;
+    }
+  }
+  if ((u.points[nearest + 1] - u.points[nearest]).y() < 0.0) {
+    std::reverse(u.points.begin(), u.points.end());
+    std::reverse(u.faces.begin(), u.faces.end());
+  }
+  return u;
+}
+
+std::string extent_hint(const Vertices& v) {
+  const Eigen::RowVector3d lo = v.colwise().minCoeff();
+  const Eigen::RowVector3d hi = v.colwise().maxCoeff();
+  char text[256];
+  std::snprintf(text, sizeof text, "the part spans x [%.3f, %.3f], y [%.3f, %.3f], z [%.3f, %.3f] m in S_f coordinates",
+                lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z());
+  return text;
+}
+
+const char* c0_plane_name(SurfaceType type) {
+  switch (type) {
+    case SurfaceType::SoT: return "the xy-plane of S_f";
+    case SurfaceType::SoR: return "the half-plane phi = 0 of S_f (y = 0, x > 0)";
+    case SurfaceType::SoTR: return "the xz-plane of S_f";
+  }
+  return "";
+}
+
+/// +1 or -1: the section direction (normal x plane normal) that leaves C_0's front end into the curve.
+int direction_from_front(const Polyline& c0, const MeshTopology& topology, const Eigen::Vector3d& plane_normal) {
+  for (std::size_t i = 0; i + 1 < c0.points.size(); ++i) {
+    const Eigen::Vector3d step = c0.points[i + 1] - c0.points[i];
+    if (step.norm() == 0.0) continue;
+    return topology.face_normal(c0.faces[i]).cross(plane_normal).dot(step) >= 0.0 ? 1 : -1;
+  }
+  return 1;
+}
+
+struct FrameMesh {
+  FrameMesh(Vertices local, const Faces& f)
+      : vertices(std::move(local)), faces(f), topology(vertices, faces), tolerance(1e-9 * diagonal(vertices)) {}
+  Vertices vertices;  // in S_f coordinates
+  const Faces& faces;
+  MeshTopology topology;
+  double tolerance;  // metres: a vertex this near to a plane lies in it
+};
+
+/// SoR: the half-plane through the axis and each vertex; its normal is the sweep direction phi-hat.
+SectionPlanes rotation_planes(const FrameMesh& m) {
+  SectionPlanes planes;
+  planes.half_planes = true;
+  planes.normal.resize(m.vertices.rows());
+  for (Eigen::Index v = 0; v < m.vertices.rows(); ++v) {
+    const Eigen::Vector3d p = m.vertices.row(v);
+    const double r = p.head<2>().norm();
+    planes.normal[v] = r > m.tolerance ? Eigen::Vector3d(-p.y() / r, p.x() / r, 0.0) : Eigen::Vector3d::Zero();
+  }
+  return planes;
+}
+
+SectionPlanes uniform_planes(const FrameMesh& m, const Eigen::Vector3d& normal) {
+  SectionPlanes planes;
+  planes.normal.assign(m.vertices.rows(), normal);
+  return planes;
+}
+
+/// SoTR: the plane P through each vertex; and u, the arc length along its level curve from C_0.
+SectionPlanes guide_planes(const FrameMesh& m, const GuideCurve& guide, UvMap& map) {
+  SectionPlanes planes;
+  planes.normal.resize(m.vertices.rows());
+  for (Eigen::Index v = 0; v < m.vertices.rows(); ++v) {
+    const GuideFoot foot = guide.foot(m.vertices.row(v));
+    planes.normal[v] = foot.plane_normal;
+    map.vertex_uv(v, 0) = foot.u;
+  }
+  return planes;
+}
+
+/// Arc length from the v = 0 end of every section, oriented by C_0.
+ArcLengths v_from_start(const FrameMesh& m, const SectionPlanes& planes, const Polyline& c0,
+                        const Eigen::Vector3d& c0_plane_normal) {
+  const int direction = direction_from_front(c0, m.topology, c0_plane_normal);
+  SectionArcLength arc(m.vertices, m.faces, m.topology, planes, m.tolerance);
+  std::vector<int> axis_starts;  // a SoR whose C_0 starts on the axis (a closed bottom, an apex)
+  for (Eigen::Index v = 0; v < m.vertices.rows(); ++v)
+    if (planes.normal[v].isZero() && (Eigen::Vector3d(m.vertices.row(v)) - c0.points.front()).norm() <= m.tolerance * 1e3)
+      axis_starts.push_back(static_cast<int>(v));
+  return arc.from_boundary(direction, axis_starts);
+}
+
+/// u = r phi, phi in [0, 2 pi); a vertex within the tolerance of the half-plane phi = 0 gets phi = 0.
+void rotation_u(const FrameMesh& m, UvMap& map) {
+  map.vertex_u_period.resize(m.vertices.rows());
+  for (Eigen::Index v = 0; v < m.vertices.rows(); ++v) {
+    const Eigen::Vector3d p = m.vertices.row(v);
+    const double r = p.head<2>().norm();
+    double phi = std::atan2(p.y(), p.x());
+    if (phi < 0.0) phi = (p.x() > 0.0 && -p.y() <= m.tolerance) ? 0.0 : phi + 2.0 * kPi;
+    map.vertex_uv(v, 0) = r > m.tolerance ? r * phi : 0.0;
+    map.vertex_u_period[v] = r > m.tolerance ? 2.0 * kPi * r : 0.0;
+  }
+}
+
+void add_warning_if(bool condition, UvMap& map, const std::string& text) {
+  if (condition) map.warnings.push_back(text);
+}
+
+/// Area-weighted mean angle, degrees, between the face normals and the planes containing the sweep
+/// direction: 0 on a surface of the type.
+double mean_normal_deviation_deg(const FrameMesh& m, const SectionPlanes& sweep) {
+  double weighted = 0.0, total = 0.0;
+  for (int f = 0; f < static_cast<int>(m.faces.rows()); ++f) {
+    Eigen::Vector3d direction = Eigen::Vector3d::Zero();
+    for (int c = 0; c < 3; ++c) direction += sweep.normal[m.faces(f, c)];
+    if (direction.norm() == 0.0) continue;
+    const double s = std::min(1.0, std::abs(m.topology.face_normal(f).dot(direction.normalized())));
+    weighted += m.topology.face_area(f) * std::asin(s);
+    total += m.topology.face_area(f);
+  }
+  return total > 0.0 ? weighted / total * 180.0 / kPi : 0.0;
+}
+
+void diagnose(const FrameMesh& m, const SectionPlanes& sweep, const ArcLengths& v_arc, UvMap& map) {
+  const char* type = to_string(map.type);
+  const int num_vertices = static_cast<int>(m.vertices.rows());
+  const UvFaces uv = classify_uv_faces(m.vertices, m.faces, map.vertex_uv, map.vertex_u_period);
+  double area = 0.0;
+  for (int f = 0; f < static_cast<int>(m.faces.rows()); ++f) area += m.topology.face_area(f);
+
+  int unreached = 0;
+  for (int v = 0; v < num_vertices; ++v) unreached += !map.vertex_uv.row(v).allFinite();
+  if (unreached == num_vertices)
+    throw InvalidInputError(std::string(type) + ": no section C_i has a start end reachable from curve C_0 (closed "
+                            "sections, as on a tube, are not supported): check the surface type and S_f");
+  const double bad_fraction = uv.unusable_area / area;
+  const std::string bad_summary =
+      format("%.0f unmapped, %.0f folded, %.0f collapsed", uv.unmapped, uv.folded, uv.collapsed) +
+      format(" faces (%.1f%% of the area", 100.0 * bad_fraction) +
+      (uv.first_bad >= 0 ? ", e.g. face " + std::to_string(uv.first_bad) + ")" : ")");
+  if (bad_fraction > kMaxBadAreaFraction)
+    throw InvalidInputError(std::string(type) + " uv map does not fit this mesh and S_f: " + bad_summary +
+                            "; uv folds mean the sections cross each other: check the surface type and that the S_f z "
+                            "axis lies along the axis A");
+  add_warning_if(uv.unmapped + uv.folded + uv.collapsed > 0, map, bad_summary + " are left out of the uv domain");
+  add_warning_if(unreached > 0, map,
+                 format("%.0f vertices lie on sections that do not reach the start side of C_0 (uv = NaN)", unreached));
+  const int extrapolated = v_arc.extrapolated;
+  add_warning_if(extrapolated > num_vertices / 100, map,
+                 format("%.0f vertices got their arc length by extrapolation from a neighbour (no face fed them)",
+                        extrapolated));
+
+  const double c0_length = map.c0.length();
+  double longest_section = 0.0;
+  for (int v = 0; v < num_vertices; ++v)
+    if (std::isfinite(map.vertex_uv(v, 1))) longest_section = std::max(longest_section, map.vertex_uv(v, 1));
+  add_warning_if(c0_length < kShortC0Fraction * longest_section, map,
+                 format("curve C_0 is %.1f mm long while the sections C_i reach %.1f mm: C_0 is not a representative "
+                        "curve C; check that the S_f z axis lies along the axis A",
+                        1e3 * c0_length, 1e3 * longest_section));
+  const double deviation = mean_normal_deviation_deg(m, sweep);
+  add_warning_if(deviation > kMaxMeanDeviationDeg, map,
+                 std::string("the surface does not look like a ") + type +
+                     format(" about this S_f: face normals lean %.1f deg on average (area-weighted) out of the "
+                            "planes that contain the sweep direction (0 for a perfect fit)",
+                            deviation));
+  const double ratio = uv.uv_area / (area - uv.unusable_area);
+  add_warning_if(std::abs(ratio - 1.0) > kMaxAreaMismatch, map,
+                 format("the uv domain has %.0f%% of the surface's area (the map should preserve area): the surface is "
+                        "stretched in uv; check the surface type and S_f",
+                        100.0 * ratio));
+}
+
+}  // namespace
+
+SurfaceType surface_type_from_string(const std::string& name) {
+  if (name == "SoT") return SurfaceType::SoT;
+  if (name == "SoR") return SurfaceType::SoR;
+  if (name == "SoTR") return SurfaceType::SoTR;
+  throw InvalidInputError("unknown surface type '" + name + "' (expected SoT, SoR or SoTR)");
+}
+
+const char* to_string(SurfaceType type) {
+  switch (type) {
+    case SurfaceType::SoT: return "SoT";
+    case SurfaceType::SoR: return "SoR";
+    case SurfaceType::SoTR: return "SoTR";
+  }
+  return "?";
+}
+
+double Curve::length() const {
+  double total = 0.0;
+  for (std::size_t i = 1; i < points.size(); ++i) total += (points[i] - points[i - 1]).norm();
+  return total;
+}
+
+Curve curve_c0(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d& frame) {
+  check_frame(frame);
+  const std::optional<Polyline> c0 = c0_in_frame(in_frame(mesh.vertices(), frame), mesh.faces(), type);
+  Curve curve;
+  if (c0)
+    for (const Eigen::Vector3d& p : c0->points) curve.points.push_back(frame * p);
+  return curve;
+}
+
+UvMap build_uv_map(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d& frame) {
+  check_frame(frame);
+  const FrameMesh m(in_frame(mesh.vertices(), frame), mesh.faces());
+
+  const std::optional<Polyline> c0 = c0_in_frame(m.vertices, m.faces, type);
+  if (!c0)
+    throw InvalidInputError(std::string(to_string(type)) + ": curve C_0, the section of the mesh by " +
+                            c0_plane_name(type) + ", misses the mesh; " + extent_hint(m.vertices) +
+                            ": move or turn S_f so that this plane cuts the part");
+
+  UvMap map;
+  map.type = type;
+  map.frame = frame;
+  map.vertex_uv.resize(m.vertices.rows(), 2);
+  for (const Eigen::Vector3d& p : c0->points) map.c0.points.push_back(frame * p);
+
+  SectionPlanes sweep;  // the planes of the v sections; their normals are the sweep direction
+  ArcLengths v_arc;
+  switch (type) {
+    case SurfaceType::SoT: {
+      sweep = uniform_planes(m, Eigen::Vector3d::UnitZ());
+      v_arc = v_from_start(m, sweep, *c0, Eigen::Vector3d::UnitZ());
+      map.vertex_uv.col(0) = m.vertices.col(2);
+      break;
+    }
+    case SurfaceType::SoR: {
+      sweep = rotation_planes(m);
+      v_arc = v_from_start(m, sweep, *c0, Eigen::Vector3d::UnitY());
+      rotation_u(m, map);
+      break;
+    }
+    case SurfaceType::SoTR: {
+      const std::optional<Polyline> u = guide_in_frame(m.vertices, m.faces);
+      if (!u)
+        throw InvalidInputError("SoTR: curve U, the section of the mesh by the xy-plane of S_f, misses the mesh; " +
+                                extent_hint(m.vertices) + ": move S_f so that its xy-plane cuts the part");
+      sweep = guide_planes(m, GuideCurve(*u), map);
+      v_arc = v_from_start(m, sweep, *c0, Eigen::Vector3d::UnitY());
+      break;
+    }
+  }
+  for (Eigen::Index v = 0; v < m.vertices.rows(); ++v) map.vertex_uv(v, 1) = v_arc.value[v];
+  diagnose(m, sweep, v_arc, map);
+  return map;
+}
+
+}  // namespace freecover

@@ -1,0 +1,217 @@
+#pragma once
+// Analytic test surfaces for the uv map and the grid (reusable by other areas' tests): each comes
+// as an irregular triangle mesh (a grid in its parameter domain whose interior vertices are jittered
+// along the surface by a seeded generator), the analytic arc-length (u, v) of every vertex, the
+// inverse map (u, v) -> point, and the S_f frame that INTERFACES.md prescribes.
+#include <freecover/geometry/mesh.hpp>
+#include <freecover/surface/uv_map.hpp>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace freecover::testing {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// Arc length of a planar curve tabulated finely, with its inverse (linear interpolation).
+class ArcTable {
+ public:
+  /// `speed(x)` = |dC/dx| on [x0, x1].
+  ArcTable(const std::function<double(double)>& speed, double x0, double x1, int samples = 20000) {
+    x_.resize(samples + 1);
+    s_.resize(samples + 1);
+    const double h = (x1 - x0) / samples;
+    s_[0] = 0.0;
+    for (int i = 0; i <= samples; ++i) x_[i] = x0 + i * h;
+    for (int i = 1; i <= samples; ++i)  // Simpson on each sample interval
+      s_[i] = s_[i - 1] + h / 6.0 * (speed(x_[i - 1]) + 4.0 * speed(x_[i - 1] + 0.5 * h) + speed(x_[i]));
+  }
+  double s_at(double x) const { return lookup(x_, s_, x); }
+  double x_at(double s) const { return lookup(s_, x_, s); }
+  double total() const { return s_.back(); }
+
+ private:
+  static double lookup(const std::vector<double>& from, const std::vector<double>& to, double q) {
+    const auto it = std::upper_bound(from.begin(), from.end(), q);
+    const std::size_t i = std::clamp<std::size_t>(it - from.begin(), 1, from.size() - 1);
+    const double t = (q - from[i - 1]) / (from[i] - from[i - 1]);
+    return to[i - 1] + t * (to[i] - to[i - 1]);
+  }
+  std::vector<double> x_, s_;
+};
+
+struct AnalyticSurface {
+  std::string name;
+  SurfaceType type = SurfaceType::SoT;
+  Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();  ///< S_f in mesh coordinates
+  Vertices vertices;
+  Faces faces;
+  Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> uv;  ///< analytic (u, v) per vertex, m
+  std::function<Eigen::Vector3d(double u, double v)> point_at;   ///< analytic inverse, mesh frame
+};
+
+/// Meshes p(s, t) over [0, 1]^2 with ns x nt cells; interior vertices move by up to `jitter` cells
+/// in (s, t) (seeded), so the triangulation is irregular but every vertex lies on the surface.
+/// With periodic_s the s = 1 column is the s = 0 column (a closed surface of rotation).
+template <class Param>
+void mesh_parameter_grid(AnalyticSurface& out, int ns, int nt, double jitter, unsigned seed, bool periodic_s,
+                         Param&& surface_point /* (s, t) -> (point, (u, v)) */) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> offset(-jitter, jitter);
+  const int columns = periodic_s ? ns : ns + 1;
+  out.vertices.resize(columns * (nt + 1), 3);
+  out.uv.resize(columns * (nt + 1), 2);
+  const auto id = [&](int i, int k) { return (periodic_s ? i % ns : i) * (nt + 1) + k; };
+  for (int i = 0; i < columns; ++i)
+    for (int k = 0; k <= nt; ++k) {
+      double s = double(i) / ns, t = double(k) / nt;
+      const bool interior_s = periodic_s || (i > 0 && i < ns);
+      if (interior_s && k > 0 && k < nt) {
+        s += offset(rng) / ns;
+        t += offset(rng) / nt;
+      }
+      const auto [p, uv] = surface_point(s, t);
+      out.vertices.row(id(i, k)) = p.transpose();
+      out.uv.row(id(i, k)) = uv.transpose();
+    }
+  out.faces.resize(2 * ns * nt, 3);
+  int f = 0;
+  for (int i = 0; i < ns; ++i)
+    for (int k = 0; k < nt; ++k) {
+      const int a = id(i, k), b = id(i + 1, k), c = id(i + 1, k + 1), d = id(i, k + 1);
+      if ((i + k) % 2 == 0) {
+        out.faces.row(f++) << a, b, c;
+        out.faces.row(f++) << a, c, d;
+      } else {
+        out.faces.row(f++) << a, b, d;
+        out.faces.row(f++) << b, c, d;
+      }
+    }
+}
+
+/// SoT: a wall y = A sin(2 pi x / lambda), x in [0, length], extruded along z to `height`.
+inline AnalyticSurface extruded_sine(int ns = 60, int nt = 25, unsigned seed = 1) {
+  const double length = 0.8, height = 0.5, amplitude = 0.04, k = 2.0 * kPi / 0.5;
+  const auto arc = std::make_shared<ArcTable>(
+      [=](double x) { return std::hypot(1.0, amplitude * k * std::cos(k * x)); }, 0.0, length);
+  AnalyticSurface out;
+  out.name = "extruded_sine";
+  out.type = SurfaceType::SoT;
+  mesh_parameter_grid(out, ns, nt, 0.3, seed, false, [&](double s, double t) {
+    const double x = s * length, z = t * height;
+    return std::make_pair(Eigen::Vector3d(x, amplitude * std::sin(k * x), z), Eigen::Vector2d(z, arc->s_at(x)));
+  });
+  out.point_at = [=](double u, double v) {
+    const double x = arc->x_at(v);
+    return Eigen::Vector3d(x, amplitude * std::sin(k * x), u);
+  };
+  return out;
+}
+
+/// SoR: a surface of rotation about z with the profile (r(tau), z(tau)), tau in [0, 1], over
+/// phi in [0, phi_max] (full revolution when phi_max = 2 pi).
+inline AnalyticSurface revolved(const std::string& name, std::function<double(double)> r,
+                                std::function<double(double)> z, double phi_max, int ns, int nt, unsigned seed) {
+  const double h = 1e-6;
+  const auto arc = std::make_shared<ArcTable>(
+      [=](double tau) { return std::hypot(r(tau + h) - r(tau - h), z(tau + h) - z(tau - h)) / (2 * h); }, 0.0, 1.0);
+  const bool full = phi_max >= 2.0 * kPi - 1e-12;
+  AnalyticSurface out;
+  out.name = name;
+  out.type = SurfaceType::SoR;
+  mesh_parameter_grid(out, ns, nt, 0.3, seed, full, [&](double s, double t) {
+    const double phi = s * phi_max;
+    return std::make_pair(Eigen::Vector3d(r(t) * std::cos(phi), r(t) * std::sin(phi), z(t)),
+                          Eigen::Vector2d(r(t) * phi, arc->s_at(t)));
+  });
+  out.point_at = [=](double u, double v) {
+    const double tau = arc->x_at(v), radius = r(tau), phi = u / radius;
+    return Eigen::Vector3d(radius * std::cos(phi), radius * std::sin(phi), z(tau));
+  };
+  return out;
+}
+
+inline AnalyticSurface cylinder(double phi_max = kPi, int ns = 48, int nt = 20, unsigned seed = 2) {
+  return revolved("cylinder", [](double) { return 0.2; }, [](double t) { return 0.4 * t; }, phi_max, ns, nt, seed);
+}
+
+/// A truncated cone, radius 0.25 m at z = 0 narrowing to 0.1 m at z = 0.4 m.
+inline AnalyticSurface cone(double phi_max = kPi / 2, int ns = 40, int nt = 24, unsigned seed = 3) {
+  return revolved("cone", [](double t) { return 0.25 - 0.15 * t; }, [](double t) { return 0.4 * t; }, phi_max, ns,
+                  nt, seed);
+}
+
+/// A bell: the profile bulges and narrows (r between about 0.12 and 0.2 m) over 0.45 m of height.
+inline AnalyticSurface bell(double phi_max = kPi / 2, int ns = 40, int nt = 40, unsigned seed = 4) {
+  return revolved("bell", [](double t) { return 0.16 + 0.04 * std::sin(1.5 * kPi * t); },
+                  [](double t) { return 0.45 * t; }, phi_max, ns, nt, seed);
+}
+
+/// SoTR: an L-shaped wall. Its foot U runs from the origin along +y for 0.4 m, turns toward -x
+/// round a corner of radius 0.15 m, then runs 0.4 m along -x. The wall leans outward with height:
+/// offset w(z) = 0.3 z^2 from U along U's outer normal, up to z = 0.4 m.
+inline AnalyticSurface l_wall(int ns = 90, int nt = 20, unsigned seed = 5) {
+  const double leg1 = 0.4, radius = 0.15, leg2 = 0.4, height = 0.4, c = 0.3;
+  const double corner = radius * kPi / 2, total = leg1 + corner + leg2;
+  const auto lean = [=](double z) { return c * z * z; };
+  const auto profile = std::make_shared<ArcTable>([=](double z) { return std::hypot(1.0, 2 * c * z); }, 0.0, height);
+  // Centre line G(sigma) and outer normal N(sigma) at arc length sigma along U.
+  const auto centre = [=](double sigma, Eigen::Vector2d& normal) -> Eigen::Vector2d {
+    if (sigma <= leg1) {
+      normal = {1, 0};
+      return {0, sigma};
+    }
+    if (sigma <= leg1 + corner) {
+      const double theta = (sigma - leg1) / radius;
+      normal = {std::cos(theta), std::sin(theta)};
+      return Eigen::Vector2d(-radius, leg1) + radius * normal;
+    }
+    normal = {0, 1};
+    return {-radius - (sigma - leg1 - corner), leg1 + radius};
+  };
+  // u along the level z: the corner is run at radius (radius + w).
+  const auto u_of = [=](double sigma, double w) {
+    if (sigma <= leg1) return sigma;
+    if (sigma <= leg1 + corner) return leg1 + (radius + w) * (sigma - leg1) / radius;
+    return leg1 + (radius + w) * kPi / 2 + (sigma - leg1 - corner);
+  };
+  const auto sigma_of = [=](double u, double w) {
+    if (u <= leg1) return u;
+    if (u <= leg1 + (radius + w) * kPi / 2) return leg1 + radius * (u - leg1) / (radius + w);
+    return leg1 + corner + (u - leg1 - (radius + w) * kPi / 2);
+  };
+  AnalyticSurface out;
+  out.name = "l_wall";
+  out.type = SurfaceType::SoTR;
+  mesh_parameter_grid(out, ns, nt, 0.3, seed, false, [&](double s, double t) {
+    const double sigma = s * total, z = t * height, w = lean(z);
+    Eigen::Vector2d n;
+    const Eigen::Vector2d g = centre(sigma, n) + w * n;
+    return std::make_pair(Eigen::Vector3d(g.x(), g.y(), z), Eigen::Vector2d(u_of(sigma, w), profile->s_at(z)));
+  });
+  out.point_at = [=](double u, double v) {
+    const double z = profile->x_at(v), w = lean(z);
+    Eigen::Vector2d n;
+    const Eigen::Vector2d g = centre(sigma_of(u, w), n) + w * n;
+    return Eigen::Vector3d(g.x(), g.y(), z);
+  };
+  return out;
+}
+
+/// The same surface moved rigidly by `motion`: vertices, frame and inverse map together.
+inline AnalyticSurface moved(AnalyticSurface s, const Eigen::Isometry3d& motion) {
+  for (Eigen::Index v = 0; v < s.vertices.rows(); ++v)
+    s.vertices.row(v) = (motion * Eigen::Vector3d(s.vertices.row(v))).transpose();
+  s.frame = motion * s.frame;
+  const auto inner = s.point_at;
+  s.point_at = [=](double u, double v) { return Eigen::Vector3d(motion * inner(u, v)); };
+  return s;
+}
+
+}  // namespace freecover::testing
