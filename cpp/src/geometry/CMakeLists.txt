@@ -1,1 +1,1 @@
-target_sources(freecover PRIVATE)
+target_sources(freecover PRIVATE mesh.cpp mesh_index.cpp)

@@ -19,11 +19,11 @@ struct SurfacePoint {
 };
 
 /// Immutable index over a triangle mesh. Build once, query from many threads:
-/// queries are const, allocation-free and thread-safe.
+/// queries are const, allocation-free and thread-safe. A moved-from index may only be destroyed or assigned to.
 class MeshIndex {
  public:
   /// Validates (validate_mesh) and copies the mesh, then builds the tree. Throws MeshError.
-  MeshIndex(const Vertices& vertices, const Faces& faces);
+  MeshIndex(VerticesRef vertices, FacesRef faces);
   ~MeshIndex();
   MeshIndex(MeshIndex&&) noexcept;
   MeshIndex& operator=(MeshIndex&&) noexcept;
@@ -31,18 +31,20 @@ class MeshIndex {
   MeshIndex& operator=(const MeshIndex&) = delete;
 
   /// First face hit by the ray origin + t * direction, 0 <= t <= max_distance (direction need not be unit; t in metres along the unit direction).
+  /// Faces are hit from either side. Throws InvalidInputError for a non-finite origin, a zero or non-finite direction, or a negative max_distance.
   std::optional<SurfacePoint> first_hit(const Eigen::Vector3d& origin, const Eigen::Vector3d& direction,
                                         double max_distance = std::numeric_limits<double>::infinity()) const;
 
-  /// Closest point of the mesh to p.
+  /// Closest point of the mesh to p (mesh frame, metres). Throws InvalidInputError when p is not finite.
   SurfacePoint closest_point(const Eigen::Vector3d& p) const;
 
-  /// Barycentric weights of p (projected onto the face's plane) in face f; may lie outside [0, 1].
+  /// Barycentric weights of p (projected onto the face's plane) in face f; may lie outside [0, 1]. Throws InvalidInputError for a face out of range.
   Eigen::Vector3d barycentric(int face, const Eigen::Vector3d& p) const;
 
-  /// Unit normal of face f (winding order).
+  /// Unit normal of face f (winding order), computed once at construction. Throws InvalidInputError for a face out of range.
   const Eigen::Vector3d& face_normal(int face) const;
 
+  /// The mesh as given, metres.
   const Vertices& vertices() const;
   const Faces& faces() const;
   int num_faces() const;

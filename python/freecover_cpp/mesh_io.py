@@ -1,0 +1,254 @@
+"""Mesh loading: read a triangle mesh file through trimesh, scale it to metres and check it.
+
+Errors (``MeshError``) name the file and, where one is at fault, the face or vertex; the
+checks themselves are the C++ core's ``validate_mesh``, so Python and C++ agree on what a
+valid mesh is. Things that load but look wrong are ``MeshWarning`` warnings, also kept in
+``Mesh.warnings``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import pathlib
+import re
+import warnings as _warnings
+from typing import List, Optional
+
+import numpy as np
+import scipy.sparse
+import scipy.sparse.csgraph
+import trimesh
+
+from . import _core
+
+#: Metres per declared mesh unit.
+UNIT_SCALE = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254}
+#: File extensions load_mesh reads (lower case).
+SUPPORTED_EXTENSIONS = (".stl", ".obj", ".ply", ".off", ".glb")
+#: A part whose bounding-box diagonal lies outside this range (metres) was likely declared in the wrong units.
+PLAUSIBLE_DIAGONAL_M = (1e-3, 10.0)
+
+_INT32_MAX = np.iinfo(np.int32).max
+
+
+class MeshWarning(UserWarning):
+    """A mesh that loads but looks wrong: non-manifold edges, several parts, an implausible size."""
+
+
+@dataclasses.dataclass(eq=False)
+class Mesh:
+    """A triangle mesh in metres: ``vertices`` float64 (n, 3), ``faces`` int32 (m, 3), both C-contiguous."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    source: Optional[pathlib.Path] = None  #: the file it was read from, if any
+    units: str = "m"  #: the units the file was declared in (the arrays are always metres)
+    warnings: List[str] = dataclasses.field(default_factory=list)  #: MeshWarning messages raised on load
+
+    def __post_init__(self):
+        self.vertices = np.ascontiguousarray(self.vertices, dtype=np.float64)
+        if self.vertices.ndim != 2 or self.vertices.shape[1] != 3:
+            raise _core.InvalidInputError(f"vertices must have shape (n, 3), got {self.vertices.shape}")
+        self.faces = _faces_as_int32(np.asarray(self.faces), len(self.vertices))
+        if self.source is not None:
+            self.source = pathlib.Path(self.source)
+
+    def __repr__(self) -> str:
+        name = f"'{self.source.name}', " if self.source is not None else ""
+        noted = f", {len(self.warnings)} warning(s)" if self.warnings else ""
+        return f"Mesh({name}{len(self.vertices)} vertices, {len(self.faces)} faces, units='{self.units}'{noted})"
+
+    def transformed(self, transform) -> "Mesh":
+        """This mesh with its vertices mapped by a 4x4 affine transform (metres).
+
+        A mirroring transform (negative determinant) also reverses each face's winding, so the
+        normals keep pointing to the same side of the surface.
+        """
+        t = np.asarray(transform, dtype=np.float64)
+        if t.shape != (4, 4):
+            raise _core.InvalidInputError(f"transform must be a 4x4 matrix, got shape {t.shape}")
+        if not np.all(np.isfinite(t)):
+            raise _core.InvalidInputError("transform has non-finite entries")
+        if not np.array_equal(t[3], [0.0, 0.0, 0.0, 1.0]):
+            raise _core.InvalidInputError(f"transform must be affine (last row 0 0 0 1), got last row {t[3]}")
+        faces = self.faces[:, ::-1] if np.linalg.det(t[:3, :3]) < 0 else self.faces
+        return Mesh(self.vertices @ t[:3, :3].T + t[:3, 3], faces, self.source, self.units, list(self.warnings))
+
+
+def load_mesh(path, units: str = "m") -> Mesh:
+    """Read a triangle mesh (STL, OBJ, PLY, OFF, GLB) in the declared ``units`` (m | cm | mm | in), as metres.
+
+    A GLB scene becomes one mesh: every triangle geometry, placed by the scene graph's transforms.
+    Raises ``MeshError`` naming the file (and the face or vertex at fault); warns ``MeshWarning``.
+    """
+    path = pathlib.Path(path)
+    if units not in UNIT_SCALE:
+        raise _core.InvalidInputError(f"units must be one of {', '.join(UNIT_SCALE)}; got '{units}'")
+    vertices, faces = _read_triangles(path)
+    vertices = vertices * UNIT_SCALE[units]
+    try:
+        faces = _faces_as_int32(faces, len(vertices))
+        _core.validate_mesh(vertices, faces)
+    except _core.MeshError as e:
+        raise _core.MeshError(f"{path}: {e}") from None
+    mesh = Mesh(vertices, faces, path, units)
+    for message in _doubts(mesh):
+        mesh.warnings.append(message)
+        _warnings.warn(f"{path}: {message}", MeshWarning, stacklevel=2)
+    return mesh
+
+
+def _read_triangles(path: pathlib.Path):
+    """The file's vertices (float64, file units) and faces (integer), unchecked."""
+    if not path.exists():
+        raise _core.MeshError(f"{path}: no such file")
+    if not path.is_file():
+        raise _core.MeshError(f"{path}: not a file")
+    extension = path.suffix.lower()
+    if extension not in SUPPORTED_EXTENSIONS:
+        raise _core.MeshError(
+            f"{path}: unsupported format '{path.suffix}' (supported: {', '.join(SUPPORTED_EXTENSIONS)})"
+        )
+    try:
+        # process=False, validate=False: trimesh would otherwise merge vertices and drop bad faces;
+        # maintain_order keeps an OBJ's own vertex numbering. Both let the checks name the face at fault.
+        options = {"maintain_order": True} if extension == ".obj" else {}
+        scene = trimesh.load_scene(str(path), file_type=extension[1:], process=False, validate=False, **options)
+    except Exception as e:  # trimesh raises many types for unreadable files
+        index_problem = _first_bad_index(path, extension)
+        raise _core.MeshError(f"{path}: {index_problem or f'cannot be read as {extension} ({e})'}") from None
+    vertices, faces = _concatenate(scene)
+    if len(faces) == 0:
+        raise _core.MeshError(f"{path}: mesh is empty (no triangles: the file is empty or not a valid {extension} file)")
+    if extension == ".stl":
+        # STL stores each triangle's corners separately; equal positions are one vertex.
+        vertices, faces = _weld(vertices, faces)
+    return vertices, faces
+
+
+def _concatenate(scene: trimesh.Scene):
+    """All triangle geometry of the scene in its root frame, as one vertex and one face array."""
+    vertices, faces, count = [], [], 0
+    for node in scene.graph.nodes_geometry:
+        transform, name = scene.graph[node]
+        geometry = scene.geometry[name]
+        if not isinstance(geometry, trimesh.Trimesh):  # point clouds, paths: no surface to cover
+            continue
+        v = np.asarray(geometry.vertices, dtype=np.float64)
+        vertices.append(v @ transform[:3, :3].T + transform[:3, 3])
+        faces.append(np.asarray(geometry.faces) + count)
+        count += len(v)
+    if not vertices:
+        return np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64)
+    return np.concatenate(vertices), np.concatenate(faces)
+
+
+def _weld(vertices: np.ndarray, faces: np.ndarray):
+    """Merge exactly equal vertex positions, keeping the order of first appearance."""
+    _, first, inverse = np.unique(vertices, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first)  # unique rows in order of first appearance
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    return vertices[first[order]], rank[inverse.reshape(-1)][faces]
+
+
+def _faces_as_int32(faces: np.ndarray, num_vertices: int) -> np.ndarray:
+    """Faces as int32 (m, 3); an index too large for int32 is reported like any other out-of-range index."""
+    if faces.ndim != 2 or faces.shape[1] != 3:
+        raise _core.InvalidInputError(f"faces must have shape (m, 3), got {faces.shape}")
+    if faces.size and not np.issubdtype(faces.dtype, np.integer):
+        raise _core.InvalidInputError(f"faces must be integers, got dtype {faces.dtype}")
+    too_large = np.abs(faces.astype(np.int64)) > _INT32_MAX
+    if too_large.any():
+        face, corner = np.argwhere(too_large)[0]
+        raise _core.MeshError(
+            f"face {face} references vertex {faces[face, corner]} but the mesh has {num_vertices} vertices"
+        )
+    return np.ascontiguousarray(faces, dtype=np.int32)
+
+
+def _first_bad_index(path: pathlib.Path, extension: str) -> Optional[str]:
+    """For an OBJ or OFF file trimesh refused: the first face that references a missing vertex, if any."""
+    scanners = {".obj": _first_bad_obj_index, ".off": _first_bad_off_index}
+    if extension not in scanners:
+        return None
+    try:
+        return scanners[extension](path.read_text(errors="replace").splitlines())
+    except (OSError, ValueError, IndexError):  # not even well-formed enough to scan
+        return None
+
+
+def _first_bad_obj_index(lines: List[str]) -> Optional[str]:
+    total = sum(1 for line in lines if line.startswith("v "))
+    seen = face = 0
+    for number, line in enumerate(lines, start=1):
+        if line.startswith("v "):
+            seen += 1
+        elif line.startswith("f "):
+            for token in line.split()[1:]:
+                index = int(token.split("/")[0])
+                # Positive indices count from 1; negative ones back from the last vertex read so far.
+                if not (1 <= index <= total or -seen <= index <= -1):
+                    return f"face {face} (line {number}) references vertex {index} but the file has {total} vertices"
+            face += 1
+    return None
+
+
+def _first_bad_off_index(lines: List[str]) -> Optional[str]:
+    rows = [(number, line.split("#")[0].split()) for number, line in enumerate(lines, start=1)]
+    rows = [(number, tokens) for number, tokens in rows if tokens]
+    if not rows or not re.fullmatch(r"\w*OFF", rows[0][1][0]):
+        return None
+    header = rows[0][1][1:] or rows[1][1]  # the counts may share the OFF line
+    body = rows[1:] if rows[0][1][1:] else rows[2:]
+    num_vertices, num_faces = int(header[0]), int(header[1])
+    for face, (number, tokens) in enumerate(body[num_vertices : num_vertices + num_faces]):
+        corners = [int(t) for t in tokens[1 : 1 + int(tokens[0])]]
+        for index in corners:
+            if not 0 <= index < num_vertices:
+                return f"face {face} (line {number}) references vertex {index} but the file has {num_vertices} vertices"
+    return None
+
+
+def _doubts(mesh: Mesh) -> List[str]:
+    """Reasons to doubt a valid mesh: non-manifold edges, several connected parts, an implausible size."""
+    doubts = []
+    _, faces = _weld(mesh.vertices, mesh.faces)  # connectivity by position, whatever the file's indexing
+    edges = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    unique_edges, uses = np.unique(edges, axis=0, return_counts=True)
+    crowded = unique_edges[uses > 2]
+    if len(crowded):
+        doubts.append(
+            f"{len(crowded)} non-manifold edge(s) shared by more than 2 faces "
+            f"(first between vertices at {_position(mesh, faces, crowded[0][0])} and "
+            f"{_position(mesh, faces, crowded[0][1])})"
+        )
+    components = _count_components(faces)
+    if components > 1:
+        doubts.append(f"{components} separate connected components")
+    corners = mesh.vertices[mesh.faces].reshape(-1, 3)  # vertices no face uses do not count
+    diagonal = float(np.linalg.norm(np.ptp(corners, axis=0)))
+    low, high = PLAUSIBLE_DIAGONAL_M
+    if not low <= diagonal <= high:
+        doubts.append(
+            f"bounding-box diagonal is {diagonal:.4g} m with units='{mesh.units}', outside "
+            f"[{low:g}, {high:g}] m: are the declared units right?"
+        )
+    return doubts
+
+
+def _position(mesh: Mesh, welded_faces: np.ndarray, welded_vertex: int) -> str:
+    """Coordinates (metres) of a welded vertex, for a message."""
+    face, corner = np.argwhere(welded_faces == welded_vertex)[0]
+    return np.array2string(mesh.vertices[mesh.faces[face, corner]], precision=4)
+
+
+def _count_components(faces: np.ndarray) -> int:
+    """Number of connected components of the faces, joined through shared vertices."""
+    used, compact = np.unique(faces, return_inverse=True)
+    compact = compact.reshape(faces.shape)
+    rows = np.concatenate([compact[:, 0], compact[:, 1]])
+    cols = np.concatenate([compact[:, 1], compact[:, 2]])
+    graph = scipy.sparse.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(used), len(used)))
+    count, _ = scipy.sparse.csgraph.connected_components(graph, directed=False)
+    return int(count)
