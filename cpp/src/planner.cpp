@@ -169,6 +169,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   result.normal_sign = resolve_normal_sign(c.tool_side, mesh);
   const UvGrid grid(mesh, result.uv_map, c.du, c.dv, result.normal_sign);
   result.cells = grid.cells();
+  result.uv_boundary = grid.boundary();
   result.du = c.du;
   result.dv = c.dv;
   clock.stop("uv_grid");
@@ -177,7 +178,8 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
 
   // Stage B.
   clock.start();
-  const TaskConstraintEvaluator constraints(c.robot, c.tool, mesh, grid, result.normal_sign, c.task);
+  const TaskConstraintEvaluator constraints(c.robot, c.tool, mesh, grid, result.normal_sign, c.task,
+                                            c.feasibility.step);
   const FeasibilityChecker checker(constraints, c.robot, c.feasibility);
   result.feasibility = checker.run(c.start, -1, false, progress, cancel);
   clock.stop("feasibility");

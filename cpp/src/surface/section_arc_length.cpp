@@ -1,5 +1,6 @@
 #include "surface/section_arc_length.hpp"
 
+#include <Eigen/Geometry>  // cross()
 #include <algorithm>
 #include <cmath>
 #include <functional>

@@ -1,0 +1,488 @@
+#include "freecover/feasibility/feasibility_checker.hpp"
+
+#include "feasibility/jcell_search.hpp"
+#include "freecover/error.hpp"
+#include "freecover/robot/ik.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <optional>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <unordered_set>
+
+namespace freecover {
+
+using detail::Lattice;
+using detail::PairEnd;
+using detail::PairOutcome;
+
+const char* to_string(SearchVariant v) {
+  switch (v) {
+    case SearchVariant::Paper: return "paper";
+    case SearchVariant::PseudoInverse: return "pseudo_inverse";
+  }
+  return "unknown";
+}
+
+const char* to_string(CellStatus s) {
+  switch (s) {
+    case CellStatus::Connected: return "connected";
+    case CellStatus::Start: return "start";
+    case CellStatus::Unreached: return "unreached";
+    case CellStatus::NoIk: return "no_ik";
+    case CellStatus::Exhausted: return "exhausted";
+    case CellStatus::BudgetReached: return "budget_reached";
+  }
+  return "unknown";
+}
+
+namespace {
+
+constexpr int kProgressEveryPairs = 64;
+// With start_cell = -1, how many cells nearest to the aimed point are tried before giving up: the
+// nearest one may need a pose the IK cannot reach from q_start (e.g. a wrist at its limit).
+constexpr int kStartCandidates = 16;
+
+using ViolationCounts = std::array<std::int64_t, detail::kNumViolations>;
+
+ConstraintViolation most_frequent(const ViolationCounts& counts) {
+  int best = 0;  // None unless some violation was seen
+  for (int v = 1; v < detail::kNumViolations; ++v)
+    if (counts[v] > counts[best]) best = v;
+  return static_cast<ConstraintViolation>(best);
+}
+
+std::string format_m(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.2f", value);
+  return buffer;
+}
+
+std::string explain(CellStatus status, ConstraintViolation cause) {
+  switch (status) {
+    case CellStatus::NoIk:
+      if (cause == ConstraintViolation::Angle) return "the arm reaches it only with the tool tilted beyond max_angle";
+      if (cause == ConstraintViolation::JointLimits) return "the joint limits forbid the pose there";
+      return "the part is out of the arm's reach there";
+    case CellStatus::Exhausted:
+      return std::string("cut off: the joint-space search found no path there (most rejected J-cells: ") +
+             to_string(cause) + ")";
+    case CellStatus::BudgetReached:
+      return "the search budget ran out there (raise feasibility.max_jcells_per_pair)";
+    case CellStatus::Unreached: return "not searched";
+    case CellStatus::Connected:
+    case CellStatus::Start: break;
+  }
+  return "";
+}
+
+/// One run of Algorithm 1 with its bookkeeping; all state is local to the run.
+class FeasibilityRun {
+ public:
+  FeasibilityRun(const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options,
+                 const Eigen::VectorXd& q_start, bool keep_chains, const ProgressCallback& progress,
+                 const std::atomic<bool>* cancel)
+      : constraints_(constraints), grid_(constraints.grid()), options_(options), q_start_(q_start),
+        progress_(progress), cancel_(cancel), search_(constraints, options, q_start, keep_chains),
+        keep_chains_(keep_chains), lattice_(grid_.size()), cell_ik_ok_(grid_.size(), false), ik_q_(grid_.size()),
+        budget_hit_(grid_.size(), false), counts_(grid_.size(), ViolationCounts{}) {
+    FeasibilityResult& r = result_;
+    r.component.assign(grid_.size(), -1);
+    r.cell_q.assign(grid_.size(), Eigen::VectorXd());
+    r.status.assign(grid_.size(), CellStatus::Unreached);
+    r.cause.assign(grid_.size(), ConstraintViolation::None);
+    r.offset_tolerance = constraints.offset_tolerance();
+  }
+
+  FeasibilityResult run(int start_cell) {
+    FeasibilityResult& r = result_;
+    std::optional<Lattice> start;
+    std::string first_failure;  // the nearest candidate's, the one reported
+    const std::vector<int> candidates = start_candidates(start_cell);
+    for (int candidate : candidates) {
+      start = start_jcell(candidate);
+      if (start || first_failure.empty()) r.start_cell = candidate;
+      if (start) break;
+      if (first_failure.empty()) first_failure = start_failure_;
+    }
+    start_failure_ = start ? "" : first_failure;
+    if (!start && candidates.size() > 1)
+      start_failure_ += "the " + std::to_string(candidates.size() - 1) + " next nearest cells fail too; ";
+    if (start) {
+      r.status[r.start_cell] = CellStatus::Start;
+      grow_component(r.start_cell, *start, 0);
+      if (cancelled()) {
+        finish_cancelled();
+        return std::move(r);
+      }
+    }
+    classify_unconnected();
+    if (start) grow_cut_off_components();
+    build_regions(start.has_value());
+    count_components();
+    r.feasible = start && r.regions.empty() && r.num_components == 1;
+    if (!r.feasible) r.reason = start_failure_ + summary();
+    fill_configurations();
+    if (progress_) progress_("feasibility", 1.0);
+    return std::move(r);
+  }
+
+ private:
+  /// start_cell itself, or the kStartCandidates cells nearest to the point the tool aims at in q_start.
+  std::vector<int> start_candidates(int start_cell) const {
+    if (start_cell >= 0) return {start_cell};
+    const Eigen::Isometry3d tcp = constraints_.robot().fk(q_start_) * constraints_.tool();
+    const Eigen::Vector3d aim = tcp.translation() + constraints_.task().offset * tcp.linear().col(2);
+    std::vector<int> cells(grid_.size());
+    std::iota(cells.begin(), cells.end(), 0);
+    const std::size_t count = std::min<std::size_t>(kStartCandidates, cells.size());
+    std::partial_sort(cells.begin(), cells.begin() + count, cells.end(), [&](int a, int b) {
+      return (grid_.cell(a).point - aim).squaredNorm() < (grid_.cell(b).point - aim).squaredNorm();
+    });
+    cells.resize(count);
+    return cells;
+  }
+
+  /// IK at the cell centre: the TCP at offset d along the normal, a = -b; the roll follows the seed.
+  /// Returns the configuration when it meets the constraints and maps into the cell.
+  std::optional<Eigen::VectorXd> cell_ik(int cell, const Eigen::VectorXd& seed, ConstraintViolation& why,
+                                         std::string* ik_reason = nullptr) const {
+    const UvCell& c = grid_.cell(cell);
+    const Eigen::Isometry3d seed_tcp = constraints_.robot().fk(seed) * constraints_.tool();
+    Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d z = -c.normal;
+    Eigen::Vector3d x = seed_tcp.linear().col(0) - seed_tcp.linear().col(0).dot(z) * z;
+    if (x.norm() < 1e-6) x = z.unitOrthogonal();
+    x.normalize();
+    target.linear().col(0) = x;
+    target.linear().col(1) = z.cross(x);
+    target.linear().col(2) = z;
+    target.translation() = c.point + constraints_.task().offset * c.normal;
+
+    IkOptions ik;
+    ik.tool = constraints_.tool();
+    ik.mode = IkMode::FreeToolZ;
+    IkResult best = solve_ik(constraints_.robot(), target, seed, ik);
+    if (!best.success) {
+      // Near the edge of reach a tilted tool may still make it; half of alpha leaves eq. 14 a margin.
+      ik.mode = IkMode::ToolZCone;
+      ik.cone_angle = 0.5 * constraints_.task().max_angle;
+      best = solve_ik(constraints_.robot(), target, seed, ik);
+    }
+    if (ik_reason) *ik_reason = best.reason;
+    const ConstraintCheck check = constraints_.check(best.q);
+    if (check.ok() && check.cell == cell) return best.q;
+    why = check.ok() ? ConstraintViolation::Offset : check.violation;  // ok elsewhere: the IK fell short
+    return std::nullopt;
+  }
+
+  std::optional<Lattice> start_jcell(int cell) {
+    ConstraintViolation why = ConstraintViolation::None;
+    std::string ik_reason;
+    const std::optional<Eigen::VectorXd> q = cell_ik(cell, q_start_, why, &ik_reason);
+    const UvCell& c = grid_.cell(cell);
+    std::ostringstream where;
+    where << "start cell " << cell << " (j " << c.j << ", k " << c.k << ", centre (" << format_m(c.point.x()) << ", "
+          << format_m(c.point.y()) << ", " << format_m(c.point.z()) << ") m)";
+    if (!q) {
+      start_failure_ = "no IK at the " + where.str() + ": " + (ik_reason.empty() ? to_string(why) : ik_reason) + "; ";
+      return std::nullopt;
+    }
+    std::optional<Lattice> x = search_.snap(*q, cell);
+    if (!x)
+      start_failure_ = "the IK solution at the " + where.str() +
+                       " has no J-cell within one step that meets the constraints (offset tolerance " +
+                       format_m(1000 * constraints_.offset_tolerance()) +
+                       " mm): raise task.offset_tolerance or lower feasibility.step; ";
+    return x;
+  }
+
+  bool cancelled() const { return cancel_ != nullptr && cancel_->load(); }
+
+  void mark_reached(int cell, const Lattice& x, int component) {
+    lattice_[cell] = x;
+    result_.component[cell] = component;
+    ++reached_;
+    if (component == 0 && result_.status[cell] != CellStatus::Start) result_.status[cell] = CellStatus::Connected;
+  }
+
+  /// Algorithm 1's TREESEARCH with an explicit stack. Deviation from the paper: every neighbour of an
+  /// expanded cell is checked, also one already visited (that adds only an edge; the search descends
+  /// into unvisited ones only). The paper's "unvisited neighbours" yields a spanning tree, which a
+  /// raster pattern (consecutive waypoints are neighbouring cells) cannot follow.
+  void grow_component(int root, const Lattice& root_x, int component) {
+    struct Expansion {
+      int cell;
+      std::vector<int> neighbours;
+      std::size_t next = 0;
+    };
+    mark_reached(root, root_x, component);
+    std::vector<Expansion> stack;
+    stack.push_back({root, grid_.neighbours(root, options_.eight_neighbours)});
+    while (!stack.empty()) {
+      if (cancelled()) return;
+      Expansion& top = stack.back();
+      if (top.next == top.neighbours.size()) {
+        stack.pop_back();
+        continue;
+      }
+      const int cell = top.cell;
+      const int neighbour = top.neighbours[top.next++];
+      // A failed pair is tried again from the other side, which starts from another configuration.
+      if (edge_keys_.count(edge_key(cell, neighbour))) continue;
+      const PairOutcome outcome = search_.connect(lattice_[cell], cell, neighbour);
+      record(outcome, neighbour, component);
+      if (outcome.end != PairEnd::Reached) continue;
+      edge_keys_.insert(edge_key(cell, neighbour));
+      add_edge(cell, neighbour, outcome);
+      if (result_.component[neighbour] < 0) {
+        mark_reached(neighbour, outcome.reached, component);
+        stack.push_back({neighbour, grid_.neighbours(neighbour, options_.eight_neighbours)});
+      }
+    }
+  }
+
+  std::uint64_t edge_key(int a, int b) const {
+    return static_cast<std::uint64_t>(std::min(a, b)) * static_cast<std::uint64_t>(grid_.size()) +
+           static_cast<std::uint64_t>(std::max(a, b));
+  }
+
+  void add_edge(int from, int to, const PairOutcome& outcome) {
+    result_.edges.emplace_back(from, to);
+    if (!keep_chains_) return;
+    std::vector<Eigen::VectorXd> chain;
+    chain.reserve(outcome.chain.size());
+    for (const Lattice& x : outcome.chain) chain.push_back(search_.configuration(x));
+    result_.edge_chains.push_back(std::move(chain));
+  }
+
+  void record(const PairOutcome& outcome, int target, int component) {
+    FeasibilityResult& r = result_;
+    ++r.pairs_checked;
+    r.jcells_visited += outcome.evaluated;
+    if (outcome.end == PairEnd::Exhausted) ++r.pairs_exhausted;
+    if (outcome.end == PairEnd::BudgetReached) ++r.pairs_budget_reached;
+    if (component == 0 && outcome.end != PairEnd::Reached) {  // why the start's component did not get there
+      for (int v = 0; v < detail::kNumViolations; ++v) counts_[target][v] += outcome.violations[v];
+      if (outcome.end == PairEnd::BudgetReached) budget_hit_[target] = true;
+    }
+    if (progress_ && r.pairs_checked % kProgressEveryPairs == 0)
+      progress_("feasibility", static_cast<double>(reached_) / grid_.size());
+  }
+
+  /// For each cell, the nearest cell (in grid steps) that has a configuration, or -1.
+  std::vector<int> nearest_reached() const {
+    std::vector<int> nearest(grid_.size(), -1);
+    std::deque<int> queue;
+    for (int i = 0; i < grid_.size(); ++i)
+      if (result_.component[i] >= 0) {
+        nearest[i] = i;
+        queue.push_back(i);
+      }
+    while (!queue.empty()) {
+      const int cell = queue.front();
+      queue.pop_front();
+      for (int n : grid_.neighbours(cell, false))
+        if (nearest[n] < 0) {
+          nearest[n] = nearest[cell];
+          queue.push_back(n);
+        }
+    }
+    return nearest;
+  }
+
+  /// An independent IK at every cell outside component 0, seeded from the nearest reached cell.
+  void classify_unconnected() {
+    const std::vector<int> nearest = nearest_reached();
+    for (int cell = 0; cell < grid_.size(); ++cell) {
+      if (result_.component[cell] >= 0) continue;
+      const Eigen::VectorXd seed = nearest[cell] >= 0 ? search_.configuration(lattice_[nearest[cell]]) : q_start_;
+      ConstraintViolation why = ConstraintViolation::None;
+      if (std::optional<Eigen::VectorXd> q = cell_ik(cell, seed, why)) {
+        cell_ik_ok_[cell] = true;
+        ik_q_[cell] = *q;
+      } else {
+        counts_[cell][static_cast<int>(why)] += 1;
+      }
+    }
+  }
+
+  /// Cut-off cells that IK reaches seed further components, so a split surface shows its pieces.
+  void grow_cut_off_components() {
+    int component = 1;
+    for (int cell = 0; cell < grid_.size(); ++cell) {
+      if (!cell_ik_ok_[cell] || result_.component[cell] >= 0 || cancelled()) continue;
+      if (std::optional<Lattice> x = search_.snap(ik_q_[cell], cell)) grow_component(cell, *x, component++);
+    }
+  }
+
+  /// Groups the cells outside component 0 into 4-connected regions of one kind (no IK / cut off).
+  void build_regions(bool started) {
+    FeasibilityResult& r = result_;
+    auto no_ik = [&](int cell) { return r.component[cell] < 0 && !cell_ik_ok_[cell]; };
+    std::vector<bool> done(grid_.size(), false);
+    for (int seed = 0; seed < grid_.size(); ++seed) {
+      if (done[seed] || r.component[seed] == 0) continue;
+      UnreachableRegion region;
+      ViolationCounts counts{};
+      bool budget = false;
+      const bool kind = no_ik(seed);
+      std::vector<int> queue{seed};
+      done[seed] = true;
+      for (std::size_t i = 0; i < queue.size(); ++i) {
+        const int cell = queue[i];
+        region.cells.push_back(cell);
+        for (int v = 0; v < detail::kNumViolations; ++v) counts[v] += counts_[cell][v];
+        budget = budget || budget_hit_[cell];
+        for (int n : grid_.neighbours(cell, false))
+          if (!done[n] && r.component[n] != 0 && no_ik(n) == kind) {
+            done[n] = true;
+            queue.push_back(n);
+          }
+      }
+      region.status = kind ? CellStatus::NoIk
+                           : !started ? CellStatus::Unreached
+                                      : budget ? CellStatus::BudgetReached : CellStatus::Exhausted;
+      region.cause = most_frequent(counts);
+      describe(region);
+      for (int cell : region.cells) {
+        r.status[cell] = region.status;
+        r.cause[cell] = region.cause;
+      }
+      r.regions.push_back(std::move(region));
+    }
+    std::stable_sort(r.regions.begin(), r.regions.end(),
+                     [](const UnreachableRegion& a, const UnreachableRegion& b) { return a.cells.size() > b.cells.size(); });
+  }
+
+  void describe(UnreachableRegion& region) const {
+    region.uv_min = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    region.uv_max = -region.uv_min;
+    const Eigen::Vector2d half(0.5 * grid_.du(), 0.5 * grid_.dv());
+    for (int cell : region.cells) {
+      region.uv_min = region.uv_min.cwiseMin(grid_.cell(cell).uv - half);
+      region.uv_max = region.uv_max.cwiseMax(grid_.cell(cell).uv + half);
+    }
+    std::ostringstream text;
+    const char* kind = region.status == CellStatus::NoIk ? "unreachable (no IK)" : "cut off";
+    text << region.cells.size() << " of " << grid_.size() << " cells " << kind << ": u " << format_m(region.uv_min.x())
+         << "-" << format_m(region.uv_max.x()) << " m, v " << format_m(region.uv_min.y()) << "-"
+         << format_m(region.uv_max.y()) << " m; " << explain(region.status, region.cause);
+    region.reason = text.str();
+  }
+
+  void count_components() {
+    int largest = -1;
+    for (int c : result_.component) largest = std::max(largest, c);
+    result_.num_components = largest + 1;
+  }
+
+  std::string summary() const {
+    const FeasibilityResult& r = result_;
+    std::ostringstream text;
+    if (r.num_components > 1) text << "the reachable cells form " << r.num_components << " components; ";
+    constexpr std::size_t kListed = 3;
+    for (std::size_t i = 0; i < std::min(kListed, r.regions.size()); ++i) text << (i ? " | " : "") << r.regions[i].reason;
+    if (r.regions.size() > kListed) text << " | and " << r.regions.size() - kListed << " more regions";
+    return text.str();
+  }
+
+  void finish_cancelled() {
+    result_.feasible = false;
+    result_.reason = "cancelled";
+    count_components();
+    fill_configurations();
+  }
+
+  void fill_configurations() {
+    for (int cell = 0; cell < grid_.size(); ++cell)
+      if (result_.component[cell] >= 0) result_.cell_q[cell] = search_.configuration(lattice_[cell]);
+  }
+
+  const TaskConstraintEvaluator& constraints_;
+  const UvGrid& grid_;
+  FeasibilityOptions options_;
+  Eigen::VectorXd q_start_;
+  const ProgressCallback& progress_;
+  const std::atomic<bool>* cancel_;
+  detail::JCellSearch search_;
+  bool keep_chains_;
+  FeasibilityResult result_;
+  std::vector<Lattice> lattice_;          // per cell: its J-cell (valid where component >= 0)
+  std::vector<bool> cell_ik_ok_;          // per cell: the independent IK found a configuration
+  std::vector<Eigen::VectorXd> ik_q_;     // per cell: that configuration
+  std::vector<bool> budget_hit_;          // per cell: a search from component 0 toward it ran out of budget
+  std::vector<ViolationCounts> counts_;   // per cell: rejected J-cells (or the IK's violation) by kind
+  std::unordered_set<std::uint64_t> edge_keys_;  // pairs linked in G
+  int reached_ = 0;                       // cells with a configuration
+  std::string start_failure_;
+};
+
+}  // namespace
+
+FeasibilityChecker::FeasibilityChecker(const TaskConstraintEvaluator& constraints, const RobotModel& robot,
+                                       const FeasibilityOptions& options)
+    : constraints_(constraints), robot_(robot), options_(options) {
+  if (!(std::isfinite(options.step) && options.step > 0))
+    throw InvalidInputError("feasibility step must be > 0 rad, got " + std::to_string(options.step));
+  if (options.max_jcells_per_pair <= 0)
+    throw InvalidInputError("feasibility max_jcells_per_pair must be > 0, got " +
+                            std::to_string(options.max_jcells_per_pair));
+  if (robot.dof() != constraints.robot().dof())
+    throw InvalidInputError("the feasibility checker's robot has " + std::to_string(robot.dof()) +
+                            " joints, the constraint evaluator's " + std::to_string(constraints.robot().dof()));
+  if (constraints.task().offset_tolerance == 0 && std::abs(constraints.joint_step() - options.step) > 1e-12)
+    throw InvalidInputError("the constraint evaluator derived its offset tolerance from a joint step of " +
+                            std::to_string(constraints.joint_step()) + " rad but feasibility step is " +
+                            std::to_string(options.step) + " rad: pass the same step to both");
+}
+
+FeasibilityResult FeasibilityChecker::run(const Eigen::VectorXd& q_start, int start_cell, bool keep_chains,
+                                          const ProgressCallback& progress, const std::atomic<bool>* cancel) const {
+  if (q_start.size() != robot_.dof() || !q_start.allFinite())
+    throw InvalidInputError("q_start must have " + std::to_string(robot_.dof()) + " finite entries, got " +
+                            std::to_string(q_start.size()));
+  const int cells = constraints_.grid().size();
+  if (start_cell < -1 || start_cell >= cells)
+    throw InvalidInputError("start_cell must be -1 or in [0, " + std::to_string(cells) + "), got " +
+                            std::to_string(start_cell));
+  if (cells == 0) {
+    FeasibilityResult empty;
+    empty.reason = "the uv grid has no cells";
+    return empty;
+  }
+  return FeasibilityRun(constraints_, options_, q_start, keep_chains, progress, cancel).run(start_cell);
+}
+
+PairCheck FeasibilityChecker::check_pair(const Eigen::VectorXd& q_from, int from_cell, int to_cell,
+                                         bool keep_chain) const {
+  const UvGrid& grid = constraints_.grid();
+  if (from_cell < 0 || from_cell >= grid.size() || to_cell < 0 || to_cell >= grid.size())
+    throw InvalidInputError("check_pair cells must be in [0, " + std::to_string(grid.size()) + "), got " +
+                            std::to_string(from_cell) + " and " + std::to_string(to_cell));
+  const std::vector<int> neighbours = grid.neighbours(from_cell, options_.eight_neighbours);
+  if (std::find(neighbours.begin(), neighbours.end(), to_cell) == neighbours.end())
+    throw InvalidInputError("check_pair: cell " + std::to_string(to_cell) + " is not a neighbour of cell " +
+                            std::to_string(from_cell));
+  const ConstraintCheck origin = constraints_.check(q_from);
+  if (!origin.ok() || origin.cell != from_cell)
+    throw InvalidInputError("check_pair: q_from must meet the task constraints over cell " +
+                            std::to_string(from_cell) + " (violation: " + to_string(origin.violation) +
+                            ", cell " + std::to_string(origin.cell) + ")");
+  detail::JCellSearch search(constraints_, options_, q_from, keep_chain);
+  const PairOutcome outcome = search.connect(Lattice{}, from_cell, to_cell);
+  PairCheck out;
+  out.jcells_visited = outcome.evaluated;
+  out.status = outcome.end == PairEnd::Reached  ? CellStatus::Connected
+               : outcome.end == PairEnd::Exhausted ? CellStatus::Exhausted
+                                                   : CellStatus::BudgetReached;
+  if (outcome.end == PairEnd::Reached) out.q = search.configuration(outcome.reached);
+  for (const Lattice& x : outcome.chain) out.chain.push_back(search.configuration(x));
+  return out;
+}
+
+}  // namespace freecover

@@ -1,0 +1,2 @@
+freecover_add_test(feasibility task_constraints)
+freecover_add_test(feasibility feasibility_checker)
