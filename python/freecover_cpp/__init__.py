@@ -8,7 +8,9 @@ import os as _os
 
 # Development only: FREECOVER_CORE_DIR names a CMake build's cpp/bindings folder holding _core.
 if _os.environ.get("FREECOVER_CORE_DIR"):
-    __path__.append(_os.environ["FREECOVER_CORE_DIR"])  # noqa: F821 (package __path__)
+    __path__.insert(0, _os.environ["FREECOVER_CORE_DIR"])  # noqa: F821 (package __path__)
 
 from ._core import *  # noqa: E402,F401,F403  (the C++ API: RobotModel, Planner, build_uv_grid, errors, ...)
 from ._core import __version__  # noqa: E402,F401
+from .mesh_io import Mesh, MeshWarning, load_mesh  # noqa: E402
+from .job import Job, JobError, dump_job, load_job  # noqa: E402

@@ -1,0 +1,151 @@
+"""The run's figures: the flattened uv grid with the pattern (paper Fig. 10) and a 3D view of the
+mesh, the pattern and the TCP path (Fig. 11). Drawn on matplotlib Figure objects with the Agg
+canvas, without pyplot, so no global backend state is touched."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+from matplotlib.collections import PolyCollection
+from matplotlib.colors import to_rgba, to_rgba_array
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch
+
+UNREACHED_COLOUR = "#b0b0b0"
+# Component 0 (the start cell's) in blue as in the paper; further components in other hues.
+COMPONENT_COLOURS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22")
+MAX_LEGEND_COMPONENTS = 5
+APPROACH_ARROWS = 12
+
+
+def _cell_squares(uv: np.ndarray, du: float, dv: float) -> np.ndarray:
+    """(N, 4, 2) corners of each cell, shrunk a little so the grid lines show."""
+    hu, hv = 0.45 * du, 0.45 * dv
+    offsets = np.array([(-hu, -hv), (hu, -hv), (hu, hv), (-hu, hv)])
+    return uv[:, None, :] + offsets[None, :, :]
+
+
+def _c0_length(c0: np.ndarray) -> float:
+    return float(np.linalg.norm(np.diff(c0, axis=0), axis=1).sum()) if len(c0) > 1 else 0.0
+
+
+def plot_uv_grid(job, result) -> Figure:
+    """The uv grid: cells coloured by component (unreached grey), the uv boundary, curve C_0
+    (u = 0, v from 0 to its length), and the pattern in red with its start and end."""
+    fig = Figure(figsize=(8, 6.5), dpi=110, layout="constrained")
+    ax = fig.add_subplot()
+    uv = np.asarray(result.cell_uv, dtype=float).reshape(-1, 2)
+    component = np.asarray(result.cell_component, dtype=int)
+    ax.add_collection(PolyCollection(_cell_squares(uv, result.du, result.dv), facecolors=_cell_colours(component), edgecolors="none"))
+
+    legend = _component_legend(component)
+    for i, polygon in enumerate(result.uv_boundary):
+        loop = np.vstack([polygon, polygon[:1]])
+        ax.plot(loop[:, 0], loop[:, 1], color="black", linewidth=0.8, label="uv boundary" if i == 0 else None)
+    c0_length = _c0_length(np.asarray(result.c0))
+    if c0_length > 0:
+        ax.plot([0, 0], [0, c0_length], color="gold", linewidth=3, solid_capstyle="butt", label="curve $C_0$ (u = 0)")
+    wp = np.asarray(result.wp_uv, dtype=float).reshape(-1, 2)
+    if len(wp):
+        ax.plot(wp[:, 0], wp[:, 1], color="red", linewidth=1.2, label=f"pattern ({len(wp)} waypoints)")
+        ax.plot(*wp[0], marker="o", color="green", markersize=8, linestyle="none", label="pattern start")
+        ax.plot(*wp[-1], marker="s", color="darkred", markersize=7, linestyle="none", label="pattern end")
+    start = int(result.feasibility_stats.get("start_cell", -1)) if result.feasibility_stats else -1
+    if 0 <= start < len(uv):
+        ax.plot(*uv[start], marker="*", color="black", markersize=12, linestyle="none", label="search start cell")
+
+    handles, _ = ax.get_legend_handles_labels()
+    ax.legend(handles=legend + handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    ax.set_xlabel("u [m]")
+    ax.set_ylabel("v [m]")
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    ax.margins(0.03)
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+    verdict = "feasible" if result.feasible else f"infeasible ({result.failed_stage or 'unknown stage'})"
+    ax.set_title(
+        f"{job.surface.type} uv grid: {len(uv)} cells of {result.du * 100:g} x {result.dv * 100:g} cm, "
+        f"{result.num_components} component(s), {verdict}",
+        fontsize=10,
+    )
+    return fig
+
+
+def _cell_colours(component: np.ndarray) -> np.ndarray:
+    """RGBA per cell: its component's colour, grey when unreached."""
+    colours = to_rgba_array(COMPONENT_COLOURS)[np.maximum(component, 0) % len(COMPONENT_COLOURS)]
+    colours[component < 0] = to_rgba(UNREACHED_COLOUR)
+    return colours
+
+
+def _component_legend(component: np.ndarray):
+    ids, counts = np.unique(component, return_counts=True)
+    entries = []
+    for cid, count in zip(ids, counts):
+        if cid < 0:
+            continue
+        if len(entries) == MAX_LEGEND_COMPONENTS:
+            entries.append(Patch(color="white", label=f"... {int((ids >= 0).sum()) - MAX_LEGEND_COMPONENTS} more"))
+            break
+        name = "component 0 (start)" if cid == 0 else f"component {cid}"
+        entries.append(Patch(color=COMPONENT_COLOURS[cid % len(COMPONENT_COLOURS)], label=f"{name}: {count} cells"))
+    unreached = int((component < 0).sum())
+    if unreached:
+        entries.append(Patch(color=UNREACHED_COLOUR, label=f"unreached: {unreached} cells"))
+    return entries
+
+
+def plot_path(job, mesh, result) -> Figure:
+    """3D view in the world frame: the mesh (grey), the pattern on it (red), the TCP path (blue)
+    with a few approach vectors reaching the surface, and the robot base at the origin."""
+    fig = Figure(figsize=(8, 7), dpi=110, layout="constrained")
+    ax = fig.add_subplot(projection="3d")
+    pose = job.mesh.pose.matrix()
+    vertices = np.asarray(mesh.vertices) @ pose[:3, :3].T + pose[:3, 3]
+    ax.plot_trisurf(
+        vertices[:, 0], vertices[:, 1], vertices[:, 2], triangles=np.asarray(mesh.faces),
+        color="#c8c8c8", alpha=0.7, linewidth=0.0, shade=True,
+    )
+    points = [vertices, np.zeros((1, 3))]
+    h = np.asarray(result.wp_points, dtype=float).reshape(-1, 3)
+    if len(h):
+        ax.plot(h[:, 0], h[:, 1], h[:, 2], color="red", linewidth=1.0, label="pattern on the surface")
+    poses = np.asarray(result.poses, dtype=float).reshape(-1, 4, 4)
+    if len(poses):
+        tcp, approach = poses[:, :3, 3], poses[:, :3, 2]
+        points.append(tcp)
+        ax.plot(tcp[:, 0], tcp[:, 1], tcp[:, 2], color="tab:blue", linewidth=1.0, label="TCP path")
+        pick = np.unique(np.linspace(0, len(poses) - 1, APPROACH_ARROWS).astype(int))
+        d = job.task.offset
+        ax.quiver(*tcp[pick].T, *(approach[pick] * d).T, color="navy", linewidth=0.8, arrow_length_ratio=0.15,
+                  label=f"approach vectors (d = {d:g} m)")
+    ax.scatter([0], [0], [0], color="black", marker="^", s=60, label="robot base (world origin)")
+    for axis, colour in zip(np.eye(3) * 0.1, ("red", "green", "blue")):
+        ax.plot(*np.column_stack([np.zeros(3), axis]), color=colour, linewidth=2)
+    _equal_axes(ax, np.vstack(points))
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    ax.view_init(elev=22, azim=-150)
+    ax.legend(loc="upper left", fontsize=8)
+    verdict = "feasible" if result.feasible else f"infeasible ({result.failed_stage})"
+    ax.set_title(f"{job.surface.type}: {len(h)} waypoints, world frame, {verdict}", fontsize=10)
+    return fig
+
+
+def _equal_axes(ax, points: np.ndarray) -> None:
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    centre, half = (lo + hi) / 2, max(float((hi - lo).max()) / 2, 0.05) * 1.05
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_box_aspect((1, 1, 1))
+
+
+def save_uv_grid(path: os.PathLike, job, result) -> None:
+    plot_uv_grid(job, result).savefig(path, metadata={"Software": None})
+
+
+def save_path(path: os.PathLike, job, mesh, result) -> None:
+    plot_path(job, mesh, result).savefig(path, metadata={"Software": None})

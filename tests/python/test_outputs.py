@@ -1,0 +1,154 @@
+"""The output directory: atomic replacement, what is written for each outcome, CSV and JSON formats."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from freecover_cpp import outputs, report
+from freecover_cpp.job import load_job
+from freecover_cpp.outputs import OutputExistsError, write_outputs
+
+ALL_FILES = {"report.json", "uv_grid.csv", "waypoints.csv", "trajectory.csv", "uv_grid.png", "path.png"}
+
+
+@pytest.fixture
+def plan(plate_job, plate_mesh, plate_robot, make_result):
+    """(job, mesh, robot, feasible result) for write_outputs."""
+    return load_job(plate_job), plate_mesh, plate_robot, make_result()
+
+
+def listing(folder):
+    return {p.name for p in folder.iterdir()}
+
+
+def test_feasible_plan_writes_every_file(tmp_path, plan):
+    out = write_outputs(tmp_path / "out", *plan)
+    assert listing(out) == ALL_FILES
+    assert listing(tmp_path) == {"out", "job.yaml", "plate.obj"}  # no staging directory left behind
+
+
+def test_plan_infeasible_at_feasibility_writes_only_its_stage(tmp_path, plate_job, plate_mesh, plate_robot, make_result):
+    result = make_result("feasibility")
+    out = write_outputs(tmp_path / "out", load_job(plate_job), plate_mesh, plate_robot, result)
+    assert listing(out) == {"report.json", "uv_grid.csv", "uv_grid.png"}
+    data = json.loads((out / "report.json").read_text())
+    assert data["feasible"] is False and data["failed_stage"] == "feasibility"
+    assert data["reason"] == result.reason
+    assert data["pattern"] is None and data["path"] is None
+    assert data["grid"]["cell_status"] == {"connected": 150 - 8, "unreached": 8}
+
+
+def test_existing_directory_is_kept_without_force(tmp_path, plan):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "mine.txt").write_text("keep me")
+    with pytest.raises(OutputExistsError, match="use --force"):
+        write_outputs(out, *plan)
+    assert listing(out) == {"mine.txt"}
+    assert listing(tmp_path) == {"out", "job.yaml", "plate.obj"}
+
+
+def test_force_replaces_the_old_directory_whole(tmp_path, plan):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "stale.csv").write_text("old")
+    write_outputs(out, *plan, force=True)
+    assert listing(out) == ALL_FILES
+    assert listing(tmp_path) == {"out", "job.yaml", "plate.obj"}
+
+
+@pytest.mark.parametrize("failure", [RuntimeError("disk full"), KeyboardInterrupt()])
+def test_crash_mid_write_leaves_the_old_outputs_and_no_temp_dir(tmp_path, plan, monkeypatch, failure):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "report.json").write_text('{"old": true}')
+
+    def broken_writer(*args, **kwargs):
+        raise failure
+
+    monkeypatch.setattr(outputs, "write_trajectory_csv", broken_writer)
+    with pytest.raises(type(failure)):
+        write_outputs(out, *plan, force=True)
+    assert listing(out) == {"report.json"}
+    assert (out / "report.json").read_text() == '{"old": true}'
+    assert listing(tmp_path) == {"out", "job.yaml", "plate.obj"}
+
+
+def test_crash_on_first_run_leaves_no_directory(tmp_path, plan, monkeypatch):
+    def broken_figure(*args):
+        raise RuntimeError("matplotlib broke")
+
+    monkeypatch.setattr(report, "save_path", broken_figure)
+    with pytest.raises(RuntimeError):
+        write_outputs(tmp_path / "out", *plan)
+    assert listing(tmp_path) == {"job.yaml", "plate.obj"}
+
+
+def test_csv_headers(tmp_path, plan):
+    out = write_outputs(tmp_path / "out", *plan, figures=False)
+    first_line = {name: (out / name).read_text().splitlines()[0] for name in ("uv_grid.csv", "waypoints.csv", "trajectory.csv")}
+    assert first_line["uv_grid.csv"] == "j,k,u,v,x,y,z,nx,ny,nz,component"
+    joints = ",".join(f"q{i}" for i in range(1, 8))
+    assert first_line["waypoints.csv"] == (
+        "i,pass,u,v,hx,hy,hz,bx,by,bz,px,py,pz,qw,qx,qy,qz,psi_deg," + joints)
+    assert first_line["trajectory.csv"] == "t," + joints + "," + ",".join(f"dq{i}" for i in range(1, 8))
+
+
+def test_csv_values_round_trip(tmp_path, plan):
+    job, mesh, robot, result = plan
+    out = write_outputs(tmp_path / "out", *plan, figures=False)
+    grid = np.loadtxt(out / "uv_grid.csv", delimiter=",", skiprows=1)
+    assert grid.shape == (150, 11)
+    np.testing.assert_array_equal(grid[:, :2], result.cell_jk)
+    np.testing.assert_allclose(grid[:, 4:7], result.cell_points, rtol=1e-9)
+    np.testing.assert_array_equal(grid[:, 10], result.cell_component)
+    wp = np.loadtxt(out / "waypoints.csv", delimiter=",", skiprows=1)
+    assert wp.shape == (len(result.wp_cell), 18 + 7)
+    np.testing.assert_array_equal(wp[:, 0], np.arange(len(result.wp_cell)))
+    np.testing.assert_array_equal(wp[:, 1], result.wp_pass)
+    np.testing.assert_allclose(wp[:, 10:13], result.poses[:, :3, 3], rtol=1e-9)
+    rotations = Rotation.from_quat(wp[:, [14, 15, 16, 13]]).as_matrix()  # file has w first
+    np.testing.assert_allclose(rotations, result.poses[:, :3, :3], atol=1e-8)
+    assert np.all(wp[:, 13] >= 0)
+    np.testing.assert_allclose(wp[:, 17], np.degrees(result.psi), rtol=1e-9)
+    traj = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(traj[:, 0], result.traj_time, rtol=1e-9, atol=1e-12)
+
+
+def test_same_data_gives_byte_identical_files(tmp_path, plan):
+    first = write_outputs(tmp_path / "a", *plan)
+    second = write_outputs(tmp_path / "b", *plan)
+    for name in ALL_FILES:
+        assert (first / name).read_bytes() == (second / name).read_bytes(), name
+
+
+def test_report_json_content(tmp_path, plan):
+    job, mesh, robot, result = plan
+    out = write_outputs(tmp_path / "out", *plan, figures=False)
+    text = (out / "report.json").read_text()
+    data = json.loads(text)
+    assert text == json.dumps(data, sort_keys=True, indent=2) + "\n"  # sorted keys, stable layout
+    assert data["feasible"] is True and data["reason"] == ""
+    assert data["timings_s"] == result.timings_s
+    assert data["grid"]["cells"] == 150
+    assert (data["grid"]["du"], data["grid"]["dv"], data["grid"]["components"]) == (0.02, 0.02, 2)
+    assert data["pattern"]["kind"] == "raster" and data["pattern"]["spacing"] == 0.04
+    assert data["pattern"]["direction_deg"] == pytest.approx(90.0)
+    assert (data["pattern"]["waypoints"], data["pattern"]["passes"]) == (75, 5)
+    for key, value in result.metrics.items():
+        assert data["path"][key] == value
+    assert (data["path"]["singularities_found"], data["path"]["singularities_fixed"]) == (1, 1)
+    assert data["path"]["slowdowns"] == result.slowdowns
+    assert data["robot"] == {"name": "panda", "dof": 7, "joint_names": robot.joint_names}
+    assert set(data["versions"]) == {"freecover", "numpy", "trimesh", "python"}
+    assert data["job"] == job.resolved()
+    assert data["mesh"]["faces"] == 2
+
+
+def test_non_finite_values_become_null(tmp_path):
+    outputs.write_json(tmp_path / "r.json", {"a": float("nan"), "b": np.float64(np.inf), "c": np.int64(3)})
+    assert json.loads((tmp_path / "r.json").read_text()) == {"a": None, "b": None, "c": 3}
