@@ -25,19 +25,22 @@ struct IkOptions {
   double orientation_tolerance = 1e-6;     ///< rad
 };
 
-/// Outcome of one IK call. On failure `q` holds the best configuration found and `reason` says why.
+/// Outcome of one IK call. On failure `q` holds the best configuration found (within the limits)
+/// and `reason` says why, e.g. "joint limits: panda_joint4 at its upper limit; position error ...".
 struct IkResult {
   bool success = false;
   Eigen::VectorXd q;
   std::string reason;
   double position_error = 0.0;     ///< m
-  double orientation_error = 0.0;  ///< rad (for ToolZCone: how far beyond the cone)
-  int iterations = 0;
+  double orientation_error = 0.0;  ///< rad: Full the whole rotation, FreeToolZ the z-axis angle, ToolZCone the angle beyond the cone
+  int iterations = 0;              ///< trial steps taken
 };
 
-/// Solves for the TCP pose `target` (base frame) starting from `seed`; the answer stays within
-/// the joint limits and is the solution the iteration reaches from the seed, so consecutive calls
-/// along a path seeded from the previous answer stay on one branch.
+/// Solves for the TCP pose `target` (base frame; TCP = fk(q) * options.tool) starting from `seed`
+/// (clamped into the limits). The answer stays within the joint limits and is the solution the
+/// iteration reaches from the seed, refined toward the solution nearest the seed (for a redundant
+/// arm), so consecutive calls along a path seeded from the previous answer stay on one branch.
+/// Throws InvalidInputError for a seed of the wrong size, non-finite input or bad options.
 IkResult solve_ik(const RobotModel& robot, const Eigen::Isometry3d& target, const Eigen::VectorXd& seed,
                   const IkOptions& options = {});
 

@@ -20,17 +20,24 @@ struct JointLimits {
 };
 
 /// A kinematic chain from base_link to tip_link. Cheap to copy (shares the immutable chain);
-/// every method is const and thread-safe.
+/// every const method is thread-safe. Joint vectors must have N finite entries (else
+/// InvalidInputError); fk and fk_and_jacobian allocate nothing.
 class RobotModel {
  public:
-  /// A model shipped with freecover: "panda" (datasheet) or "panda_paper" (the paper's link lengths).
-  /// Base link panda_link0, tip link panda_link8 (the flange). Throws RobotModelError for another name.
+  /// A model shipped with freecover (data/robots, embedded in the library): "panda" (datasheet
+  /// kinematics and limits) or "panda_paper" (the paper's [d1, d3, a4, a5, d5, a7] = [0.3, 0.3,
+  /// 0.08, -0.08, 0.3, 0.08] m; the paper gives no flange length, so the datasheet's 0.107 m is
+  /// assumed). Base link panda_link0, tip link panda_link8 (the flange); acceleration and jerk limits
+  /// from the datasheet. Throws RobotModelError for another name.
   static RobotModel builtin(const std::string& name);
   /// Names accepted by builtin().
   static std::vector<std::string> builtin_names();
-  /// Parses a URDF file; throws RobotModelError naming the file, link or joint at fault.
+  /// Parses a URDF file (revolute, continuous, prismatic and fixed joints between the two links);
+  /// limits as in from_urdf_string. Throws RobotModelError naming the file, link or joint at fault.
   static RobotModel from_urdf_file(const std::string& path, const std::string& base_link, const std::string& tip_link);
-  /// Parses URDF XML text; throws RobotModelError naming the link or joint at fault.
+  /// Parses URDF XML text. Position and velocity limits come from the URDF (continuous joints and
+  /// velocity="0" give infinity), acceleration and jerk are infinite until set_limits().
+  /// Throws RobotModelError naming the link or joint at fault.
   static RobotModel from_urdf_string(const std::string& xml, const std::string& base_link, const std::string& tip_link);
 
   const std::string& name() const;
@@ -41,14 +48,16 @@ class RobotModel {
   /// Names of the N movable joints, base to tip.
   const std::vector<std::string>& joint_names() const;
   const JointLimits& limits() const;
-  /// Replaces the limits (e.g. acceleration and jerk from a sidecar); sizes must be N.
+  /// Replaces the limits (e.g. acceleration and jerk from a sidecar) of this copy only. Throws
+  /// InvalidInputError unless every vector has N entries, lower <= upper and the rates are > 0.
   void set_limits(const JointLimits& limits);
-  /// True if lower <= q <= upper for every joint (with a tolerance, rad).
+  /// True if lower - tolerance <= q <= upper + tolerance for every joint (rad or m).
   bool within_limits(const Eigen::VectorXd& q, double tolerance = 0.0) const;
 
   /// Pose of the tip link in the base frame.
   Eigen::Isometry3d fk(const Eigen::VectorXd& q) const;
-  /// Pose in the base frame of each movable joint's frame (N entries), then the tip (N+1 in all).
+  /// Pose in the base frame of each movable joint's frame, i.e. its child link frame (N entries),
+  /// then the tip (N+1 in all). For the Panda: panda_link1..panda_link7, then panda_link8.
   std::vector<Eigen::Isometry3d> joint_frames(const Eigen::VectorXd& q) const;
   /// Geometric Jacobian of the tip origin, 6xN, base frame, linear rows (m/rad) first then angular.
   Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian(const Eigen::VectorXd& q) const;

@@ -1,0 +1,146 @@
+#include "freecover/robot/robot_model.hpp"
+
+#include "robot/builtin_robots.hpp"
+#include "robot/chain_kinematics.hpp"
+#include "robot/checks.hpp"
+#include "robot/urdf_chain.hpp"
+
+#include <freecover/error.hpp>
+
+#include <fstream>
+#include <sstream>
+
+namespace freecover {
+
+struct RobotModel::Impl {
+  std::string name;
+  std::string base_link;
+  std::string tip_link;
+  std::vector<std::string> joint_names;
+  detail::ChainKinematics kinematics;
+};
+
+namespace {
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RobotModelError("cannot read URDF file '" + path + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void check_limit_vector(const Eigen::VectorXd& v, int dof, const char* what) {
+  if (v.size() != dof)
+    throw InvalidInputError(std::string("limits.") + what + " must have " + std::to_string(dof) + " entries, got " +
+                            std::to_string(v.size()));
+  if (v.hasNaN()) throw InvalidInputError(std::string("limits.") + what + " has NaN entries");
+}
+
+void check_positive(const Eigen::VectorXd& v, const char* what) {
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    if (!(v[i] > 0))
+      throw InvalidInputError(std::string("limits.") + what + "[" + std::to_string(i) + "] must be > 0, got " +
+                              std::to_string(v[i]));
+}
+
+}  // namespace
+
+RobotModel::RobotModel(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
+
+RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::string& base_link,
+                                        const std::string& tip_link) {
+  detail::UrdfChain parsed = detail::parse_urdf_chain(xml, base_link, tip_link);
+  if (parsed.joint_names.empty())
+    throw RobotModelError("URDF robot '" + parsed.robot_name + "': the chain from '" + base_link + "' to '" + tip_link +
+                          "' has no movable joint");
+  auto impl = std::make_shared<const Impl>(Impl{parsed.robot_name, base_link, tip_link, parsed.joint_names,
+                                                detail::ChainKinematics(parsed.chain)});
+  RobotModel model(std::move(impl));
+  model.set_limits(parsed.limits);
+  return model;
+}
+
+RobotModel RobotModel::from_urdf_file(const std::string& path, const std::string& base_link,
+                                      const std::string& tip_link) {
+  const std::string xml = read_file(path);
+  try {
+    return from_urdf_string(xml, base_link, tip_link);
+  } catch (const RobotModelError& e) {
+    throw RobotModelError("URDF file '" + path + "': " + e.what());
+  }
+}
+
+RobotModel RobotModel::builtin(const std::string& name) {
+  for (const detail::BuiltinRobot& robot : detail::builtin_robots()) {
+    if (robot.name != name) continue;
+    RobotModel model = from_urdf_string(robot.urdf, robot.base_link, robot.tip_link);
+    JointLimits limits = model.limits();
+    limits.acceleration = Eigen::Map<const Eigen::VectorXd>(robot.acceleration.data(), robot.acceleration.size());
+    limits.jerk = Eigen::Map<const Eigen::VectorXd>(robot.jerk.data(), robot.jerk.size());
+    model.set_limits(limits);
+    return model;
+  }
+  std::string known;
+  for (const std::string& n : builtin_names()) known += (known.empty() ? "" : ", ") + n;
+  throw RobotModelError("no builtin robot model named '" + name + "' (builtin: " + known + ")");
+}
+
+std::vector<std::string> RobotModel::builtin_names() {
+  std::vector<std::string> names;
+  for (const detail::BuiltinRobot& robot : detail::builtin_robots()) names.push_back(robot.name);
+  return names;
+}
+
+const std::string& RobotModel::name() const { return impl_->name; }
+const std::string& RobotModel::base_link() const { return impl_->base_link; }
+const std::string& RobotModel::tip_link() const { return impl_->tip_link; }
+int RobotModel::dof() const { return impl_->kinematics.dof(); }
+const std::vector<std::string>& RobotModel::joint_names() const { return impl_->joint_names; }
+const JointLimits& RobotModel::limits() const { return limits_; }
+
+void RobotModel::set_limits(const JointLimits& limits) {
+  check_limit_vector(limits.lower, dof(), "lower");
+  check_limit_vector(limits.upper, dof(), "upper");
+  check_limit_vector(limits.velocity, dof(), "velocity");
+  check_limit_vector(limits.acceleration, dof(), "acceleration");
+  check_limit_vector(limits.jerk, dof(), "jerk");
+  for (int i = 0; i < dof(); ++i)
+    if (!(limits.lower[i] <= limits.upper[i]))
+      throw InvalidInputError("limits of joint '" + impl_->joint_names[i] + "': lower " +
+                              std::to_string(limits.lower[i]) + " is above upper " + std::to_string(limits.upper[i]));
+  check_positive(limits.velocity, "velocity");
+  check_positive(limits.acceleration, "acceleration");
+  check_positive(limits.jerk, "jerk");
+  limits_ = limits;
+}
+
+bool RobotModel::within_limits(const Eigen::VectorXd& q, double tolerance) const {
+  detail::check_joint_vector(q, dof(), "q");
+  return (q.array() >= limits_.lower.array() - tolerance).all() && (q.array() <= limits_.upper.array() + tolerance).all();
+}
+
+Eigen::Isometry3d RobotModel::fk(const Eigen::VectorXd& q) const {
+  detail::check_joint_vector(q, dof(), "q");
+  return impl_->kinematics.fk(q);
+}
+
+std::vector<Eigen::Isometry3d> RobotModel::joint_frames(const Eigen::VectorXd& q) const {
+  detail::check_joint_vector(q, dof(), "q");
+  return impl_->kinematics.joint_frames(q);
+}
+
+Eigen::Matrix<double, 6, Eigen::Dynamic> RobotModel::jacobian(const Eigen::VectorXd& q) const {
+  Eigen::Isometry3d pose;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> jac;
+  fk_and_jacobian(q, pose, jac);
+  return jac;
+}
+
+void RobotModel::fk_and_jacobian(const Eigen::VectorXd& q, Eigen::Isometry3d& pose,
+                                 Eigen::Matrix<double, 6, Eigen::Dynamic>& jac) const {
+  detail::check_joint_vector(q, dof(), "q");
+  impl_->kinematics.fk_and_jacobian(q, pose, jac);
+}
+
+}  // namespace freecover

@@ -1,0 +1,241 @@
+// solve_ik: round trips of fk in all three modes from nearby seeds, the branch nearest the seed,
+// joint limits, failures as results and bad input as errors.
+#include <freecover/error.hpp>
+#include <freecover/robot/ik.hpp>
+
+#include "robot/robot_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace freecover {
+namespace {
+
+using test::random_configuration;
+using test::rotation_angle;
+
+// A spray nozzle: 10 cm out along the flange z, turned about it.
+Eigen::Isometry3d nozzle() {
+  return Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.1) * Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+}
+
+double z_angle(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return std::acos(std::clamp(a.linear().col(2).dot(b.linear().col(2)), -1.0, 1.0));
+}
+
+Eigen::VectorXd noisy(const Eigen::VectorXd& q, double amplitude, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-amplitude, amplitude);
+  Eigen::VectorXd out = q;
+  for (Eigen::Index i = 0; i < out.size(); ++i) out[i] += u(rng);
+  return out;
+}
+
+struct ModeCase {
+  IkMode mode;
+  double cone_angle;  // rad
+  double tilt;        // rad: the target's z is tilted this much away from fk(q_true)'s
+};
+
+class IkRoundTrip : public testing::TestWithParam<ModeCase> {};
+
+TEST_P(IkRoundTrip, ReachesTheTargetNearTheSeed) {
+  const ModeCase c = GetParam();
+  const RobotModel robot = RobotModel::builtin("panda");
+  IkOptions options;
+  options.mode = c.mode;
+  options.cone_angle = c.cone_angle;
+  options.tool = nozzle();
+  std::mt19937 rng(21);
+  for (int sample = 0; sample < 100; ++sample) {
+    const Eigen::VectorXd q_true = random_configuration(robot, rng, 0.2);
+    const Eigen::Isometry3d target = robot.fk(q_true) * options.tool * Eigen::AngleAxisd(c.tilt, Eigen::Vector3d::UnitX());
+    const Eigen::VectorXd seed = noisy(q_true, 0.05, rng);
+    const IkResult result = solve_ik(robot, target, seed, options);
+    ASSERT_TRUE(result.success) << "sample " << sample << ": " << result.reason;
+    EXPECT_TRUE(result.reason.empty());
+    EXPECT_TRUE(robot.within_limits(result.q));
+
+    const Eigen::Isometry3d reached = robot.fk(result.q) * options.tool;
+    EXPECT_LT((reached.translation() - target.translation()).norm(), 1e-7);
+    EXPECT_NEAR(result.position_error, (reached.translation() - target.translation()).norm(), 1e-12);
+    switch (c.mode) {
+      case IkMode::Full: EXPECT_LT(rotation_angle(reached.linear(), target.linear()), 1e-6); break;
+      case IkMode::FreeToolZ: EXPECT_LT(z_angle(reached, target), 1e-6); break;
+      case IkMode::ToolZCone: EXPECT_LT(z_angle(reached, target), c.cone_angle + 1e-6); break;
+    }
+    // q_true solves the task too (for ToolZCone within the cone): the answer is the solution nearest
+    // the seed, so it is no farther from the seed than q_true (up to the second-order error of
+    // stopping when the pull toward the seed falls below 1e-6 rad).
+    EXPECT_LE((result.q - seed).norm(), (q_true - seed).norm() + 1e-4) << "sample " << sample;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, IkRoundTrip,
+                         testing::Values(ModeCase{IkMode::Full, 0.0, 0.0}, ModeCase{IkMode::FreeToolZ, 0.0, 0.0},
+                                         ModeCase{IkMode::ToolZCone, 0.1, 0.05},
+                                         ModeCase{IkMode::ToolZCone, 0.1, 0.0}));
+
+TEST(Ik, ConeModeTiltsTheToolOnlyToTheConeBoundary) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  IkOptions options;
+  options.mode = IkMode::ToolZCone;
+  options.cone_angle = 0.1;
+  std::mt19937 rng(4);
+  for (int sample = 0; sample < 30; ++sample) {
+    const Eigen::VectorXd q_true = random_configuration(robot, rng, 0.3);
+    const Eigen::Isometry3d start = robot.fk(q_true);
+    // 0.15 rad: the tool must tilt 0.05 rad toward the target to enter the 0.1 rad cone.
+    const Eigen::Isometry3d target = start * Eigen::AngleAxisd(0.15, Eigen::Vector3d::UnitY());
+    const IkResult result = solve_ik(robot, target, q_true, options);
+    ASSERT_TRUE(result.success) << result.reason;
+    const Eigen::Isometry3d reached = robot.fk(result.q);
+    EXPECT_LT(z_angle(reached, target), 0.1 + 1e-6);
+    EXPECT_GT(z_angle(reached, target), 0.1 - 1e-3);  // the nearest solution stays on the boundary
+    EXPECT_LT(result.orientation_error, 1e-6);
+  }
+}
+
+TEST(Ik, AnswerIsTheBranchOfTheSeed) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  std::mt19937 rng(8);
+  int other_branches = 0;
+  for (int sample = 0; sample < 40; ++sample) {
+    const Eigen::VectorXd q_true = random_configuration(robot, rng, 0.3);
+    const Eigen::Isometry3d target = robot.fk(q_true);
+    const Eigen::VectorXd seed = noisy(q_true, 0.05, rng);
+    const IkResult near = solve_ik(robot, target, seed, {});
+    ASSERT_TRUE(near.success) << near.reason;
+    // Another solution of the same pose, reached from a seed in another part of the joint space.
+    const IkResult far = solve_ik(robot, target, random_configuration(robot, rng, 0.3), {});
+    if (!far.success || (far.q - near.q).norm() < 0.1) continue;
+    ++other_branches;
+    EXPECT_LT((near.q - seed).norm(), (far.q - seed).norm());
+    EXPECT_LT((near.q - q_true).norm(), 0.15);
+  }
+  EXPECT_GT(other_branches, 10);
+}
+
+TEST(Ik, PathSeededFromThePreviousAnswerMovesSmoothly) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const Eigen::VectorXd ready = (Eigen::VectorXd(7) << 0, -0.785, 0, -2.356, 0, 1.571, 0.785).finished();
+  IkOptions options;
+  options.mode = IkMode::FreeToolZ;
+  options.tool = nozzle();
+  const Eigen::Isometry3d start = robot.fk(ready) * options.tool;
+  Eigen::VectorXd q = ready;
+  for (int step = 1; step <= 200; ++step) {  // 20 cm along base y in 1 mm steps
+    Eigen::Isometry3d target = start;
+    target.translation().y() += 0.001 * step;
+    const IkResult result = solve_ik(robot, target, q, options);
+    ASSERT_TRUE(result.success) << "step " << step << ": " << result.reason;
+    EXPECT_LT((result.q - q).cwiseAbs().maxCoeff(), 0.01) << "step " << step;
+    q = result.q;
+  }
+}
+
+TEST(Ik, StaysWithinJointLimits) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  std::mt19937 rng(13);
+  int failures = 0;
+  for (int sample = 0; sample < 60; ++sample) {
+    // Targets anywhere in the workspace from an unrelated seed: some fail, none leaves the limits.
+    const Eigen::Isometry3d target = robot.fk(random_configuration(robot, rng));
+    const IkResult result = solve_ik(robot, target, random_configuration(robot, rng), {});
+    EXPECT_TRUE(robot.within_limits(result.q)) << result.q.transpose();
+    if (!result.success) {
+      ++failures;
+      EXPECT_FALSE(result.reason.empty());
+    }
+  }
+  EXPECT_LT(failures, 60);
+}
+
+// A planar two-link arm (links 0.5 m and 0.4 m, about z) whose elbow stops at 2.0 rad.
+const char* kPlanarArm = R"(<robot name="planar">
+  <link name="base"/><link name="upper"/><link name="fore"/><link name="hand"/>
+  <joint name="shoulder" type="revolute"><parent link="base"/><child link="upper"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1" effort="1"/></joint>
+  <joint name="elbow" type="revolute"><parent link="upper"/><child link="fore"/>
+    <origin xyz="0.5 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/><limit lower="-0.5" upper="2.0" velocity="1" effort="1"/></joint>
+  <joint name="wrist" type="fixed"><parent link="fore"/><child link="hand"/><origin xyz="0.4 0 0" rpy="0 0 0"/></joint>
+</robot>)";
+
+TEST(Ik, TargetBeyondAJointLimitFailsWithTheJoint) {
+  const RobotModel robot = RobotModel::from_urdf_string(kPlanarArm, "base", "hand");
+  const Eigen::Isometry3d beyond = robot.fk(Eigen::Vector2d(0.3, 2.5));  // elbow past its 2.0 rad stop
+  const IkResult result = solve_ik(robot, beyond, Eigen::Vector2d(0.3, 1.9), {});
+  EXPECT_FALSE(result.success);
+  EXPECT_NE(result.reason.find("joint limits: elbow at its upper limit"), std::string::npos) << result.reason;
+  EXPECT_DOUBLE_EQ(result.q[1], 2.0);
+  EXPECT_TRUE(robot.within_limits(result.q));
+  // Within the limits the same arm solves.
+  const Eigen::Isometry3d inside = robot.fk(Eigen::Vector2d(0.3, 1.5));
+  EXPECT_TRUE(solve_ik(robot, inside, Eigen::Vector2d(0.35, 1.4), {}).success);
+}
+
+TEST(Ik, UnreachableTargetIsAResultWithAReason) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+  target.translation() << 2.0, 0, 0.5;  // the Panda reaches about 0.85 m
+  const Eigen::VectorXd seed = (Eigen::VectorXd(7) << 0, -0.785, 0, -2.356, 0, 1.571, 0.785).finished();
+  const IkResult result = solve_ik(robot, target, seed, {});
+  EXPECT_FALSE(result.success);
+  EXPECT_GT(result.position_error, 1.0);
+  EXPECT_NE(result.reason.find("mm"), std::string::npos) << result.reason;
+  EXPECT_TRUE(robot.within_limits(result.q));
+  EXPECT_LE(result.iterations, 100);
+}
+
+TEST(Ik, SeedOutsideTheLimitsIsClampedNotRejected) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const Eigen::VectorXd q_true = (Eigen::VectorXd(7) << 2.8, -0.5, 0.3, -1.5, 0.2, 1.2, 0.4).finished();
+  Eigen::VectorXd seed = q_true;
+  seed[0] = 3.0;  // beyond 2.8973
+  const IkResult result = solve_ik(robot, robot.fk(q_true), seed, {});
+  EXPECT_TRUE(result.success) << result.reason;
+  EXPECT_TRUE(robot.within_limits(result.q));
+}
+
+TEST(Ik, BadInputThrows) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const Eigen::Isometry3d target = robot.fk(Eigen::VectorXd::Constant(7, -0.5));
+  EXPECT_THROW(solve_ik(robot, target, Eigen::VectorXd::Zero(6)), InvalidInputError);
+  Eigen::VectorXd nan_seed = Eigen::VectorXd::Zero(7);
+  nan_seed[1] = std::nan("");
+  EXPECT_THROW(solve_ik(robot, target, nan_seed), InvalidInputError);
+  Eigen::Isometry3d bad_target = target;
+  bad_target.translation().x() = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(solve_ik(robot, bad_target, Eigen::VectorXd::Zero(7)), InvalidInputError);
+  IkOptions cone;
+  cone.mode = IkMode::ToolZCone;
+  cone.cone_angle = -0.1;
+  EXPECT_THROW(solve_ik(robot, target, Eigen::VectorXd::Zero(7), cone), InvalidInputError);
+  IkOptions no_iterations;
+  no_iterations.max_iterations = 0;
+  EXPECT_THROW(solve_ik(robot, target, Eigen::VectorXd::Zero(7), no_iterations), InvalidInputError);
+  try {
+    solve_ik(robot, target, Eigen::VectorXd::Zero(6));
+  } catch (const InvalidInputError& e) {
+    EXPECT_NE(std::string(e.what()).find("seed"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Ik, NonRedundantChainSolvesToo) {
+  // The Panda without joint 7's freedom: a 6-DOF sub-chain panda_link0 -> panda_link6.
+  const RobotModel robot = RobotModel::from_urdf_file(std::string(FREECOVER_SOURCE_DIR) + "/data/robots/panda.urdf",
+                                                      "panda_link0", "panda_link6");
+  ASSERT_EQ(robot.dof(), 6);
+  std::mt19937 rng(17);
+  for (int sample = 0; sample < 30; ++sample) {
+    const Eigen::VectorXd q_true = random_configuration(robot, rng, 0.2);
+    const IkResult result = solve_ik(robot, robot.fk(q_true), noisy(q_true, 0.05, rng), {});
+    ASSERT_TRUE(result.success) << result.reason;
+    // An isolated solution: the seed's branch is q_true, up to the pose tolerances (1e-7 m, 1e-6 rad)
+    // magnified by the inverse Jacobian, which near the wrist singularity reaches ~100 rad/rad.
+    EXPECT_LT((result.q - q_true).norm(), 1e-3);
+  }
+}
+
+}  // namespace
+}  // namespace freecover
