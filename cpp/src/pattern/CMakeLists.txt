@@ -1,1 +1,5 @@
-target_sources(freecover PRIVATE)
+target_sources(freecover PRIVATE
+  cell_domain.cpp
+  raster.cpp
+  spiral.cpp
+  pattern_planner.cpp)

@@ -18,7 +18,7 @@ const char* to_string(PatternKind kind);
 
 struct PatternOptions {
   PatternKind kind = PatternKind::Raster;
-  double spacing = 0.03;                    ///< omega, m in uv (= on the surface)
+  double spacing = 0.03;                    ///< omega, m in uv (= on the surface); at least min(du, dv)
   std::optional<double> direction;          ///< raster start direction, rad from the +u axis; nullopt = auto
   double direction_step = 3.14159265358979323846 / 36.0;  ///< rad between tried start directions (5 deg)
 };
@@ -26,28 +26,53 @@ struct PatternOptions {
 /// One waypoint of the pattern UV and its Cartesian image H.
 struct Waypoint {
   int cell = -1;                 ///< uv-cell index
-  int pass = 0;                  ///< raster scan line or spiral turn
+  int pass = 0;                  ///< raster scan line or spiral turn, numbered in the order they are travelled
   Eigen::Vector2d uv = Eigen::Vector2d::Zero();     ///< cell centre, m
-  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< h_i on the surface, m
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< h_i on the surface, m, frame of the grid's cells
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();///< b_i, unit, toward the tool
   int face = -1;
+  bool connecting = false;       ///< on a move from one pass to the next (it carries that next pass's number)
+};
+
+/// The start-direction test of Section V for one direction: scan lines `spacing` apart, each cut into
+/// runs where it crosses the domain boundary.
+struct DirectionCheck {
+  double direction = 0.0;  ///< rad from +u, in [0, pi)
+  int lines = 0;           ///< scan lines across the domain
+  int passes = 0;          ///< runs over all lines (= lines when every line crosses the boundary twice)
+  int breaks = 0;          ///< extra runs summed over lines: a line crossing the boundary 2n times adds n - 1
+  bool valid() const { return breaks == 0; }
 };
 
 struct PatternResult {
   bool ok = false;
-  std::string reason;              ///< why no single pattern covers the domain
-  std::vector<Waypoint> waypoints;
+  std::string reason;              ///< why the pattern is unusable; empty when ok
+  std::string note;                ///< what differs from the request (start direction rotated, domain split, detours)
+  std::vector<Waypoint> waypoints; ///< consecutive waypoints are 4-neighbour cells linked in G
   double direction = 0.0;          ///< rad, raster start direction used
   int passes = 0;
-  int breaks = 0;                  ///< scan lines crossing the boundary more than twice, for the best direction
-  std::vector<double> directions_tried;  ///< rad
+  int breaks = 0;                  ///< raster: DirectionCheck::breaks of the direction used; spiral: times it left the domain by more than omega/2 and came back
+  int pieces = 1;                  ///< raster: monotone pieces the domain was split into (1 = one raster)
+  int detours = 0;                 ///< steps that had to leave the pattern's neighbourhood to stay in G
+  int uncovered = 0;               ///< domain cells farther than omega/2 from every waypoint
+  int excluded = 0;                ///< cells outside G's largest connected component, left out of the pattern
+  std::vector<DirectionCheck> direction_checks;  ///< raster start directions tested, in order (up to the first valid one)
 };
 
-/// Places the pattern on the grid. `connected(a, b)` says whether neighbouring cells a and b are
-/// linked in the connectivity graph G; consecutive waypoints are always linked neighbours.
+/// Checks one raster start direction (rad from +u) on the grid's cells, ignoring G. Throws
+/// InvalidInputError for an empty grid or a spacing below min(du, dv).
+DirectionCheck check_direction(const UvGrid& grid, double spacing, double direction);
+
+/// G with every pair of 4-neighbouring cells linked (each pair once, lower index first).
+std::vector<std::pair<int, int>> all_neighbour_edges(const UvGrid& grid);
+
+/// Places the pattern on the grid. `edges` is G: pairs of cell indices with feasibility continuity;
+/// consecutive waypoints are always linked 4-neighbours (links between other cells are ignored).
 class PatternPlanner {
  public:
+  /// Throws InvalidInputError for bad options (spacing not finite or below min(du, dv), step not in (0, pi]).
   PatternPlanner(const UvGrid& grid, std::vector<std::pair<int, int>> edges, const PatternOptions& options);
+  /// Throws InvalidInputError for an empty grid or an edge naming a cell outside the grid.
   PatternResult plan() const;
 
  private:

@@ -1,0 +1,121 @@
+#pragma once
+// The pattern area's view of the uv grid: cells on a dense (j, k) table, the 4-neighbour links of
+// the connectivity graph G, and a path builder that turns uv polylines into linked cell sequences.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <array>
+#include <utility>
+#include <vector>
+
+namespace freecover::pattern_detail {
+
+/// Cells of a uv grid on a dense table, restricted to the largest 4-connected component of G.
+class CellDomain {
+ public:
+  /// `jk` holds each cell's grid position; cell i's centre is uv_min + ((j + 0.5) du, (k + 0.5) dv).
+  /// `edges` are G's links between cell indices; links between cells that are not 4-neighbours are ignored.
+  /// Throws InvalidInputError for an edge index outside [0, jk.size()).
+  CellDomain(const std::vector<Eigen::Vector2i>& jk, double du, double dv, const Eigen::Vector2d& uv_min,
+             const std::vector<std::pair<int, int>>& edges);
+
+  int size() const { return static_cast<int>(uv_.size()); }
+  double du() const { return du_; }
+  double dv() const { return dv_; }
+  double cell_extent() const { return std::max(du_, dv_); }  ///< m, the larger cell side
+  const Eigen::Vector2d& uv(int cell) const { return uv_[cell]; }  ///< centre, m
+  const Eigen::Vector2i& grid_position(int cell) const { return jk_[cell]; }  ///< (j, k)
+  /// In the pattern domain: the largest component of G (all cells if G links them all).
+  bool active(int cell) const { return active_[cell] != 0; }
+  int num_active() const { return num_active_; }
+  /// Active cell at grid position (j, k), or -1.
+  int at(int j, int k) const;
+  /// Active cell containing uv, or -1. Ties on a cell border go to the upper cell.
+  int cell_at(const Eigen::Vector2d& uv) const;
+  /// Active cell whose centre is nearest to uv among those within `radius`, or -1.
+  int nearest_within(const Eigen::Vector2d& uv, double radius) const;
+  /// Active 4-neighbours of `cell` by grid position (ignores G).
+  std::array<int, 4> grid_neighbours(int cell) const;
+  /// Active 4-neighbours linked to `cell` in G (-1 for none).
+  const std::array<int, 4>& links(int cell) const { return links_[cell]; }
+  bool linked(int a, int b) const;
+
+ private:
+  Eigen::Vector2i position(const Eigen::Vector2d& uv) const;  // (j, k) containing uv, maybe off the table
+  void keep_largest_component();
+
+  double du_, dv_;
+  Eigen::Vector2d uv_min_;
+  int nj_ = 0, nk_ = 0;
+  std::vector<Eigen::Vector2i> jk_;
+  std::vector<Eigen::Vector2d> uv_;
+  std::vector<int> table_;  // nj_ * nk_, cell index or -1 (before the component filter)
+  std::vector<std::array<int, 4>> links_;
+  std::vector<char> active_;
+  int num_active_ = 0;
+};
+
+/// One step of a pattern on the grid.
+struct Step {
+  int cell = -1;
+  int pass = 0;
+  bool connecting = false;  ///< part of a move between passes (or pieces), not of a pass itself
+};
+
+/// Turns uv polylines into one sequence of cells in which consecutive cells are linked 4-neighbours.
+/// Polyline samples off the domain but within `reach` of it are projected onto the nearest cell; samples
+/// farther off are dropped, and where the polyline comes back after passing farther than reach + one cell
+/// from the domain (the boundary's staircase aside) the path has a break.
+class PathBuilder {
+ public:
+  PathBuilder(const CellDomain& domain, double reach);
+
+  /// Follows `polyline` (uv, m) as pass `pass`. With `connect`, a non-empty path is first joined to the
+  /// polyline's start by a straight connecting move (steps marked connecting); without, the path simply
+  /// continues (the next turn of a spiral). A gap between consecutive cells is bridged through G near the
+  /// polyline, or else anywhere in G (a detour).
+  void follow(const std::vector<Eigen::Vector2d>& polyline, int pass, bool connect);
+  /// Joins the path's end to `cell` by the shortest path in G anywhere, marked connecting, as part of `pass`.
+  void connect_to(int cell, int pass);
+  /// The first cell the polyline would start on, or -1 when it never comes within reach of the domain.
+  int entry_cell(const std::vector<Eigen::Vector2d>& polyline) const;
+
+  const std::vector<Step>& steps() const { return steps_; }
+  bool empty() const { return steps_.empty(); }
+  int last_cell() const { return steps_.back().cell; }
+  int breaks() const { return breaks_; }
+  int detours() const { return detours_; }
+
+ private:
+  int resolve(const Eigen::Vector2d& uv) const;  // the cell a sample stands for, -1 if clipped
+  void append_samples(const std::vector<Eigen::Vector2d>& samples, int pass, bool connecting);
+  void step_to(int cell, int pass, bool connecting);
+  // Shortest path in G from a to b (exclusive of a, inclusive of b); `near` limits it to cells close to
+  // that polyline. Empty when there is none.
+  std::vector<int> shortest_path(int a, int b, const std::vector<Eigen::Vector2d>* near);
+  void push(int cell, int pass, bool connecting);
+
+  const CellDomain& domain_;
+  double reach_;
+  double sample_step_;
+  std::vector<Step> steps_;
+  int breaks_ = 0;
+  int detours_ = 0;
+  std::vector<Eigen::Vector2d> stretch_;  // samples since the last cell was pushed
+  bool clipped_ = false;                  // a sample of stretch_ lay farther than reach + one cell off the domain
+  std::vector<int> visit_stamp_;  // BFS bookkeeping, sized once
+  std::vector<int> parent_;
+  std::vector<int> queue_;
+  int stamp_ = 0;
+};
+
+/// Points every `step` metres along the polyline, its vertices included.
+std::vector<Eigen::Vector2d> resample(const std::vector<Eigen::Vector2d>& polyline, double step);
+
+/// Distance from p to the polyline (a single point counts as a polyline).
+double distance_to_polyline(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& polyline);
+
+/// Active cells farther than `radius` from every cell of `steps`.
+int count_uncovered(const CellDomain& domain, const std::vector<Step>& steps, double radius);
+
+}  // namespace freecover::pattern_detail

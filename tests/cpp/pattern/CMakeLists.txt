@@ -1,0 +1,2 @@
+freecover_add_test(pattern patterns)
+freecover_add_test(pattern pattern_planner)
