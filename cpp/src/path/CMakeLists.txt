@@ -1,1 +1,5 @@
-target_sources(freecover PRIVATE)
+target_sources(freecover PRIVATE
+  path_planner.cpp
+  trajectory_timer.cpp
+  rest_spline.cpp
+  metrics.cpp)

@@ -12,42 +12,55 @@
 
 namespace freecover {
 
-/// How the rotation about the approach axis is chosen.
+/// How the rotation about the approach axis (tool z) is chosen at each waypoint.
+/// Both rules start from the TCP orientation of the start configuration and are deterministic.
 enum class ToolRoll {
-  TravelDirection,  ///< tool x along the direction of travel (default for a symmetric nozzle)
-  MinimalChange,    ///< least rotation from the previous pose
+  TravelDirection,  ///< tool x along the line of travel (h_{i+1} - h_{i-1}), sign kept from the previous pose,
+                    ///< so reversing raster passes do not turn the tool; for tools that are not symmetric
+  MinimalChange,    ///< the smallest rotation that takes the previous pose's z to the new approach
+                    ///< (default: the smoothest motion for a symmetric nozzle)
 };
+/// Parses "travel_direction" / "minimal_change"; throws InvalidInputError otherwise.
+ToolRoll tool_roll_from_string(const std::string& name);
+const char* to_string(ToolRoll roll);
 
 struct PathOptions {
-  double offset = 0.10;         ///< d, m
-  double max_angle = 0.1745;    ///< alpha, rad
-  double epsilon = 0.05;        ///< eq. 18 interpolation step, fraction of a segment
-  int max_smoothing_rounds = 20;///< K in Algorithm 3
-  ToolRoll roll = ToolRoll::TravelDirection;
-  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< TCP in the tip frame
-  double max_joint_step = 0.35; ///< rad: a larger jump between consecutive waypoints is a joint-space singularity
+  double offset = 0.10;          ///< d, m, standoff along the approach (>= 0)
+  double max_angle = 0.1745;     ///< alpha, rad, largest allowed angle between a_i and -b_i, in [0, pi/2)
+  double epsilon = 0.05;         ///< eq. 18 interpolation step, fraction of a segment, in (0, 1]
+  int max_smoothing_rounds = 20; ///< K in Algorithm 3, smoothing rounds allowed per singularity (>= 0)
+  int smoothing_window = 10;     ///< waypoints i, i-1, ... re-oriented by one round (>= 1); >= M is the
+                                 ///< paper's sweep back to the first waypoint
+  ToolRoll roll = ToolRoll::MinimalChange;
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< TCP in the tip frame, z = approach
+  double max_joint_step = 0.35;  ///< rad: a larger jump of any joint between consecutive waypoints is a
+                                 ///< joint-space singularity (the IK switched branch)
 };
 
 /// A detected singularity.
 struct Singularity {
-  int waypoint = -1;            ///< index i: between waypoint i-1 and i
+  int waypoint = -1;            ///< index i: between waypoint i-1 and i (0: the first waypoint itself)
   std::string kind;             ///< "joint_limit", "ik_failed", "joint_jump", "cartesian"
-  bool fixed = false;
+  bool fixed = false;           ///< removed by orientation smoothing
 };
 
 struct PathResult {
   bool feasible = false;
-  std::string reason;           ///< "no feasible solution at waypoint i: ..."
-  int failed_waypoint = -1;
-  std::vector<Eigen::Isometry3d> poses;   ///< P: TCP poses, base frame
-  std::vector<Eigen::VectorXd> joints;    ///< Q
-  std::vector<double> psi;                ///< rad, angle between a_i and -b_i
-  std::vector<Singularity> singularities;
-  int singularities_found = 0;
-  int singularities_fixed = 0;
+  std::string reason;           ///< "no feasible solution at waypoint i: ..." when not feasible
+  int failed_waypoint = -1;     ///< index of the waypoint that could not be fixed, -1 when feasible
+  /// The per-waypoint arrays hold all M waypoints when feasible, else the planned prefix before
+  /// failed_waypoint; in both cases fk(joints[i]) * tool == poses[i].
+  std::vector<Eigen::Isometry3d> poses;   ///< P: TCP poses E_i, base frame; z axis = approach a_i
+  std::vector<Eigen::VectorXd> joints;    ///< Q, rad
+  std::vector<double> psi;                ///< rad, angle between a_i and -b_i (<= max_angle)
+  std::vector<Singularity> singularities; ///< every detection, in order
+  int singularities_found = 0;  ///< detections on the initial path and while fixing (paper Table I)
+  int singularities_fixed = 0;  ///< of those, removed by smoothing
 };
 
-/// Runs Algorithm 3 over the waypoints (normals toward the tool, base frame) from q_start.
+/// Runs Algorithm 3 over the waypoints (h_i and b_i in the base frame, b toward the tool) from
+/// q_start (rad; the first waypoint's IK is seeded from it). Throws InvalidInputError for bad
+/// options, an empty path, non-finite points or normals, or a q_start of the wrong size.
 PathResult plan_path(const RobotModel& robot, const std::vector<Waypoint>& waypoints,
                      const Eigen::VectorXd& q_start, const PathOptions& options);
 

@@ -1,0 +1,137 @@
+#include <freecover/error.hpp>
+#include <freecover/path/metrics.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace freecover {
+namespace {
+
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+// Linear rows of the TCP's geometric Jacobian (3xN, base frame): the tip's, plus omega x r for the
+// lever r from the tip origin to the TCP.
+Eigen::Matrix<double, 3, Eigen::Dynamic> tcp_linear_jacobian(const RobotModel& robot, const Eigen::Isometry3d& tool,
+                                                              const Eigen::VectorXd& q) {
+  Eigen::Isometry3d tip;
+  Eigen::Matrix<double, 6, Eigen::Dynamic> jac;
+  robot.fk_and_jacobian(q, tip, jac);
+  const Eigen::Vector3d lever = tip.linear() * tool.translation();
+  Eigen::Matrix<double, 3, Eigen::Dynamic> linear = jac.topRows<3>();
+  for (Eigen::Index j = 0; j < jac.cols(); ++j) linear.col(j) -= lever.cross(jac.block<3, 1>(3, j));
+  return linear;
+}
+
+// TCP velocity and acceleration at one state: v = J dq, a = J ddq + (dJ/dt) dq, where dJ/dt is the
+// central difference of J along the motion.
+void tcp_motion(const RobotModel& robot, const Eigen::Isometry3d& tool, const Eigen::VectorXd& q,
+                const Eigen::VectorXd& dq, const Eigen::VectorXd& ddq, Eigen::Vector3d& velocity,
+                Eigen::Vector3d& acceleration) {
+  const auto jac = tcp_linear_jacobian(robot, tool, q);
+  velocity = jac * dq;
+  acceleration = jac * ddq;
+  const double rate = dq.cwiseAbs().maxCoeff();
+  if (rate > 0) {
+    const double h = 1e-6 / rate;  // s: moves every joint by at most 1e-6 rad
+    const auto ahead = tcp_linear_jacobian(robot, tool, q + h * dq);
+    const auto behind = tcp_linear_jacobian(robot, tool, q - h * dq);
+    acceleration += (ahead - behind) * dq / (2 * h);
+  }
+}
+
+// Time average of a sampled non-negative quantity (trapezoid rule).
+double time_average(const std::vector<double>& time, const std::vector<double>& value) {
+  if (time.size() < 2 || time.back() <= time.front()) return value.empty() ? 0.0 : value.front();
+  double area = 0;
+  for (size_t s = 1; s < time.size(); ++s) area += 0.5 * (value[s] + value[s - 1]) * (time[s] - time[s - 1]);
+  return area / (time.back() - time.front());
+}
+
+// Distance from p to the polyline, or nullopt-like NaN when the nearest point is one of its two ends
+// (p lies beyond the polyline, where the distance says nothing about the spacing).
+double interior_distance(const Eigen::Vector3d& p, const std::vector<Eigen::Vector3d>& line) {
+  double best = std::numeric_limits<double>::infinity();
+  bool at_end = true;
+  const size_t segments = line.size() - 1;
+  for (size_t s = 0; s < segments; ++s) {
+    const Eigen::Vector3d d = line[s + 1] - line[s];
+    const double length2 = d.squaredNorm();
+    const double t = length2 > 0 ? std::clamp((p - line[s]).dot(d) / length2, 0.0, 1.0) : 0.0;
+    const double distance = (line[s] + t * d - p).norm();
+    if (distance < best) {
+      best = distance;
+      at_end = (s == 0 && t <= 1e-12) || (s + 1 == segments && t >= 1.0 - 1e-12);
+    }
+  }
+  return at_end ? std::numeric_limits<double>::quiet_NaN() : best;
+}
+
+void pass_spacing(const std::vector<Waypoint>& waypoints, PlanMetrics& metrics) {
+  std::vector<std::vector<Eigen::Vector3d>> passes;  // consecutive runs of one pass id
+  for (size_t i = 0; i < waypoints.size(); ++i) {
+    if (i == 0 || waypoints[i].pass != waypoints[i - 1].pass) passes.emplace_back();
+    passes.back().push_back(waypoints[i].point);
+  }
+  std::vector<double> spacing;
+  for (size_t k = 0; k + 1 < passes.size(); ++k) {
+    if (passes[k + 1].size() < 2) continue;
+    for (const Eigen::Vector3d& h : passes[k]) {
+      const double d = interior_distance(h, passes[k + 1]);
+      if (!std::isnan(d)) spacing.push_back(d);
+    }
+  }
+  if (spacing.empty()) return;
+  double sum = 0, sum2 = 0;
+  for (double d : spacing) sum += d;
+  const double mean = sum / spacing.size();
+  for (double d : spacing) sum2 += (d - mean) * (d - mean);
+  metrics.pass_spacing_mean = mean;
+  metrics.pass_spacing_cv = mean > 0 ? std::sqrt(sum2 / spacing.size()) / mean : 0.0;
+}
+
+}  // namespace
+
+PlanMetrics compute_metrics(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
+                            const PathResult& path, const Trajectory& trajectory) {
+  if (path.psi.size() > waypoints.size())
+    throw InvalidInputError("compute_metrics: the path has " + std::to_string(path.psi.size()) +
+                            " waypoints, more than the " + std::to_string(waypoints.size()) + " given");
+  const Eigen::Index samples = static_cast<Eigen::Index>(trajectory.time.size());
+  if (trajectory.q.rows() != samples || trajectory.dq.rows() != samples || trajectory.ddq.rows() != samples ||
+      (samples > 0 && trajectory.q.cols() != robot.dof()))
+    throw InvalidInputError("compute_metrics: the trajectory's q, dq, ddq must have one row per sample and " +
+                            std::to_string(robot.dof()) + " columns");
+
+  PlanMetrics metrics;
+  for (double psi : path.psi) {
+    metrics.max_psi_deg = std::max(metrics.max_psi_deg, psi * kRadToDeg);
+    metrics.avg_psi_deg += psi * kRadToDeg / path.psi.size();
+  }
+  pass_spacing(waypoints, metrics);
+  if (samples == 0) return metrics;
+
+  const JointLimits& limits = robot.limits();
+  std::vector<double> speed(samples), accel(samples);
+  metrics.min_joint_limit_margin = std::numeric_limits<double>::infinity();
+  for (Eigen::Index s = 0; s < samples; ++s) {
+    const Eigen::VectorXd q = trajectory.q.row(s).transpose();
+    const Eigen::VectorXd dq = trajectory.dq.row(s).transpose();
+    Eigen::Vector3d v, a;
+    tcp_motion(robot, tool, q, dq, trajectory.ddq.row(s).transpose(), v, a);
+    speed[s] = v.norm();
+    accel[s] = a.norm();
+    metrics.peak_joint_velocity_fraction =
+        std::max(metrics.peak_joint_velocity_fraction, dq.cwiseAbs().cwiseQuotient(limits.velocity).maxCoeff());
+    metrics.min_joint_limit_margin = std::min(
+        {metrics.min_joint_limit_margin, (q - limits.lower).minCoeff(), (limits.upper - q).minCoeff()});
+  }
+  metrics.max_speed_cm_s = 100.0 * *std::max_element(speed.begin(), speed.end());
+  metrics.avg_speed_cm_s = 100.0 * time_average(trajectory.time, speed);
+  metrics.avg_accel_cm_s2 = 100.0 * time_average(trajectory.time, accel);
+  metrics.exec_time_min = trajectory.duration() / 60.0;
+  return metrics;
+}
+
+}  // namespace freecover

@@ -1,0 +1,241 @@
+#include <freecover/error.hpp>
+#include <freecover/path/path_planner.hpp>
+#include <freecover/robot/ik.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+
+namespace freecover {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kCartesianTolerance = 1e-9;  // m: FK round-off allowed when testing eq. 18
+constexpr double kLimitTouch = 1e-6;          // rad: an IK failure this close to a limit is a joint-limit one
+constexpr double kTravelMin = 1e-3;           // travel within ~0.06 deg of the approach gives no roll direction
+
+std::string format_deg(double rad) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.2f deg", rad * 180.0 / kPi);
+  return buffer;
+}
+
+double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// A unit vector at most `limit` rad from `centre` (unit): `v` itself, or v turned toward centre.
+Eigen::Vector3d clamp_to_cone(const Eigen::Vector3d& v, const Eigen::Vector3d& centre, double limit) {
+  if (angle_between(v, centre) <= limit) return v;
+  const Eigen::Vector3d side = (v - v.dot(centre) * centre).normalized();
+  return std::cos(limit) * centre + std::sin(limit) * side;
+}
+
+void validate(const RobotModel& robot, const std::vector<Waypoint>& waypoints, const Eigen::VectorXd& q_start,
+              const PathOptions& o) {
+  auto fail = [](const std::string& what) { throw InvalidInputError("plan_path: " + what); };
+  if (waypoints.empty()) fail("the waypoint list is empty");
+  if (q_start.size() != robot.dof())
+    fail("q_start has " + std::to_string(q_start.size()) + " entries, the robot has " + std::to_string(robot.dof()) +
+         " joints");
+  if (!q_start.allFinite()) fail("q_start has non-finite entries");
+  if (!(o.offset >= 0) || !std::isfinite(o.offset)) fail("offset must be >= 0 m, got " + std::to_string(o.offset));
+  if (!(o.max_angle >= 0 && o.max_angle < kPi / 2))
+    fail("max_angle must be in [0, pi/2) rad, got " + std::to_string(o.max_angle));
+  if (!(o.epsilon > 0 && o.epsilon <= 1)) fail("epsilon must be in (0, 1], got " + std::to_string(o.epsilon));
+  if (o.max_smoothing_rounds < 0) fail("max_smoothing_rounds must be >= 0, got " + std::to_string(o.max_smoothing_rounds));
+  if (o.smoothing_window < 1) fail("smoothing_window must be >= 1, got " + std::to_string(o.smoothing_window));
+  if (!(o.max_joint_step > 0)) fail("max_joint_step must be > 0 rad, got " + std::to_string(o.max_joint_step));
+  if (!o.tool.matrix().allFinite()) fail("the tool transform has non-finite entries");
+  for (size_t i = 0; i < waypoints.size(); ++i) {
+    const Waypoint& w = waypoints[i];
+    if (!w.point.allFinite()) fail("waypoint " + std::to_string(i) + " has a non-finite point");
+    if (!w.normal.allFinite() || w.normal.norm() < 1e-9)
+      fail("waypoint " + std::to_string(i) + " has a zero or non-finite normal");
+  }
+}
+
+// Algorithm 3 over one path. Holds the per-waypoint state the smoothing rounds rewrite.
+class PathBuilder {
+ public:
+  PathBuilder(const RobotModel& robot, const std::vector<Waypoint>& waypoints, const Eigen::VectorXd& q_start,
+              const PathOptions& options)
+      : robot_(robot), waypoints_(waypoints), q_start_(q_start), options_(options) {
+    const int m = static_cast<int>(waypoints.size());
+    for (const Waypoint& w : waypoints) surface_approach_.push_back(-w.normal.normalized());
+    approach_ = surface_approach_;
+    poses_.resize(m);
+    joints_.resize(m);
+    ik_ok_.assign(m, false);
+    ik_.mode = IkMode::Full;
+    ik_.tool = options.tool;
+    start_rotation_ = (robot.fk(q_start) * options.tool).linear();
+  }
+
+  PathResult run() {
+    const int m = static_cast<int>(waypoints_.size());
+    place(0);
+    if (!ik_ok_[0]) {
+      // Nothing precedes the first waypoint, so there is no orientation to smooth toward.
+      record(0, failure_kind(0));
+      return infeasible(0, result_.singularities.back().kind + " at the first waypoint");
+    }
+    for (int i = 1; i < m; ++i) {
+      place(i);
+      std::optional<std::string> kind = check_segment(i);
+      if (!kind) continue;
+      const size_t episode_start = result_.singularities.size();
+      int singular = i;
+      record(singular, *kind);
+      for (int round = 0; round < options_.max_smoothing_rounds && kind; ++round) {
+        smooth(i);
+        singular = replan_window(i, kind);
+        const Singularity& last = result_.singularities.back();
+        if (kind && (singular != last.waypoint || *kind != last.kind)) record(singular, *kind);
+      }
+      if (kind)
+        return infeasible(singular, *kind + " persists after " + std::to_string(options_.max_smoothing_rounds) +
+                                        " smoothing rounds within max_angle " + format_deg(options_.max_angle));
+      for (size_t s = episode_start; s < result_.singularities.size(); ++s) result_.singularities[s].fixed = true;
+      result_.singularities_fixed += static_cast<int>(result_.singularities.size() - episode_start);
+    }
+    result_.feasible = true;
+    fill_prefix(m);
+    return result_;
+  }
+
+ private:
+  int window_begin(int i) const { return std::max(1, i - options_.smoothing_window + 1); }
+
+  // The rotation of waypoint k: z along its approach, roll by the chosen rule from the pose before.
+  Eigen::Matrix3d orientation(int k) const {
+    const Eigen::Matrix3d& before = k == 0 ? start_rotation_ : poses_[k - 1].linear();
+    const Eigen::Vector3d& a = approach_[k];
+    // Least change: the minimal rotation taking the previous z onto a, applied to the previous x.
+    Eigen::Vector3d x = Eigen::Quaterniond::FromTwoVectors(before.col(2), a) * before.col(0);
+    if (options_.roll == ToolRoll::TravelDirection) {
+      const int m = static_cast<int>(waypoints_.size());
+      const Eigen::Vector3d travel = waypoints_[std::min(k + 1, m - 1)].point - waypoints_[std::max(k - 1, 0)].point;
+      const Eigen::Vector3d across = travel - travel.dot(a) * a;
+      // The travel line has no sign: keep the previous one so reversing passes do not turn the tool.
+      if (across.norm() > kTravelMin * travel.norm()) x = across.dot(x) >= 0 ? across : Eigen::Vector3d(-across);
+    }
+    x = (x - x.dot(a) * a).normalized();
+    Eigen::Matrix3d r;
+    r << x, a.cross(x), a;
+    return r;
+  }
+
+  // Eq. 17 pose for waypoint k and its IK, seeded from the previous configuration.
+  void place(int k) {
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = orientation(k);
+    pose.translation() = waypoints_[k].point - options_.offset * approach_[k];
+    poses_[k] = pose;
+    const IkResult ik = solve_ik(robot_, pose, k == 0 ? q_start_ : joints_[k - 1], ik_);
+    joints_[k] = ik.q;
+    ik_ok_[k] = ik.success && robot_.within_limits(ik.q);
+  }
+
+  std::string failure_kind(int k) const {
+    const JointLimits& lim = robot_.limits();
+    const Eigen::VectorXd& q = joints_[k];
+    const bool at_limit = ((q - lim.lower).minCoeff() < kLimitTouch) || ((lim.upper - q).minCoeff() < kLimitTouch);
+    return at_limit ? "joint_limit" : "ik_failed";
+  }
+
+  // Section VI-A for the segment from waypoint k-1 to k: the kind of singularity, or none.
+  std::optional<std::string> check_segment(int k) const {
+    if (!ik_ok_[k]) return failure_kind(k);
+    const Eigen::VectorXd& q0 = joints_[k - 1];
+    const Eigen::VectorXd& q1 = joints_[k];
+    if ((q1 - q0).cwiseAbs().maxCoeff() > options_.max_joint_step) return std::string("joint_jump");
+    // Eq. 18: along the joint-space line the TCP must keep closing in on p_k.
+    const Eigen::Vector3d target = poses_[k].translation();
+    const int steps = static_cast<int>(std::ceil(1.0 / options_.epsilon - 1e-9));
+    double distance = (poses_[k - 1].translation() - target).norm();
+    for (int j = 1; j <= steps; ++j) {
+      const Eigen::VectorXd q = q0 + (static_cast<double>(j) / steps) * (q1 - q0);
+      const double next = ((robot_.fk(q) * options_.tool).translation() - target).norm();
+      if (next > distance + kCartesianTolerance) return std::string("cartesian");
+      distance = next;
+    }
+    return std::nullopt;
+  }
+
+  // One round of Algorithm 3's inner loop: a_k <- normalize((a_k + a_{k-1}) / 2), backwards from
+  // waypoint i over the window, each kept within max_angle of -b_k.
+  void smooth(int i) {
+    for (int k = i; k >= window_begin(i); --k) {
+      const Eigen::Vector3d sum = approach_[k] + approach_[k - 1];
+      if (sum.norm() < 1e-12) continue;  // opposite approaches: no mean direction
+      approach_[k] = clamp_to_cone(sum.normalized(), surface_approach_[k], options_.max_angle);
+    }
+  }
+
+  // Recomputes poses and IK over the smoothed window in order; returns the first singular segment
+  // there (and its kind in `kind`), or -1 with kind cleared.
+  int replan_window(int i, std::optional<std::string>& kind) {
+    for (int k = window_begin(i); k <= i; ++k) {
+      place(k);
+      kind = check_segment(k);
+      if (kind) return k;
+    }
+    return -1;
+  }
+
+  void record(int waypoint, const std::string& kind) {
+    result_.singularities.push_back({waypoint, kind, false});
+    ++result_.singularities_found;
+  }
+
+  PathResult infeasible(int waypoint, const std::string& why) {
+    result_.feasible = false;
+    result_.failed_waypoint = waypoint;
+    result_.reason = "no feasible solution at waypoint " + std::to_string(waypoint) + ": " + why;
+    fill_prefix(waypoint);
+    return result_;
+  }
+
+  void fill_prefix(int count) {
+    result_.poses.assign(poses_.begin(), poses_.begin() + count);
+    result_.joints.assign(joints_.begin(), joints_.begin() + count);
+    result_.psi.clear();
+    for (int k = 0; k < count; ++k) result_.psi.push_back(angle_between(approach_[k], surface_approach_[k]));
+  }
+
+  const RobotModel& robot_;
+  const std::vector<Waypoint>& waypoints_;
+  const Eigen::VectorXd& q_start_;
+  const PathOptions& options_;
+  IkOptions ik_;
+  Eigen::Matrix3d start_rotation_;
+  std::vector<Eigen::Vector3d> surface_approach_;  // -b_k
+  std::vector<Eigen::Vector3d> approach_;          // a_k
+  std::vector<Eigen::Isometry3d> poses_;
+  std::vector<Eigen::VectorXd> joints_;
+  std::vector<bool> ik_ok_;
+  PathResult result_;
+};
+
+}  // namespace
+
+ToolRoll tool_roll_from_string(const std::string& name) {
+  if (name == "travel_direction") return ToolRoll::TravelDirection;
+  if (name == "minimal_change") return ToolRoll::MinimalChange;
+  throw InvalidInputError("tool roll must be \"travel_direction\" or \"minimal_change\", got \"" + name + "\"");
+}
+
+const char* to_string(ToolRoll roll) {
+  return roll == ToolRoll::TravelDirection ? "travel_direction" : "minimal_change";
+}
+
+PathResult plan_path(const RobotModel& robot, const std::vector<Waypoint>& waypoints, const Eigen::VectorXd& q_start,
+                     const PathOptions& options) {
+  validate(robot, waypoints, q_start, options);
+  return PathBuilder(robot, waypoints, q_start, options).run();
+}
+
+}  // namespace freecover

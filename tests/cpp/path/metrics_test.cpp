@@ -1,0 +1,139 @@
+#include <freecover/error.hpp>
+#include <freecover/path/metrics.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "path/synthetic_paths.hpp"
+
+namespace freecover {
+namespace {
+
+using testing::cylinder_at;
+using testing::panda_ready;
+using testing::raster;
+using testing::table_at;
+
+constexpr double kPi = 3.14159265358979323846;
+
+Eigen::Isometry3d nozzle() {
+  Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+  tool.translation() = Eigen::Vector3d(0, 0, 0.10);
+  return tool;
+}
+
+struct Planned {
+  std::vector<Waypoint> waypoints;
+  PathResult path;
+  Trajectory trajectory;
+};
+
+Planned plan_table(int passes, double speed) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  Planned p;
+  p.waypoints = raster(table_at(0.10), 0.20, 0.0, 0.03, passes, 0.01);
+  PathOptions o;
+  o.tool = nozzle();
+  p.path = plan_path(robot, p.waypoints, panda_ready(), o);
+  EXPECT_TRUE(p.path.feasible) << p.path.reason;
+  TimingOptions t;
+  t.tool = nozzle();
+  t.speed = speed;
+  t.sample_period = 0.005;
+  p.trajectory = time_trajectory(robot, p.path.joints, t);
+  return p;
+}
+
+TEST(ComputeMetrics, PsiIsReportedInDegrees) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  PathResult path;
+  path.psi = {0.0, 0.1, 0.2};
+  const std::vector<Waypoint> w(3);
+  const PlanMetrics m = compute_metrics(robot, nozzle(), w, path, Trajectory{});
+  EXPECT_NEAR(m.max_psi_deg, 0.2 * 180 / kPi, 1e-12);
+  EXPECT_NEAR(m.avg_psi_deg, 0.1 * 180 / kPi, 1e-12);
+  EXPECT_EQ(m.exec_time_min, 0.0);
+}
+
+TEST(ComputeMetrics, TcpSpeedAndAccelerationMatchFiniteDifferencesOfFk) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const Planned p = plan_table(1, 0.05);
+  const Trajectory& tr = p.trajectory;
+  const PlanMetrics m = compute_metrics(robot, nozzle(), p.waypoints, p.path, tr);
+
+  std::vector<Eigen::Vector3d> x;
+  for (Eigen::Index s = 0; s < tr.q.rows(); ++s) x.push_back((robot.fk(tr.q.row(s).transpose()) * nozzle()).translation());
+  double length = 0, max_speed = 0, accel_area = 0;
+  for (size_t s = 1; s < x.size(); ++s) {
+    const double dt = tr.time[s] - tr.time[s - 1];
+    length += (x[s] - x[s - 1]).norm();
+    max_speed = std::max(max_speed, (x[s] - x[s - 1]).norm() / dt);
+    if (s + 1 < x.size() && std::abs(tr.time[s + 1] - tr.time[s] - dt) < 1e-12)
+      accel_area += (x[s + 1] - 2 * x[s] + x[s - 1]).norm() / dt;  // |a| dt
+  }
+  EXPECT_NEAR(m.avg_speed_cm_s, 100 * length / tr.duration(), 0.01 * m.avg_speed_cm_s);
+  EXPECT_NEAR(m.avg_speed_cm_s, 5.0, 0.1);  // a 40 cm line at 5 cm/s, no slowdowns
+  EXPECT_NEAR(m.max_speed_cm_s, 100 * max_speed, 0.01 * m.max_speed_cm_s);
+  EXPECT_GE(m.max_speed_cm_s, m.avg_speed_cm_s);
+  EXPECT_NEAR(m.avg_accel_cm_s2, 100 * accel_area / tr.duration(), 0.05 * m.avg_accel_cm_s2);
+  EXPECT_DOUBLE_EQ(m.exec_time_min, tr.duration() / 60.0);
+}
+
+TEST(ComputeMetrics, JointVelocityFractionAndLimitMargin) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const Planned p = plan_table(2, 0.10);
+  const Trajectory& tr = p.trajectory;
+  const PlanMetrics m = compute_metrics(robot, nozzle(), p.waypoints, p.path, tr);
+  const JointLimits& lim = robot.limits();
+  double fraction = 0, margin = 1e9;
+  for (Eigen::Index s = 0; s < tr.q.rows(); ++s)
+    for (int j = 0; j < robot.dof(); ++j) {
+      fraction = std::max(fraction, std::abs(tr.dq(s, j)) / lim.velocity[j]);
+      margin = std::min({margin, tr.q(s, j) - lim.lower[j], lim.upper[j] - tr.q(s, j)});
+    }
+  EXPECT_DOUBLE_EQ(m.peak_joint_velocity_fraction, fraction);
+  EXPECT_DOUBLE_EQ(m.min_joint_limit_margin, margin);
+  EXPECT_GT(m.peak_joint_velocity_fraction, 0.0);
+  EXPECT_LE(m.peak_joint_velocity_fraction, 1.0 + 1e-9);
+  EXPECT_GT(m.min_joint_limit_margin, 0.0);
+}
+
+TEST(ComputeMetrics, PassSpacingOnAPlaneAndACylinder) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  for (double spacing : {0.03, 0.05}) {
+    const std::vector<Waypoint> plane = raster(table_at(0.10), 0.20, 0.0, spacing, 5, 0.01);
+    const std::vector<Waypoint> cylinder = raster(cylinder_at(0.65, 0.25), 0.15, 0.75, spacing, 5, 0.01);
+    for (const auto* w : {&plane, &cylinder}) {
+      const PlanMetrics m = compute_metrics(robot, nozzle(), *w, PathResult{}, Trajectory{});
+      EXPECT_NEAR(m.pass_spacing_mean, spacing, 0.03 * spacing);
+      EXPECT_LT(m.pass_spacing_cv, 0.05);
+    }
+  }
+  const std::vector<Waypoint> one_pass = raster(table_at(0.10), 0.20, 0.0, 0.03, 1, 0.01);
+  EXPECT_EQ(compute_metrics(robot, nozzle(), one_pass, PathResult{}, Trajectory{}).pass_spacing_mean, 0.0);
+}
+
+TEST(ComputeMetrics, UnevenPassesRaiseTheSpread) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  std::vector<Waypoint> w = raster(table_at(0.10), 0.20, 0.0, 0.03, 4, 0.01);
+  for (Waypoint& p : w)
+    if (p.pass == 3) p.point.x() += 0.02;  // the last pass 2 cm too far out
+  const PlanMetrics m = compute_metrics(robot, nozzle(), w, PathResult{}, Trajectory{});
+  EXPECT_GT(m.pass_spacing_cv, 0.2);
+}
+
+TEST(ComputeMetrics, MismatchedSizesAreRejected) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  PathResult path;
+  path.psi = {0.0, 0.0};
+  EXPECT_THROW(compute_metrics(robot, nozzle(), std::vector<Waypoint>(1), path, Trajectory{}), InvalidInputError);
+  Trajectory tr;
+  tr.time = {0.0};
+  tr.q = Eigen::MatrixXd::Zero(1, 3);
+  tr.dq = tr.ddq = tr.q;
+  EXPECT_THROW(compute_metrics(robot, nozzle(), {}, PathResult{}, tr), InvalidInputError);
+}
+
+}  // namespace
+}  // namespace freecover
