@@ -26,7 +26,8 @@ struct FeasibilityReport {
 SearchVariant variant_from_string(const std::string& name) {
   if (name == "paper") return SearchVariant::Paper;
   if (name == "pseudo_inverse") return SearchVariant::PseudoInverse;
-  throw InvalidInputError("feasibility variant must be 'paper' or 'pseudo_inverse', got '" + name + "'");
+  if (name == "ik_walk") return SearchVariant::IkWalk;
+  throw InvalidInputError("feasibility variant must be 'paper', 'pseudo_inverse' or 'ik_walk', got '" + name + "'");
 }
 
 /// Configurations as rows; a missing one (size 0) is a row of NaN.
@@ -89,7 +90,7 @@ void bind_options(py::module_& m) {
              return o;
            }),
            py::arg("step") = kDefaultJointStep, py::arg("seed") = FeasibilityOptions{}.seed,
-           py::arg("max_jcells_per_pair") = FeasibilityOptions{}.max_jcells_per_pair, py::arg("variant") = "paper",
+           py::arg("max_jcells_per_pair") = FeasibilityOptions{}.max_jcells_per_pair, py::arg("variant") = "ik_walk",
            py::arg("eight_neighbours") = false)
       .def_readwrite("step", &FeasibilityOptions::step, "delta q, rad")
       .def_readwrite("seed", &FeasibilityOptions::seed)

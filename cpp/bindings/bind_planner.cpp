@@ -47,15 +47,15 @@ RowMatrix stack_joints(const std::vector<Eigen::VectorXd>& qs, int dof) {
   return out;
 }
 
-/// Wraps a Python progress callable for use from C++ threads that do not hold the GIL; also
-/// turns Ctrl-C into a KeyboardInterrupt raised out of plan().
-/// `callback` is borrowed: it must outlive the plan() call (it does: it is plan()'s argument), and
-/// no reference counting happens without the GIL.
-ProgressCallback python_progress(py::handle callback) {
-  return [callback](const std::string& stage, double fraction) {
+/// Wraps the Python progress and cancel callables for use from C++ code that does not hold the GIL;
+/// also turns Ctrl-C into a KeyboardInterrupt raised out of plan(). Both handles are borrowed: they
+/// are plan()'s arguments and outlive the call, and no reference counting happens without the GIL.
+ProgressCallback python_progress(py::handle callback, py::handle should_cancel, std::atomic<bool>* cancel) {
+  return [callback, should_cancel, cancel](const std::string& stage, double fraction) {
     py::gil_scoped_acquire gil;
     if (PyErr_CheckSignals() != 0) throw py::error_already_set();
     if (!callback.is_none()) callback(stage, fraction);
+    if (!should_cancel.is_none() && py::bool_(should_cancel())) cancel->store(true);
   };
 }
 
@@ -181,6 +181,13 @@ void bind_result(py::module_& m) {
                                for (CellStatus s : p.r.feasibility.status) out.emplace_back(to_string(s));
                                return out;
                              })
+      .def_property_readonly("uv_boundary",
+                             [](const R& p) {
+                               std::vector<RowMatrix> out;
+                               for (const auto& loop : p.r.uv_boundary)
+                                 out.push_back(stack2(loop, [](const Eigen::Vector2d& x) { return x; }));
+                               return out;
+                             })
       .def_property_readonly("vertex_uv", [](const R& p) { return RowMatrix(p.r.uv_map.vertex_uv); })
       .def_property_readonly("c0",
                              [](const R& p) {
@@ -291,19 +298,22 @@ void bind_planner(py::module_& m) {
       .def_property_readonly("config", &Planner::config)
       .def(
           "plan",
-          [](const Planner& planner, const py::object& mesh, const py::object& progress) {
+          [](const Planner& planner, const py::object& mesh, const py::object& progress, const py::object& cancel) {
             const Vertices vertices = mesh_vertices(mesh);
             const Faces faces = mesh_faces(mesh);
-            const ProgressCallback callback = python_progress(progress);
+            std::atomic<bool> cancelled{false};
+            const ProgressCallback callback = python_progress(progress, cancel, &cancelled);
             PyPlanResult out{{}, planner.config().mesh_pose, planner.config().robot.dof()};
             {
               py::gil_scoped_release release;
-              out.r = planner.plan(vertices, faces, callback);
+              out.r = planner.plan(vertices, faces, callback, &cancelled);
             }
             return out;
           },
-          py::arg("mesh"), py::arg("progress") = py::none(),
-          "Plans on `mesh` (any object with .vertices (n,3) metres and .faces (m,3)); releases the GIL");
+          py::arg("mesh"), py::arg("progress") = py::none(), py::arg("cancel") = py::none(),
+          "Plans on `mesh` (any object with .vertices (n,3) metres and .faces (m,3)); releases the GIL.\n"
+          "progress(stage, fraction) is called now and then; cancel() returning True stops the plan\n"
+          "(result.reason == 'cancelled').");
 }
 
 }  // namespace freecover::bindings

@@ -23,7 +23,7 @@ from .mesh_io import UNIT_SCALE
 SURFACE_TYPES = ("SoT", "SoR", "SoTR")
 TOOL_SIDES = ("auto", "normals", "flip")
 PATTERN_KINDS = ("raster", "spiral", "dual_spiral")
-SEARCH_VARIANTS = ("paper", "pseudo_inverse")
+SEARCH_VARIANTS = ("ik_walk", "paper", "pseudo_inverse")
 TOOL_ROLLS = ("travel_direction", "minimal_change")
 # Franka's "ready" configuration, the default seed for the builtin Panda models (rad).
 READY_POSE = (0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4)
@@ -113,7 +113,7 @@ class FeasibilitySpec:
     step_deg: float = 0.5
     seed: int = 1
     max_jcells_per_pair: int = 20000
-    variant: str = "paper"
+    variant: str = "ik_walk"
 
 
 @dataclass(frozen=True)

@@ -57,6 +57,7 @@ struct PlanResult {
   int normal_sign = +1;               ///< tool side chosen: +1 winding normals, -1 flipped
   UvMap uv_map;                       ///< in the mesh frame
   std::vector<UvCell> cells;          ///< grid cells, world frame (points and normals)
+  std::vector<std::vector<Eigen::Vector2d>> uv_boundary;  ///< boundary polygons of the uv domain, m
   double du = 0, dv = 0;
   FeasibilityResult feasibility;
   PatternResult pattern;              ///< waypoints in the world frame

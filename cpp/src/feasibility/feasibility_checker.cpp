@@ -24,6 +24,7 @@ const char* to_string(SearchVariant v) {
   switch (v) {
     case SearchVariant::Paper: return "paper";
     case SearchVariant::PseudoInverse: return "pseudo_inverse";
+    case SearchVariant::IkWalk: return "ik_walk";
   }
   return "unknown";
 }
@@ -147,37 +148,50 @@ class FeasibilityRun {
     return cells;
   }
 
-  /// IK at the cell centre: the TCP at offset d along the normal, a = -b; the roll follows the seed.
+  /// IK at the cell centre: the TCP at offset d along the normal, a = -b. `follow_seed`: the target
+  /// orientation is the seed's TCP orientation turned by the least rotation that brings its z onto -b,
+  /// and the full pose is solved (a one-parameter redundancy: the answer stays next to the seed, which
+  /// the lattice walk between neighbours needs); otherwise the roll about a is free (the start cell).
   /// Returns the configuration when it meets the constraints and maps into the cell.
   std::optional<Eigen::VectorXd> cell_ik(int cell, const Eigen::VectorXd& seed, ConstraintViolation& why,
-                                         std::string* ik_reason = nullptr) const {
+                                         std::string* ik_reason = nullptr, bool follow_seed = false) const {
     const UvCell& c = grid_.cell(cell);
     const Eigen::Isometry3d seed_tcp = constraints_.robot().fk(seed) * constraints_.tool();
-    Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
     const Eigen::Vector3d z = -c.normal;
-    Eigen::Vector3d x = seed_tcp.linear().col(0) - seed_tcp.linear().col(0).dot(z) * z;
-    if (x.norm() < 1e-6) x = z.unitOrthogonal();
-    x.normalize();
-    target.linear().col(0) = x;
-    target.linear().col(1) = z.cross(x);
-    target.linear().col(2) = z;
+    Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+    target.linear() = Eigen::Quaterniond::FromTwoVectors(seed_tcp.linear().col(2), z).toRotationMatrix() *
+                      seed_tcp.linear();
     target.translation() = c.point + constraints_.task().offset * c.normal;
 
-    IkOptions ik;
-    ik.tool = constraints_.tool();
-    ik.mode = IkMode::FreeToolZ;
-    IkResult best = solve_ik(constraints_.robot(), target, seed, ik);
-    if (!best.success) {
-      // Near the edge of reach a tilted tool may still make it; half of alpha leaves eq. 14 a margin.
-      ik.mode = IkMode::ToolZCone;
-      ik.cone_angle = 0.5 * constraints_.task().max_angle;
-      best = solve_ik(constraints_.robot(), target, seed, ik);
+    IkResult best = solve_cell_ik(target, seed, follow_seed ? IkMode::Full : IkMode::FreeToolZ);
+    // Away from the seed (the start cell, a cell cut off from the others) a local IK can stall at a
+    // joint limit: try again from the seed turned toward the target about the base axis (joint 1).
+    if (!best.success && !follow_seed && seed.size() > 0) {
+      Eigen::VectorXd turned = seed;
+      turned[0] = std::atan2(target.translation().y(), target.translation().x());
+      const JointLimits& limits = constraints_.robot().limits();
+      turned[0] = std::clamp(turned[0], limits.lower[0], limits.upper[0]);
+      const IkResult retry = solve_cell_ik(target, turned, IkMode::FreeToolZ);
+      if (retry.success) best = retry;
     }
     if (ik_reason) *ik_reason = best.reason;
     const ConstraintCheck check = constraints_.check(best.q);
     if (check.ok() && check.cell == cell) return best.q;
     why = check.ok() ? ConstraintViolation::Offset : check.violation;  // ok elsewhere: the IK fell short
     return std::nullopt;
+  }
+
+  /// solve_ik in `mode`, then with the tool z within half of alpha (near the edge of reach a tilted
+  /// tool may still make it; the half leaves eq. 14 a margin).
+  IkResult solve_cell_ik(const Eigen::Isometry3d& target, const Eigen::VectorXd& seed, IkMode mode) const {
+    IkOptions ik;
+    ik.tool = constraints_.tool();
+    ik.mode = mode;
+    IkResult result = solve_ik(constraints_.robot(), target, seed, ik);
+    if (result.success) return result;
+    ik.mode = IkMode::ToolZCone;
+    ik.cone_angle = 0.5 * constraints_.task().max_angle;
+    return solve_ik(constraints_.robot(), target, seed, ik);
   }
 
   std::optional<Lattice> start_jcell(int cell) {
@@ -234,7 +248,7 @@ class FeasibilityRun {
       const int neighbour = top.neighbours[top.next++];
       // A failed pair is tried again from the other side, which starts from another configuration.
       if (edge_keys_.count(edge_key(cell, neighbour))) continue;
-      const PairOutcome outcome = search_.connect(lattice_[cell], cell, neighbour);
+      const PairOutcome outcome = connect_pair(cell, neighbour);
       record(outcome, neighbour, component);
       if (outcome.end != PairEnd::Reached) continue;
       edge_keys_.insert(edge_key(cell, neighbour));
@@ -244,6 +258,25 @@ class FeasibilityRun {
         stack.push_back({neighbour, grid_.neighbours(neighbour, options_.eight_neighbours)});
       }
     }
+  }
+
+  /// Algorithm 2 between a reached cell and its neighbour; the IkWalk variant first tries the straight
+  /// lattice walk to the IK solution at the neighbour's centre (seeded from the cell's J-cell), which
+  /// connects most pairs with a handful of J-cells, and searches only where that walk fails.
+  PairOutcome connect_pair(int cell, int neighbour) {
+    const Lattice& from = lattice_[cell];
+    if (options_.variant != SearchVariant::IkWalk) return search_.connect(from, cell, neighbour);
+    ConstraintViolation why = ConstraintViolation::None;
+    if (const std::optional<Eigen::VectorXd> q = cell_ik(neighbour, search_.configuration(from), why, nullptr, true)) {
+      if (const std::optional<Lattice> to = search_.snap(*q, neighbour)) {
+        PairOutcome walked = search_.walk(from, *to, cell, neighbour);
+        if (walked.end == PairEnd::Reached) return walked;
+        PairOutcome searched = search_.connect(from, cell, neighbour);
+        searched.evaluated += walked.evaluated;
+        return searched;
+      }
+    }
+    return search_.connect(from, cell, neighbour);
   }
 
   std::uint64_t edge_key(int a, int b) const {

@@ -142,7 +142,7 @@ void JCellSearch::linearise(Frame& frame, int to_cell) {
   std::stable_sort(order.begin(), order.begin() + dof_, [&](int a, int b) { return effect[a] < effect[b]; });
   for (int i = 0; i < dof_; ++i) frame.order[i] = static_cast<std::int8_t>(order[i]);
   frame.has_order = true;
-  if (options_.variant != SearchVariant::PseudoInverse) return;
+  if (options_.variant == SearchVariant::Paper) return;
 
   // Damped least squares: move p_aim to the target centre (which also restores the offset) without
   // tilting a; rotation about a and the self-motion are left free. Only the direction matters.
@@ -169,7 +169,7 @@ JCellSearch::Frame JCellSearch::make_frame(const Lattice& x, double distance, co
   frame.x = x;
   frame.distance = distance;
   frame.base = incoming;
-  if (options_.variant == SearchVariant::PseudoInverse) linearise(frame, to_cell);
+  if (options_.variant != SearchVariant::Paper) linearise(frame, to_cell);
   return frame;
 }
 
@@ -242,6 +242,44 @@ PairOutcome JCellSearch::connect(const Lattice& from, int from_cell, int to_cell
     frames_.push_back(child);
   }
   out.end = PairEnd::Exhausted;
+  return out;
+}
+
+PairOutcome JCellSearch::walk(const Lattice& from, const Lattice& to, int from_cell, int to_cell) {
+  PairOutcome out;
+  const UvGrid& grid = constraints_.grid();
+  const UvCell& a = grid.cell(from_cell);
+  const UvCell& b = grid.cell(to_cell);
+  // p' may pass the cells beside both ends (the line from an off-centre p' in from_cell to the
+  // neighbour's centre can clip a corner): those touch both cells, so the pair stays continuous.
+  auto beside_both = [&](int cell) {
+    const UvCell& c = grid.cell(cell);
+    return std::max(std::abs(c.j - a.j), std::abs(c.k - a.k)) <= 1 && std::max(std::abs(c.j - b.j), std::abs(c.k - b.k)) <= 1;
+  };
+  int length = 0;
+  for (int i = 0; i < dof_; ++i) length = std::max(length, std::abs(to[i] - from[i]));
+  if (keep_chains_) out.chain.push_back(from);
+  // The straight line from `from` to `to`, rounded to the lattice: |delta_i| / length <= 1, so each
+  // step moves every joint by at most one lattice step.
+  Lattice x = from;
+  for (int s = 1; s <= length; ++s) {
+    for (int i = 0; i < dof_; ++i)
+      x[i] = static_cast<std::int16_t>(from[i] + std::lround(static_cast<double>(to[i] - from[i]) * s / length));
+    ++out.evaluated;
+    const ConstraintCheck c = evaluate(x);
+    if (!c.ok() || !beside_both(c.cell)) {
+      if (!c.ok()) ++out.violations[static_cast<int>(c.violation)];
+      out.chain.clear();
+      return out;  // Exhausted: the caller falls back to the depth-first search
+    }
+    if (keep_chains_) out.chain.push_back(x);
+    if (c.cell == to_cell) {
+      out.end = PairEnd::Reached;
+      out.reached = x;
+      return out;
+    }
+  }
+  out.chain.clear();
   return out;
 }
 

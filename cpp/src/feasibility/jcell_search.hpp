@@ -65,6 +65,9 @@ class JCellSearch {
   /// Algorithm 2: searches the J-manifold from J-cell `from` (mapping into from_cell) to a J-cell
   /// mapping into the neighbouring to_cell, through J-cells that map into the pair's cells.
   PairOutcome connect(const Lattice& from, int from_cell, int to_cell);
+  /// The straight lattice walk from J-cell `from` toward `to` (a J-cell in to_cell), stopping at the
+  /// first J-cell inside to_cell; Exhausted as soon as a J-cell fails the constraints or leaves the pair.
+  PairOutcome walk(const Lattice& from, const Lattice& to, int from_cell, int to_cell);
 
  private:
   /// A J-cell on the depth-first path, with its own enumeration of transitions.

@@ -20,6 +20,8 @@ using ProgressCallback = std::function<void(const std::string& stage, double fra
 enum class SearchVariant {
   Paper,           ///< Algorithm 2: random first dq; on failure change the least significant joint (by |J column|) first
   PseudoInverse,   ///< dq from the Jacobian pseudo-inverse toward the neighbour's centre, rounded to the grid
+  IkWalk,          ///< IK at the neighbour's centre seeded from the current J-cell, then a straight lattice
+                   ///< walk to it (each step one lattice step per joint); PseudoInverse where the walk fails
 };
 const char* to_string(SearchVariant v);
 
@@ -27,7 +29,7 @@ struct FeasibilityOptions {
   double step = kDefaultJointStep;          ///< delta q, rad
   std::uint64_t seed = 1;                   ///< random dq choice in Algorithm 1
   std::int64_t max_jcells_per_pair = 20000; ///< search budget for one neighbouring pair (J-cells evaluated)
-  SearchVariant variant = SearchVariant::Paper;
+  SearchVariant variant = SearchVariant::IkWalk;
   bool eight_neighbours = false;            ///< also link diagonal cells
 };
 
