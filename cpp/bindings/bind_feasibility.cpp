@@ -23,12 +23,6 @@ struct FeasibilityReport {
   int dof = 0;
 };
 
-SearchVariant variant_from_string(const std::string& name) {
-  if (name == "paper") return SearchVariant::Paper;
-  if (name == "pseudo_inverse") return SearchVariant::PseudoInverse;
-  if (name == "ik_walk") return SearchVariant::IkWalk;
-  throw InvalidInputError("feasibility variant must be 'paper', 'pseudo_inverse' or 'ik_walk', got '" + name + "'");
-}
 
 /// Configurations as rows; a missing one (size 0) is a row of NaN.
 RowMatrix joint_rows(const std::vector<Eigen::VectorXd>& qs, int dof) {
@@ -85,7 +79,7 @@ void bind_options(py::module_& m) {
              o.step = step;
              o.seed = seed;
              o.max_jcells_per_pair = max_jcells_per_pair;
-             o.variant = variant_from_string(variant);
+             o.variant = search_variant_from_string(variant);
              o.eight_neighbours = eight_neighbours;
              return o;
            }),
@@ -97,7 +91,7 @@ void bind_options(py::module_& m) {
       .def_readwrite("max_jcells_per_pair", &FeasibilityOptions::max_jcells_per_pair)
       .def_property(
           "variant", [](const FeasibilityOptions& o) { return std::string(to_string(o.variant)); },
-          [](FeasibilityOptions& o, const std::string& name) { o.variant = variant_from_string(name); },
+          [](FeasibilityOptions& o, const std::string& name) { o.variant = search_variant_from_string(name); },
           "'paper' (Algorithm 2) or 'pseudo_inverse'")
       .def_readwrite("eight_neighbours", &FeasibilityOptions::eight_neighbours)
       .def("__repr__", [](const FeasibilityOptions& o) {

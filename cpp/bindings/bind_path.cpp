@@ -84,15 +84,6 @@ py::list slowdown_dicts(const std::vector<Slowdown>& all) {
   return out;
 }
 
-py::dict metrics_as_dict(const PlanMetrics& m) {
-  return py::dict(py::arg("max_psi_deg") = m.max_psi_deg, py::arg("avg_psi_deg") = m.avg_psi_deg,
-                  py::arg("max_speed_cm_s") = m.max_speed_cm_s, py::arg("avg_speed_cm_s") = m.avg_speed_cm_s,
-                  py::arg("avg_accel_cm_s2") = m.avg_accel_cm_s2, py::arg("exec_time_min") = m.exec_time_min,
-                  py::arg("peak_joint_velocity_fraction") = m.peak_joint_velocity_fraction,
-                  py::arg("min_joint_limit_margin") = m.min_joint_limit_margin,
-                  py::arg("pass_spacing_mean") = m.pass_spacing_mean, py::arg("pass_spacing_cv") = m.pass_spacing_cv);
-}
-
 std::string repr(const PathResult& r) {
   return "PathResult(feasible=" + std::string(r.feasible ? "True" : "False") +
          ", waypoints=" + std::to_string(r.poses.size()) + ", singularities_found=" +
@@ -106,6 +97,15 @@ std::string repr(const Trajectory& t) {
 }
 
 }  // namespace
+
+py::dict metrics_as_dict(const PlanMetrics& m) {
+  return py::dict(py::arg("max_psi_deg") = m.max_psi_deg, py::arg("avg_psi_deg") = m.avg_psi_deg,
+                  py::arg("max_speed_cm_s") = m.max_speed_cm_s, py::arg("avg_speed_cm_s") = m.avg_speed_cm_s,
+                  py::arg("avg_accel_cm_s2") = m.avg_accel_cm_s2, py::arg("exec_time_min") = m.exec_time_min,
+                  py::arg("peak_joint_velocity_fraction") = m.peak_joint_velocity_fraction,
+                  py::arg("min_joint_limit_margin") = m.min_joint_limit_margin,
+                  py::arg("pass_spacing_mean") = m.pass_spacing_mean, py::arg("pass_spacing_cv") = m.pass_spacing_cv);
+}
 
 void bind_path(py::module_& m) {
   py::class_<PathResult>(m, "PathResult", "Stage D: TCP poses P, joint path Q and the singularity log (Algorithm 3)")

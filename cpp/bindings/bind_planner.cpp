@@ -1,6 +1,7 @@
 #include "bindings.hpp"
 #include "conversions.hpp"
 
+#include <freecover/config_io.hpp>
 #include <freecover/planner.hpp>
 
 #include <pybind11/functional.h>
@@ -73,14 +74,11 @@ void bind_config(py::module_& m) {
       .def_readwrite("epsilon", &PathOptions::epsilon, "eq. 18 interpolation step, fraction of a segment")
       .def_readwrite("max_smoothing_rounds", &PathOptions::max_smoothing_rounds)
       .def_readwrite("max_joint_step", &PathOptions::max_joint_step, "rad")
+      .def_readwrite("smoothing_window", &PathOptions::smoothing_window, "waypoints re-oriented before a singularity")
       .def_property(
-          "roll",
-          [](const PathOptions& o) { return o.roll == ToolRoll::TravelDirection ? "travel_direction" : "minimal_change"; },
-          [](PathOptions& o, const std::string& s) {
-            if (s == "travel_direction") o.roll = ToolRoll::TravelDirection;
-            else if (s == "minimal_change") o.roll = ToolRoll::MinimalChange;
-            else throw InvalidInputError("path.roll must be travel_direction or minimal_change, got '" + s + "'");
-          });
+          "roll", [](const PathOptions& o) { return std::string(to_string(o.roll)); },
+          [](PathOptions& o, const std::string& s) { o.roll = tool_roll_from_string(s); },
+          "travel_direction | minimal_change");
 
   py::class_<TimingOptions>(m, "TimingOptions", "trajectory sampling (speed and tool come from the config)")
       .def(py::init<>())
@@ -109,9 +107,7 @@ void bind_config(py::module_& m) {
           })
       .def_property(
           "tool_side",
-          [](const PlannerConfig& c) {
-            return c.tool_side == ToolSide::Auto ? "auto" : c.tool_side == ToolSide::Normals ? "normals" : "flip";
-          },
+          [](const PlannerConfig& c) { return std::string(to_string(c.tool_side)); },
           [](PlannerConfig& c, const std::string& s) { c.tool_side = tool_side_from_string(s); })
       .def_readwrite("task", &PlannerConfig::task)
       .def_readwrite("du", &PlannerConfig::du, "m")
@@ -121,22 +117,11 @@ void bind_config(py::module_& m) {
       .def_readwrite("feasibility", &PlannerConfig::feasibility)
       .def_readwrite("path", &PlannerConfig::path)
       .def_readwrite("timing", &PlannerConfig::timing)
-      .def("validate", &PlannerConfig::validate, "every problem with the config, each naming its field");
-}
-
-py::dict metrics_dict(const PlanMetrics& m) {
-  py::dict d;
-  d["max_psi_deg"] = m.max_psi_deg;
-  d["avg_psi_deg"] = m.avg_psi_deg;
-  d["max_speed_cm_s"] = m.max_speed_cm_s;
-  d["avg_speed_cm_s"] = m.avg_speed_cm_s;
-  d["avg_accel_cm_s2"] = m.avg_accel_cm_s2;
-  d["exec_time_min"] = m.exec_time_min;
-  d["peak_joint_velocity_fraction"] = m.peak_joint_velocity_fraction;
-  d["min_joint_limit_margin"] = m.min_joint_limit_margin;
-  d["pass_spacing_mean"] = m.pass_spacing_mean;
-  d["pass_spacing_cv"] = m.pass_spacing_cv;
-  return d;
+      .def("validate", &PlannerConfig::validate, "every problem with the config, each naming its field")
+      .def("to_text", &config_to_text, "the planner-config text file (what a C++ cell controller loads)")
+      .def_static("from_text", &config_from_text, py::arg("text"), py::arg("source") = "planner config")
+      .def("save", [](const PlannerConfig& c, const std::string& path) { save_config(c, path); }, py::arg("path"))
+      .def_static("load", &load_config, py::arg("path"));
 }
 
 /// A PlanResult with the mesh pose it was planned with (to give C_0 back in the mesh frame) and the dof.
@@ -224,6 +209,11 @@ void bind_result(py::module_& m) {
       .def_property_readonly("pattern_direction", [](const R& p) { return p.r.pattern.direction; }, "rad")
       .def_property_readonly("pattern_passes", [](const R& p) { return p.r.pattern.passes; })
       .def_property_readonly("pattern_breaks", [](const R& p) { return p.r.pattern.breaks; })
+      .def_property_readonly("pattern_note", [](const R& p) { return p.r.pattern.note; },
+                             "a rotated direction, a split into pieces, detours")
+      .def_property_readonly("pattern_pieces", [](const R& p) { return p.r.pattern.pieces; })
+      .def_property_readonly("pattern_detours", [](const R& p) { return p.r.pattern.detours; })
+      .def_property_readonly("pattern_uncovered", [](const R& p) { return p.r.pattern.uncovered; })
       .def_property_readonly("wp_cell", [](const R& p) { return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.cell; }); })
       .def_property_readonly("wp_pass", [](const R& p) { return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.pass; }); })
       .def_property_readonly("wp_uv", [](const R& p) { return stack2(p.r.waypoints(), [](const Waypoint& w) { return w.uv; }); })
@@ -280,7 +270,7 @@ void bind_result(py::module_& m) {
                                                      py::arg("limit") = s.limit));
                                return out;
                              })
-      .def_property_readonly("metrics", [](const R& p) { return metrics_dict(p.r.metrics); })
+      .def_property_readonly("metrics", [](const R& p) { return metrics_as_dict(p.r.metrics); })
       .def("__repr__", [](const R& p) {
         return "<PlanResult feasible=" + std::string(p.r.feasible ? "True" : "False") + " cells=" +
                std::to_string(p.r.cells.size()) + " waypoints=" + std::to_string(p.r.waypoints().size()) +

@@ -2,7 +2,14 @@
 // One bind_<area> per topic, called from module.cpp.
 #include <pybind11/pybind11.h>
 
+namespace freecover {
+struct PlanMetrics;
+}
+
 namespace freecover::bindings {
+/// The Table II metrics as a dict (shared by bind_path and bind_planner).
+pybind11::dict metrics_as_dict(const PlanMetrics& metrics);
+
 void bind_errors(pybind11::module_& m);
 void bind_geometry(pybind11::module_& m);
 void bind_robot(pybind11::module_& m);

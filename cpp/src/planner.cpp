@@ -94,6 +94,15 @@ ToolSide tool_side_from_string(const std::string& name) {
   throw InvalidInputError("tool_side must be one of auto, normals, flip; got '" + name + "'");
 }
 
+const char* to_string(ToolSide side) {
+  switch (side) {
+    case ToolSide::Auto: return "auto";
+    case ToolSide::Normals: return "normals";
+    case ToolSide::Flip: return "flip";
+  }
+  return "auto";
+}
+
 std::vector<std::string> PlannerConfig::validate() const {
   std::vector<std::string> problems;
   const int n = robot.dof();

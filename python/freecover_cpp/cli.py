@@ -156,7 +156,7 @@ def _run(args) -> int:
         result = _plan(planner, mesh, progress)
     finally:
         progress.close()
-    out = write_outputs(job.output, job, mesh, config.robot, result, force=args.force)
+    out = write_outputs(job.output, job, mesh, config.robot, result, force=args.force, config=config)
     if not args.quiet:
         _print_summary(result, out)
     if not result.feasible:

@@ -40,15 +40,20 @@ def check_target(out_dir: os.PathLike, force: bool) -> Path:
     return target
 
 
-def write_outputs(out_dir: os.PathLike, job, mesh, robot, result, force: bool = False, figures: bool = True) -> Path:
+def write_outputs(out_dir: os.PathLike, job, mesh, robot, result, force: bool = False, figures: bool = True,
+                  config=None) -> Path:
     """Writes the outputs of `result` (an fc.PlanResult) for `job` into out_dir, atomically.
-    `mesh` is the fc.Mesh planned on (mesh frame, m), `robot` the fc.RobotModel. Returns out_dir."""
+    `mesh` is the fc.Mesh planned on (mesh frame, m), `robot` the fc.RobotModel; `config`, the
+    fc.PlannerConfig planned with, is saved as planner_config.txt (what a C++ cell controller loads).
+    Returns out_dir."""
     target = check_target(out_dir, force)
     target.parent.mkdir(parents=True, exist_ok=True)
     staging = _sibling(target, "partial")
     staging.mkdir()  # unlike mkdtemp, mkdir honours the umask, so the outputs get the usual permissions
     try:
         write_files(staging, job, mesh, robot, result, figures)
+        if config is not None:
+            config.save(str(staging / "planner_config.txt"))
         _move_into_place(staging, target, force)
     finally:
         if staging.exists():
@@ -218,6 +223,10 @@ def build_report(job, mesh, robot, result) -> Dict[str, Any]:
             "breaks": result.pattern_breaks,
             "ok": bool(result.pattern_ok),
             "reason": result.pattern_reason,
+            "note": result.pattern_note,
+            "pieces": result.pattern_pieces,
+            "detours": result.pattern_detours,
+            "uncovered_cells": result.pattern_uncovered,
         }
     if stage_ran(result, "path"):
         report["path"] = {

@@ -72,6 +72,7 @@ def fake_result(stop_after: str = "") -> SimpleNamespace:
         feasibility_stats={"pairs_checked": 300, "jcells_visited": 9000, "pairs_exhausted": 2,
                            "pairs_budget_reached": 0, "start_cell": 7},
         pattern_ok=False, pattern_reason="", pattern_direction=0.0, pattern_passes=0, pattern_breaks=0,
+        pattern_note="", pattern_pieces=1, pattern_detours=0, pattern_uncovered=0,
         wp_cell=np.zeros(0, dtype=int), wp_pass=np.zeros(0, dtype=int), wp_uv=np.zeros((0, 2)),
         wp_points=np.zeros((0, 3)), wp_normals=np.zeros((0, 3)), poses=np.zeros((0, 4, 4)),
         joints=np.zeros((0, 7)), psi=np.zeros(0), singularities=[], singularities_found=0,

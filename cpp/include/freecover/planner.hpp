@@ -27,6 +27,7 @@ enum class ToolSide {
   Flip,     ///< the other side
 };
 ToolSide tool_side_from_string(const std::string& name);
+const char* to_string(ToolSide side);
 
 /// Everything a plan needs, SI units. Frames: world = robot base.
 struct PlannerConfig {

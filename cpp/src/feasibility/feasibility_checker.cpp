@@ -20,6 +20,13 @@ using detail::Lattice;
 using detail::PairEnd;
 using detail::PairOutcome;
 
+SearchVariant search_variant_from_string(const std::string& name) {
+  if (name == "paper") return SearchVariant::Paper;
+  if (name == "pseudo_inverse") return SearchVariant::PseudoInverse;
+  if (name == "ik_walk") return SearchVariant::IkWalk;
+  throw InvalidInputError("feasibility variant must be 'ik_walk', 'paper' or 'pseudo_inverse', got '" + name + "'");
+}
+
 const char* to_string(SearchVariant v) {
   switch (v) {
     case SearchVariant::Paper: return "paper";

@@ -18,6 +18,8 @@ struct RobotModel::Impl {
   std::string tip_link;
   std::vector<std::string> joint_names;
   detail::ChainKinematics kinematics;
+  std::string urdf;     // the XML the model was parsed from
+  std::string builtin;  // the builtin() name, empty otherwise
 };
 
 namespace {
@@ -55,7 +57,7 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::strin
     throw RobotModelError("URDF robot '" + parsed.robot_name + "': the chain from '" + base_link + "' to '" + tip_link +
                           "' has no movable joint");
   auto impl = std::make_shared<const Impl>(Impl{parsed.robot_name, base_link, tip_link, parsed.joint_names,
-                                                detail::ChainKinematics(parsed.chain)});
+                                                detail::ChainKinematics(parsed.chain), xml, ""});
   RobotModel model(std::move(impl));
   model.set_limits(parsed.limits);
   return model;
@@ -79,6 +81,9 @@ RobotModel RobotModel::builtin(const std::string& name) {
     limits.acceleration = Eigen::Map<const Eigen::VectorXd>(robot.acceleration.data(), robot.acceleration.size());
     limits.jerk = Eigen::Map<const Eigen::VectorXd>(robot.jerk.data(), robot.jerk.size());
     model.set_limits(limits);
+    auto named = std::make_shared<Impl>(*model.impl_);
+    named->builtin = name;
+    model.impl_ = std::move(named);
     return model;
   }
   std::string known;
@@ -93,6 +98,8 @@ std::vector<std::string> RobotModel::builtin_names() {
 }
 
 const std::string& RobotModel::name() const { return impl_->name; }
+const std::string& RobotModel::urdf() const { return impl_->urdf; }
+const std::string& RobotModel::builtin_name() const { return impl_->builtin; }
 const std::string& RobotModel::base_link() const { return impl_->base_link; }
 const std::string& RobotModel::tip_link() const { return impl_->tip_link; }
 int RobotModel::dof() const { return impl_->kinematics.dof(); }

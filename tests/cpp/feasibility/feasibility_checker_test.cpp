@@ -125,7 +125,13 @@ TEST(FeasibilityChecker, EveryEdgeIsBackedByAChainOfConstrainedOneStepMoves) {
       const int cell = scene.grid->cell_at(scene.grid->uv_of(hit->face, hit->barycentric));
       if (i == 0) EXPECT_EQ(cell, from);
       if (i + 1 == chain.size()) EXPECT_EQ(cell, to);
-      if (i > 0 && i + 1 < chain.size()) EXPECT_TRUE(cell == from || cell == to) << "edge " << e;
+      // Between the ends p' stays in the pair, or (the ik_walk variant's straight walk may clip a
+      // corner) in a cell touching both cells of the pair.
+      const UvCell& c = scene.grid->cell(cell);
+      const UvCell& cf = scene.grid->cell(from);
+      const UvCell& ct = scene.grid->cell(to);
+      auto touches = [&](const UvCell& o) { return std::max(std::abs(c.j - o.j), std::abs(c.k - o.k)) <= 1; };
+      if (i > 0 && i + 1 < chain.size()) EXPECT_TRUE(touches(cf) && touches(ct)) << "edge " << e;
     }
   }
 }
@@ -176,14 +182,18 @@ TEST(FeasibilityChecker, ReachableCellsAgreeWithIndependentIkSampling) {
   EXPECT_EQ(agree, scene.grid->size());
 }
 
-TEST(FeasibilityChecker, PseudoInverseVariantAgreesWithThePaper) {
-  FeasibilityOptions paper, fast;
+TEST(FeasibilityChecker, FasterVariantsAgreeWithThePaper) {
+  FeasibilityOptions paper, fast, walk;
+  paper.variant = SearchVariant::Paper;
   fast.variant = SearchVariant::PseudoInverse;
+  walk.variant = SearchVariant::IkWalk;
   for (const PlateScene& scene : {inside_scene(), straddling_scene(0.04)}) {
     const FeasibilityResult a = scene.run(paper);
-    const FeasibilityResult b = scene.run(fast);
-    EXPECT_EQ(a.feasible, b.feasible);
-    EXPECT_EQ(a.component, b.component);
+    for (const FeasibilityOptions& other : {fast, walk}) {
+      const FeasibilityResult b = scene.run(other);
+      EXPECT_EQ(a.feasible, b.feasible) << to_string(other.variant);
+      EXPECT_EQ(a.component, b.component) << to_string(other.variant);
+    }
   }
   // Where every pair connects, steering toward the neighbour needs fewer J-cells than random directions.
   const PlateScene scene = inside_scene();
@@ -204,6 +214,7 @@ TEST(FeasibilityChecker, SameSeedSameResult) {
 TEST(FeasibilityChecker, TinyBudgetIsReportedApartFromExhaustion) {
   const PlateScene scene = inside_scene();
   FeasibilityOptions options;
+  options.variant = SearchVariant::Paper;  // the budget bounds the depth-first search
   options.max_jcells_per_pair = 2;
   const FeasibilityResult r = scene.run(options);
   EXPECT_FALSE(r.feasible);

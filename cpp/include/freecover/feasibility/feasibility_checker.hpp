@@ -24,6 +24,8 @@ enum class SearchVariant {
                    ///< walk to it (each step one lattice step per joint); PseudoInverse where the walk fails
 };
 const char* to_string(SearchVariant v);
+/// Parses "paper" / "pseudo_inverse" / "ik_walk"; throws InvalidInputError otherwise.
+SearchVariant search_variant_from_string(const std::string& name);
 
 struct FeasibilityOptions {
   double step = kDefaultJointStep;          ///< delta q, rad

@@ -40,6 +40,10 @@ class RobotModel {
   /// Throws RobotModelError naming the link or joint at fault.
   static RobotModel from_urdf_string(const std::string& xml, const std::string& base_link, const std::string& tip_link);
 
+  /// The URDF XML the model was parsed from (for builtins, the embedded file).
+  const std::string& urdf() const;
+  /// The name given to builtin(), or empty for a model from a URDF file or string.
+  const std::string& builtin_name() const;
   const std::string& name() const;
   const std::string& base_link() const;
   const std::string& tip_link() const;

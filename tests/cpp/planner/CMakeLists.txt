@@ -1,0 +1,2 @@
+freecover_add_test(planner planner)
+freecover_add_test(planner config_io)
