@@ -102,10 +102,9 @@ def test_a_bad_value_is_reported_by_its_key():
 
 @pytest.fixture(scope="module")
 def gui():
+    # The example's own job (10 mm cells) plans feasibly in a few seconds; coarser cells are no
+    # faster to trust: at 20 mm the wavy wall's reachable cells split into two components.
     server = start(None, port=0, example="curvy")
-    # Coarse cells keep the plans in these tests to seconds; the saved job carries them to `run`.
-    server.set_value("task.cell.0", 0.02)
-    server.set_value("task.cell.1", 0.02)
     yield server
     server.stop()
 
@@ -163,9 +162,12 @@ def test_the_robot_plays_the_trajectory(gui):
     i = len(result.waypoint_time) // 2
     tcp = gui.show_time(float(result.waypoint_time[i]))
     assert np.linalg.norm(tcp[:3, 3] - np.asarray(result.poses)[i][:3, 3]) < 2e-3  # the drawn TCP is on the path
+    gui._speedup.value = "100x"  # a minute of motion in well under a second of test
     gui.toggle_play()
     gui.wait_for_playback(timeout_s=30.0)
+    assert not gui._player.is_alive(), "the playback did not end"
     assert gui._time.value == pytest.approx(gui._time.max)
+    assert gui._play.label == "Play"
 
 
 # --- the page in a browser ---------------------------------------------------------------------------------
@@ -180,6 +182,7 @@ def test_the_page_renders_the_scene_and_the_controls(gui, tmp_path: Path):
     assert shutil.which("chromium"), "chromium is not installed: apt-get install -y --no-install-recommends chromium"
     with browser.HeadlessPage(size=(1280, 800)) as page:
         page.open(gui.url)
+        assert page.evaluate("[window.innerWidth, window.innerHeight]") == [1280, 800]  # the viewport, not the window
         page.wait_for_text(CONTROL_LABELS, timeout_s=30)  # fails naming the labels when one never shows
         assert page.evaluate("document.querySelectorAll('canvas').length") >= 1
         shot = page.screenshot(tmp_path / "gui.png")

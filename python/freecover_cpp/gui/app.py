@@ -30,6 +30,8 @@ ANGLES = ("roll", "pitch", "yaw")
 PLAYBACK_SPEEDUPS = ("1x", "5x", "20x", "100x")
 PLAYBACK_FPS = 30.0
 ACTIONS = ("Generate grid", "Check feasibility", "Plan path")
+CONTROL_PANEL_WIDTH_PX = 400  # docked right
+UV_PANEL_WIDTH_PX = 420  # docked left; the 3D view gets the rest (460 px of a 1280 px window)
 
 
 def _slider_step(span: float) -> float:
@@ -95,6 +97,10 @@ class GuiServer:
     def _build_panel(self, vertices: np.ndarray) -> None:
         gui = self._server.gui
         gui.configure_theme(titlebar_content=None, control_width="large")
+        # Docked, the controls take their own strip instead of floating over the 3D view's right half,
+        # so the 3D view (and its camera's centre) is the space between the uv view and the controls.
+        gui.main_panel.dock_right()
+        gui.main_panel.set_width(CONTROL_PANEL_WIDTH_PX)
         units = self.session.get("mesh.units")
         scale = UNIT_SCALE[units]
         lo, hi = vertices.min(axis=0) / scale, vertices.max(axis=0) / scale
@@ -138,16 +144,17 @@ class GuiServer:
             self._speedup = gui.add_dropdown("playback speed", PLAYBACK_SPEEDUPS, initial_value="5x")
             self._play = gui.add_button("Play", disabled=True)
             self._play.on_click(self._guarded(lambda _: self.toggle_play()))
-            self._metrics = gui.add_markdown("*No plan yet.*")
         with gui.add_folder("Save"):
             self._save_path = gui.add_text("job file", str(Path.cwd() / f"{self.session.source_job.path.stem}_gui.yaml"))
             save = gui.add_button("Save job")
             save.on_click(self._guarded(lambda _: self._report_save(self.save_job(self._save_path.value))))
         uv_panel = gui.add_panel()
-        with uv_panel.add_tab("Flattened uv view (Fig. 10)"):
+        with uv_panel.add_tab("Flattened uv view"):  # paper Fig. 10
             self._uv_image = gui.add_image(np.full((320, 420, 3), 255, dtype=np.uint8), format="png")
+            # The plan's figures under its picture: the docked panel has the room the controls have not.
+            self._metrics = gui.add_markdown("*No plan yet.*")
         uv_panel.dock_left()
-        uv_panel.set_width(440)
+        uv_panel.set_width(UV_PANEL_WIDTH_PX)
 
     def _bind(self, handle: Any, key: str, convert: Callable[[Any], Any], then: Optional[Callable[[], None]]) -> None:
         """Writes the widget's value to the job at `key` whenever the user changes it, then calls `then`."""
@@ -351,8 +358,9 @@ class GuiServer:
                                                   (result.du, result.dv), pattern_uv=pattern_uv,
                                                   boundary=[np.asarray(b) for b in result.uv_boundary],
                                                   title=f"uv grid by {self._color_by.value}, pattern in red")
-            self._scene.show_pattern(np.asarray(result.wp_points) if path else None)
             poses = np.asarray(result.poses)
+            self._scene.show_pattern(np.asarray(result.wp_points) if path else None,
+                                     poses[:, :3, 3] if len(poses) == len(result.wp_points) else None, cell)
             self._scene.show_tcp_path(poses[:, :3, 3] if path and len(poses) else None)
             self._metrics.content = metrics_markdown(outcome.report)
             has_motion = bool(path and result.feasible and len(result.traj_time) > 1)
@@ -360,6 +368,7 @@ class GuiServer:
             if has_motion:
                 self._time.max = float(result.traj_time[-1])
                 self._time.step = max(float(result.traj_time[-1]) / 1000.0, 1e-3)
+                self._show_time(min(self._time.value, self._time.max))  # the arm where the motion is now
 
     def _show_time(self, t: float) -> Optional[np.ndarray]:
         """Puts the robot where the trajectory is at time t (s), joint-wise linear between samples;
@@ -393,10 +402,11 @@ class GuiServer:
             began = time.monotonic()
             while not self._stop_playback.wait(1.0 / PLAYBACK_FPS):
                 speedup = float(self._speedup.value.rstrip("x"))
-                t = min(start + speedup * (time.monotonic() - began), end)
-                self._time.value = round(t, 3)
+                t = start + speedup * (time.monotonic() - began)
                 if t >= end:
+                    self._time.value = end  # exactly the slider's end: a rounded time may lie past it
                     break
+                self._time.value = round(t, 3)
         finally:
             self._play.label = "Play"
 
@@ -479,9 +489,10 @@ class GuiServer:
 def metrics_markdown(report: dict) -> str:
     """The report's headline figures as a markdown table for the Results panel."""
     rows = [("feasible", "yes" if report.get("feasible") else f"no: {report.get('reason', '')}")]
-    grid, pattern, path = report.get("grid", {}), report.get("pattern", {}), report.get("path", {})
+    # A stage that did not run has null for its section (build_report).
+    grid, pattern, path = (report.get(key) or {} for key in ("grid", "pattern", "path"))
     rows += [("cells", grid.get("cells")), ("components", grid.get("components")),
-             ("pattern", f"{pattern.get('kind')}, {pattern.get('waypoints')} waypoints"),
+             ("pattern", f"{pattern['kind']}, {pattern['waypoints']} waypoints" if pattern else None),
              ("direction (deg)", pattern.get("direction_deg"))]
     labels = {"singularities_found": "singularities found", "singularities_fixed": "singularities fixed",
               "max_psi_deg": "max psi (deg)", "avg_psi_deg": "avg psi (deg)", "max_speed_cm_s": "max speed (cm/s)",

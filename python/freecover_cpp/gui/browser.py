@@ -42,6 +42,7 @@ class HeadlessPage:
 
     def __init__(self, size: tuple[int, int] = (1280, 800), timeout_s: float = 30.0):
         self._timeout_s = timeout_s
+        self.size = size
         self._profile = tempfile.TemporaryDirectory(prefix="freecover-chromium-")
         self._process = subprocess.Popen(
             [chromium(), *HEADLESS_FLAGS, f"--user-data-dir={self._profile.name}", f"--window-size={size[0]},{size[1]}",
@@ -82,6 +83,10 @@ class HeadlessPage:
         # A page that is not enabled and in front gets no frames drawn, and captureScreenshot waits forever.
         self.call("Page.enable")
         self.call("Page.bringToFront")
+        # --window-size is the window's outer size: the new headless mode keeps room for browser chrome
+        # in it (a 1280x800 window has a 1280x657 viewport). The page's own viewport is set exactly here.
+        width, height = self.size
+        self.call("Emulation.setDeviceMetricsOverride", width=width, height=height, deviceScaleFactor=1, mobile=False)
         self.call("Page.navigate", url=url)
 
     def evaluate(self, expression: str) -> Any:
@@ -103,6 +108,13 @@ class HeadlessPage:
         """Waits until every one of `texts` is in the visible text of the page."""
         checks = " && ".join(f"document.body.innerText.includes({json.dumps(t)})" for t in texts)
         self.wait_for(f"document.body !== null && {checks}", timeout_s)
+
+    def dismiss_notifications(self) -> int:
+        """Closes the page's notifications (e.g. viser's note that WebGL runs in software, which it
+        always does in a headless Chromium without a GPU); returns how many were closed."""
+        return self.evaluate(
+            "(() => { const b = [...document.querySelectorAll('.mantine-Notification-root button')];"
+            " b.forEach(x => x.click()); return b.length; })()")
 
     def html(self) -> str:
         return self.evaluate("document.documentElement.outerHTML")

@@ -23,14 +23,15 @@ TCP_PATH_COLOR = (20, 160, 90)
 # The component colours of run's uv_grid.png, so the page and the report figures agree.
 UNREACHED_COLOR = tuple(int(255 * c) for c in to_rgb(report.UNREACHED_COLOUR))
 COMPONENT_COLORS = np.array([[int(255 * c) for c in to_rgb(h)] for h in report.COMPONENT_COLOURS], dtype=np.uint8)
-# Cell status (FeasibilityResult) -> colour for the reachability view.
+# Cell status (PlanResult.cell_status, to_string(CellStatus) in feasibility_checker.cpp) -> colour
+# for the reachability view.
 STATUS_COLORS = {
-    "Start": (255, 255, 255),
-    "Connected": (40, 180, 70),
-    "Unreached": (150, 150, 150),
-    "NoIk": (220, 40, 40),
-    "Exhausted": (240, 140, 20),
-    "BudgetReached": (150, 60, 200),
+    "start": (255, 255, 255),
+    "connected": (40, 180, 70),
+    "unreached": (150, 150, 150),
+    "no_ik": (220, 40, 40),
+    "exhausted": (240, 140, 20),
+    "budget_reached": (150, 60, 200),
 }
 
 
@@ -74,7 +75,7 @@ class SceneView:
         reach = max(1.0, float(np.linalg.norm(part_centre[:2])) + self.size)
         camera.up = (0.0, 0.0, 1.0)
         camera.look_at = look_at
-        camera.position = look_at + reach * np.array([0.9, -1.4, 0.8])
+        camera.position = look_at + reach * np.array([0.65, -1.0, 0.6])
 
     def set_mesh_pose(self, pose: np.ndarray) -> None:
         """The part's arrangement: mesh frame in world, 4x4."""
@@ -111,9 +112,15 @@ class SceneView:
         """Planned cells (world frame) coloured by component or reachability."""
         self._points("/results/cells", points, colors, 0.8 * cell_size)
 
-    def show_pattern(self, points: Optional[np.ndarray]) -> None:
-        """The coverage pattern H on the surface (world frame) in red."""
-        self._lines("/results/pattern", points, PATTERN_COLOR, 0.006)
+    def show_pattern(self, points: Optional[np.ndarray], tcp: Optional[np.ndarray] = None, cell_size: float = 0.0) -> None:
+        """The coverage pattern H on the surface (world frame) in red. With the TCP positions of its
+        waypoints (world frame) it is drawn lifted by half a cell towards the tool, in front of the
+        cell discs that would otherwise hide it."""
+        if points is not None and tcp is not None and len(tcp) == len(points) and cell_size > 0:
+            towards_tool = np.asarray(tcp, dtype=float) - points
+            length = np.linalg.norm(towards_tool, axis=1, keepdims=True)
+            points = points + 0.5 * cell_size * towards_tool / np.where(length > 0, length, 1.0)
+        self._lines("/results/pattern", points, PATTERN_COLOR, 0.008)
 
     def show_tcp_path(self, points: Optional[np.ndarray]) -> None:
         """The TCP positions of the planned poses (world frame)."""
