@@ -13,11 +13,23 @@ units (see freecover_cpp.examples.EXAMPLES) to exercise the mesh reader. How the
                        ring, which has 48 points: 38 full strips x 96 + the lip strip 48 + 47 = 3743.
 - corner (SoTR, 9200): an L-shaped wall, 92 segments along U (leg, quarter arc, leg) x 50 rows: x 2.
 
-Every part's working side faces the robot (the winding normals point that way too), and S_f is
-placed as INTERFACES.md says ("Where curve C_0 lies"): C_0 runs along one edge of the part, with
-v = 0 at its end nearer the S_f origin (the bottom). The SoR sectors start at phi = 0 in their own
-mesh frame, so the C_0 edge has y = 0 exactly even in float32 STL; the mesh pose turns them to
-face the robot.
+Every part is built with its working side toward -x of its own frame (the walls) or outward (the
+sectors), and S_f is placed as INTERFACES.md says ("Where curve C_0 lies"): C_0 runs along one edge
+of the part, with v = 0 at its end nearer the S_f origin (the bottom). The SoR sectors start at
+phi = 0 in their own mesh frame, so the C_0 edge has y = 0 exactly even in float32 STL.
+
+The mesh poses lay the parts down in front of the robot with the working side facing up (tilted
+toward the robot for the wall and the cone), where a Panda reaches best: tool pointing down, like
+its ready pose, the part at x 0.35-0.65 m, |y| < 0.2 m, surface height about 0.05-0.3 m. Standing
+walls facing the robot would need the tool horizontal at shoulder height, where the wrist (joint 6
+in [-0.0175, 3.75] rad) runs out of range. Arrangement 1 is that comfortable placement; 2 moves the
+part 0.12 m farther and 0.10 m higher and tilts it 15 deg more toward the robot; 3 moves it 0.22 m
+to the side and 0.12 m up, turns it 35 deg about the vertical and tilts it 20 deg (both about the
+centre of its bounding box). The jobs name the working side (tool_side: normals, the winding
+normals): "auto" judges it from the robot base, which lies below the parts, and would pick the
+underside of the corner and the vase. They also keep the tool roll by least change (path.roll:
+minimal_change): rolling with the travel direction turns the tool 90 deg at every raster turn,
+which the wrist cannot follow between two waypoints (a joint_jump).
 """
 
 from __future__ import annotations
@@ -95,7 +107,9 @@ def cone():
 
 def vase():
     """The front 150 deg (phi 0..150) of a vase 300 mm tall, mm; its lip ring has one point fewer."""
-    profile = PchipInterpolator([0, 40, 100, 170, 230, 270, 300], [70, 95, 112, 90, 58, 62, 78])
+    # A gentle neck: its concave radius of curvature (about 0.16 m) stays above the 0.10 m standoff, so
+    # the tool's offset points do not fold back on themselves there.
+    profile = PchipInterpolator([0, 40, 100, 170, 230, 270, 300], [70, 90, 104, 100, 88, 82, 84])
     rings, points = 40, 49
     z = np.linspace(0.0, 300.0, rings)
     t_full, t_lip = np.linspace(0, 1, points), np.linspace(0, 1, points - 1)
@@ -178,11 +192,27 @@ FRAMES = {
     "vase": {"xyz": [0, 0, 0], "rpy_deg": [0, 0, 0]},  # axis = z, C_0 on the phi = 0 edge
     "corner": {"xyz": [0, -250, 0], "rpy_deg": [0, 0, 0]},  # p_0 at the start of U, +y along U
 }
-POSES = {
-    "curvy": ([0.50, 0.0, 0.15, 0, 0, 0], [0.62, 0.0, 0.30, 0, 0, 0], [0.45, 0.25, 0.45, 0, 0, 30]),
-    "cone": ([0.65, 0.0, 0.10, 0, 0, 120], [0.78, 0.0, 0.25, 0, 0, 120], [0.60, 0.30, 0.35, 0, 0, 145]),
-    "vase": ([0.62, 0.0, 0.05, 0, 0, 105], [0.75, 0.0, 0.20, 0, 0, 105], [0.58, 0.28, 0.30, 0, 0, 130]),
-    "corner": ([0.68, 0.0, 0.10, 0, 0, -45], [0.78, 0.0, 0.25, 0, 0, -45], [0.62, 0.22, 0.35, 0, 0, -20]),
+POSES = {  # (x, y, z, roll, pitch, yaw) per arrangement; see the module docstring
+    # the wall laid back 60 deg, facing up and toward the robot
+    "curvy": ([0.40, 0.0, 0.20, 0, 60, 0], [0.544, 0.0, 0.269, 0, 45, 0], [0.451, 0.165, 0.28, 0, 40, 35]),
+    # the sector on its side, axis horizontal along -x (narrow end toward the robot), its middle up
+    "cone": (
+        [0.65, 0.0, 0.005, 90, -30, -90],
+        [0.797, 0.0, 0.148, 107.19, -28.88, -98.5],
+        [0.65, 0.325, 0.184, 112.8, -28.02, -66.17],
+    ),
+    # on its side, the axis horizontal along +x (mouth away from the robot), the front 150 deg up
+    "vase": (
+        [0.42, 0.0, 0.096, 90, -15, 90],
+        [0.492, 0.0, 0.159, 74.5, -14.48, 93.97],
+        [0.402, 0.152, 0.169, 69.35, -14.08, 130.24],
+    ),
+    # the L on its back: the wall's height along -x, the inside of the L (the working side) facing up
+    "corner": (
+        [0.65, 0.0, 0.084, -90, 45, 90],
+        [0.795, 0.0, 0.227, -110.75, 43.08, 75.49],
+        [0.648, 0.324, 0.262, -117.24, 41.64, 106.12],
+    ),
 }
 
 
@@ -201,7 +231,7 @@ mesh:
 surface:
   type: {example.surface_type}
   frame: {{xyz: {flow(frame["xyz"])}, rpy_deg: {flow(frame["rpy_deg"])}}}
-  tool_side: auto
+  tool_side: normals
 robot:
   model: panda
   tool: {{xyz: [0, 0, 0.10], rpy_deg: [0, 0, 0]}}
@@ -211,6 +241,8 @@ task:
   cell: [0.01, 0.01]
   pattern: {{kind: raster, spacing: 0.03, direction_deg: auto}}
   speed: 0.10
+path:
+  roll: minimal_change
 feasibility:
   step_deg: 0.5
   seed: 1

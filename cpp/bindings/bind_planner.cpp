@@ -60,8 +60,6 @@ ProgressCallback python_progress(py::handle callback, py::handle should_cancel, 
   };
 }
 
-Vertices mesh_vertices(const py::object& mesh) { return mesh.attr("vertices").cast<Vertices>(); }
-Faces mesh_faces(const py::object& mesh) { return mesh.attr("faces").cast<Faces>(); }
 
 void bind_config(py::module_& m) {
   py::enum_<ToolSide>(m, "ToolSide")
@@ -101,10 +99,7 @@ void bind_config(py::module_& m) {
       .def_readwrite("start", &PlannerConfig::start, "seed configuration, rad")
       .def_property(
           "surface_type", [](const PlannerConfig& c) { return std::string(to_string(c.surface_type)); },
-          [](PlannerConfig& c, const py::object& t) {
-            c.surface_type = py::isinstance<py::str>(t) ? surface_type_from_string(t.cast<std::string>())
-                                                        : t.cast<SurfaceType>();
-          })
+          [](PlannerConfig& c, const py::object& t) { c.surface_type = surface_type_argument(t); })
       .def_property(
           "tool_side",
           [](const PlannerConfig& c) { return std::string(to_string(c.tool_side)); },
@@ -289,8 +284,7 @@ void bind_planner(py::module_& m) {
       .def(
           "plan",
           [](const Planner& planner, const py::object& mesh, const py::object& progress, const py::object& cancel) {
-            const Vertices vertices = mesh_vertices(mesh);
-            const Faces faces = mesh_faces(mesh);
+            const auto [vertices, faces] = mesh_arrays(mesh);
             std::atomic<bool> cancelled{false};
             const ProgressCallback callback = python_progress(progress, cancel, &cancelled);
             PyPlanResult out{{}, planner.config().mesh_pose, planner.config().robot.dof()};

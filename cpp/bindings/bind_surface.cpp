@@ -28,16 +28,8 @@ class MeshArgument {
       index_ = &mesh.cast<const MeshIndex&>();
       return;
     }
-    if (!py::hasattr(mesh, "vertices") || !py::hasattr(mesh, "faces"))
-      throw InvalidInputError("mesh must be a MeshIndex or have .vertices (n, 3) and .faces (m, 3) arrays");
-    const auto vertices = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(mesh.attr("vertices"));
-    const auto faces = py::array_t<int, py::array::c_style | py::array::forcecast>::ensure(mesh.attr("faces"));
-    if (!vertices || vertices.ndim() != 2 || vertices.shape(1) != 3)
-      throw InvalidInputError("mesh.vertices must be an (n, 3) array of floats");
-    if (!faces || faces.ndim() != 2 || faces.shape(1) != 3)
-      throw InvalidInputError("mesh.faces must be an (m, 3) array of vertex indices");
-    owned_ = std::make_unique<MeshIndex>(Eigen::Map<const Vertices>(vertices.data(), vertices.shape(0), 3),
-                                         Eigen::Map<const Faces>(faces.data(), faces.shape(0), 3));
+    const auto [vertices, faces] = mesh_arrays(mesh);
+    owned_ = std::make_unique<MeshIndex>(vertices, faces);
     index_ = owned_.get();
   }
   const MeshIndex& operator*() const { return *index_; }
@@ -47,14 +39,9 @@ class MeshArgument {
   const MeshIndex* index_ = nullptr;
 };
 
-SurfaceType surface_type_argument(const py::object& type) {
-  if (py::isinstance<py::str>(type)) return surface_type_from_string(type.cast<std::string>());
-  return type.cast<SurfaceType>();
-}
-
 Eigen::Isometry3d frame_argument(const py::object& frame) {
   if (frame.is_none()) return Eigen::Isometry3d::Identity();
-  return to_isometry(frame.cast<Eigen::MatrixXd>(), "frame");
+  return to_isometry(py::handle(frame), "frame");
 }
 
 Eigen::MatrixXd curve_points(const Curve& curve) {

@@ -11,6 +11,15 @@ void bind_errors(py::module_& m) {
   py::register_exception<InvalidInputError>(m, "InvalidInputError", base.ptr());
   py::register_exception<MeshError>(m, "MeshError", base.ptr());
   py::register_exception<RobotModelError>(m, "RobotModelError", base.ptr());
+  // A Python value of the wrong type (a float where an enum or matrix goes) is a TypeError, as
+  // Python code expects, not pybind11's bare RuntimeError.
+  py::register_exception_translator([](std::exception_ptr error) {
+    try {
+      if (error) std::rethrow_exception(error);
+    } catch (const py::cast_error& e) {
+      PyErr_SetString(PyExc_TypeError, e.what());
+    }
+  });
 }
 
 }  // namespace freecover::bindings

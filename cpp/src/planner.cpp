@@ -145,6 +145,10 @@ std::vector<std::string> PlannerConfig::validate() const {
     problems.push_back(field_problem("feasibility.max_jcells_per_pair", "> 0",
                                      static_cast<double>(feasibility.max_jcells_per_pair)));
   if (!(path.epsilon > 0 && path.epsilon <= 1)) problems.push_back(field_problem("path.epsilon", "in (0, 1]", path.epsilon));
+  if (!(std::isfinite(path.max_joint_step) && path.max_joint_step > 0))
+    problems.push_back(field_problem("path.max_joint_step", "> 0 rad", path.max_joint_step));
+  if (path.smoothing_window < 1)
+    problems.push_back(field_problem("path.smoothing_window", ">= 1", path.smoothing_window));
   if (path.max_smoothing_rounds < 0)
     problems.push_back(field_problem("path.max_smoothing_rounds", ">= 0", path.max_smoothing_rounds));
   require_positive(problems, "timing.sample_period", timing.sample_period);

@@ -293,7 +293,11 @@ class _Node:
         return self.node is None or (isinstance(self.node, yaml.ScalarNode) and self.node.tag == "tag:yaml.org,2002:null")
 
     def value(self) -> Any:
-        return yaml.SafeLoader("").construct_object(self.node, deep=True)
+        try:
+            return yaml.SafeLoader("").construct_object(self.node, deep=True)
+        except (yaml.YAMLError, ValueError) as exc:  # e.g. an unknown !!tag, or "!!int abc"
+            problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+            raise self.fail(f"cannot read this value: {problem}") from None
 
     def describe(self) -> str:
         if isinstance(self.node, yaml.MappingNode):
@@ -352,7 +356,8 @@ class _Node:
             raise self.fail(f"must be between {_fmt(low)} and {_fmt(high)} (exclusive), got {_fmt(value)}")
         return value
 
-    def integer(self, default: int, minimum: int) -> int:
+    def integer(self, default: int, minimum: int, maximum: int = 2**63 - 1) -> int:
+        """An integer in [minimum, maximum]; the default maximum is what the C++ side (int64) holds."""
         if self.is_null:
             return default
         value = self.value()
@@ -360,6 +365,8 @@ class _Node:
             raise self.fail(f"expected an integer, got {self.describe()}")
         if value < minimum:
             raise self.fail(f"must be >= {minimum}, got {value}")
+        if value > maximum:
+            raise self.fail(f"must be <= {maximum}, got {value}")
         return value
 
     def string(self, default: Optional[str]) -> Optional[str]:
@@ -416,7 +423,11 @@ def load_job(path: os.PathLike) -> Job:
     problem in it, FileNotFoundError when the job file itself does not exist."""
     source = str(path)
     job_path = Path(path).resolve()
-    text = Path(path).read_text(encoding="utf-8")  # a missing file is named as the user gave it
+    try:
+        text = Path(path).read_text(encoding="utf-8")  # a missing file is named as the user gave it
+    except UnicodeDecodeError as exc:
+        line = exc.object[: exc.start].count(b"\n") + 1
+        raise JobError(f"{source}:{line}: the job file is not UTF-8 text (byte {exc.start}); it must be YAML text") from None
     try:
         document = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.YAMLError as exc:
@@ -428,6 +439,9 @@ def load_job(path: os.PathLike) -> Job:
     root = _Node(document, "", source, document.start_mark.line + 1 if document else 1, lines)
     if root.is_null:
         raise JobError(f"{source}:1: the job file is empty; it needs at least mesh.file and surface.type")
+    if not isinstance(document, yaml.MappingNode):
+        raise JobError(f"{source}:{root.line}: the job file is not a mapping of sections (mesh, surface, ...), "
+                       f"it is {root.describe()}")
     sections = root.mapping(
         ("mesh", "surface", "robot", "task", "feasibility", "path", "timing", "output"), required=("mesh", "surface")
     )

@@ -113,7 +113,10 @@ def _read_triangles(path: pathlib.Path):
         # process=False, validate=False: trimesh would otherwise merge vertices and drop bad faces;
         # maintain_order keeps an OBJ's own vertex numbering. Both let the checks name the face at fault.
         options = {"maintain_order": True} if extension == ".obj" else {}
-        scene = trimesh.load_scene(str(path), file_type=extension[1:], process=False, validate=False, **options)
+        with _warnings.catch_warnings(), np.errstate(all="ignore"):
+            # numpy warns while trimesh casts garbage (NaN, huge indices); the checks below report it.
+            _warnings.simplefilter("ignore", RuntimeWarning)
+            scene = trimesh.load_scene(str(path), file_type=extension[1:], process=False, validate=False, **options)
     except Exception as e:  # trimesh raises many types for unreadable files
         index_problem = _first_bad_index(path, extension)
         raise _core.MeshError(f"{path}: {index_problem or f'cannot be read as {extension} ({e})'}") from None
@@ -135,7 +138,8 @@ def _concatenate(scene: trimesh.Scene):
         if not isinstance(geometry, trimesh.Trimesh):  # point clouds, paths: no surface to cover
             continue
         v = np.asarray(geometry.vertices, dtype=np.float64)
-        vertices.append(v @ transform[:3, :3].T + transform[:3, 3])
+        with np.errstate(invalid="ignore", over="ignore"):  # non-finite vertices: validate_mesh names them
+            vertices.append(v @ transform[:3, :3].T + transform[:3, 3])
         faces.append(np.asarray(geometry.faces) + count)
         count += len(v)
     if not vertices:

@@ -96,7 +96,8 @@ def test_progress_bar_redraws_in_place_on_a_terminal():
 
 # --- with the real planner -----------------------------------------------------------------------
 
-OUTPUT_FILES = {"report.json", "uv_grid.csv", "waypoints.csv", "trajectory.csv", "uv_grid.png", "path.png"}
+OUTPUT_FILES = {"report.json", "uv_grid.csv", "waypoints.csv", "trajectory.csv", "uv_grid.png", "path.png",
+                "planner_config.txt"}
 
 
 @pytest.mark.parametrize("name", ["cone", "curvy"])
@@ -142,4 +143,4 @@ def test_part_out_of_reach_is_infeasible_with_exit_3(run_cli, tmp_path):
     assert "infeasible (feasibility)" in process.stderr and "Traceback" not in process.stderr
     report = json.loads((tmp_path / "far" / "report.json").read_text())
     assert report["feasible"] is False and report["reason"] and report["failed_stage"] == "feasibility"
-    assert {p.name for p in (tmp_path / "far").iterdir()} == {"report.json", "uv_grid.csv", "uv_grid.png"}
+    assert {p.name for p in (tmp_path / "far").iterdir()} == {"report.json", "uv_grid.csv", "uv_grid.png", "planner_config.txt"}

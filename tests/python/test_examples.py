@@ -67,26 +67,33 @@ def test_meshes_load_with_the_papers_face_counts_and_size(example):
 
 @pytest.mark.parametrize("example", EXAMPLES, ids=lambda e: e.name)
 @pytest.mark.parametrize("arrangement", sorted(ARRANGEMENTS))
-def test_parts_face_the_robot_within_reach(example, arrangement):
+def test_parts_face_up_toward_the_tool_within_reach(example, arrangement):
+    """The parts lie in front of the robot with the working side up, where a Panda works best (tool
+    pointing down or tilted down, as in its ready pose), not as walls facing it at shoulder height."""
     job = load_job(example.job(arrangement))
     mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
     world = _world_vertices(job, mesh)
     tri = world[np.asarray(mesh.faces)]
     area_normals = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])  # length = 2 x area
-    toward_base = SHOULDER - tri.mean(axis=1)
-    facing = np.einsum("ij,ij->i", area_normals, toward_base) > 0
     area = np.linalg.norm(area_normals, axis=1)
-    # The working side faces the robot: all of it for the walls; on the vase, where the profile
-    # tilts the flanks of the 150 deg sector up or down, a few faces lean just past 90 deg.
-    assert area[facing].sum() >= 0.9 * area.sum(), f"{(~facing).sum()} faces turn away from the robot"
-    mean_normal, to_base = area_normals.sum(axis=0)[:2], (SHOULDER - world.mean(axis=0))[:2]
-    cos_heading = mean_normal @ to_base / np.linalg.norm(mean_normal) / np.linalg.norm(to_base)
-    heading = math.degrees(math.acos(min(cos_heading, 1.0)))
-    assert heading < 30, f"the part faces {heading:.0f} deg away from the robot (seen from above)"
-    # the flange works offset + tool length (0.2 m) in front of the surface, within the arm's reach
-    flange = world + 0.2 * toward_base.mean(axis=0) / np.linalg.norm(toward_base.mean(axis=0))
+    normals = area_normals / area[:, None]
+    # every face's working side (the winding normals, which the jobs select) looks up: the tool comes
+    # from above ("auto" would judge the side from the base below the parts and may pick the underside)
+    assert job.surface.tool_side == "normals"
+    assert normals[:, 2].min() > 0.0, f"{(normals[:, 2] <= 0).sum()} faces look down or sideways"
+    mean_normal = area_normals.sum(axis=0) / np.linalg.norm(area_normals.sum(axis=0))
+    assert math.degrees(math.asin(mean_normal[2])) >= 35  # on the whole more up than sideways
+    to_base = (SHOULDER - world.mean(axis=0))[:2]
+    # tilted toward the robot, or at most a little away from it (the tool then leans back toward the base)
+    assert mean_normal[:2] @ to_base / np.linalg.norm(to_base) > -0.35
+    # the flange works offset + tool length (0.2 m) above the surface, within the arm's reach
+    flange = tri.mean(axis=1) + 0.2 * normals
     assert np.linalg.norm(flange - SHOULDER, axis=1).max() < REACH
     assert world[:, 2].min() > 0.0  # above the table the robot stands on
+    if arrangement == 1:  # comfortably in front of the base, at working height
+        centre = (world.min(axis=0) + world.max(axis=0)) / 2
+        assert 0.35 <= centre[0] <= 0.65 and abs(centre[1]) < 0.25, centre
+        assert 0.03 <= world[:, 2].min() and world[:, 2].max() <= 0.40
 
 
 @pytest.mark.parametrize("example", EXAMPLES, ids=lambda e: e.name)

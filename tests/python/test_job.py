@@ -148,7 +148,7 @@ def test_bundled_jobs_load(example):
         # not YAML / not a job
         (MINIMAL + "task: [1, 2\n", r"job.yaml:\d+: YAML syntax error"),
         ("", r"job.yaml:1: the job file is empty"),
-        ("- 1\n- 2\n", r"job.yaml:1: expected a mapping with keys mesh, surface"),
+        ("- 1\n- 2\n", r"job.yaml:1: the job file is not a mapping of sections \(mesh, surface"),
     ],
 )
 def test_bad_job_gives_file_line_key_message(tmp_path, body, expected):

@@ -3,11 +3,11 @@
 mesh:
   file: cone.stl
   units: cm
-  pose: {xyz: [0.65, 0, 0.1], rpy_deg: [0, 0, 120]}
+  pose: {xyz: [0.65, 0, 0.005], rpy_deg: [90, -30, -90]}
 surface:
   type: SoR
   frame: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}
-  tool_side: auto
+  tool_side: normals
 robot:
   model: panda
   tool: {xyz: [0, 0, 0.10], rpy_deg: [0, 0, 0]}
@@ -17,6 +17,8 @@ task:
   cell: [0.01, 0.01]
   pattern: {kind: raster, spacing: 0.03, direction_deg: auto}
   speed: 0.10
+path:
+  roll: minimal_change
 feasibility:
   step_deg: 0.5
   seed: 1

@@ -3,11 +3,11 @@
 mesh:
   file: cone.stl
   units: cm
-  pose: {xyz: [0.78, 0, 0.25], rpy_deg: [0, 0, 120]}
+  pose: {xyz: [0.797, 0, 0.148], rpy_deg: [107.19, -28.88, -98.5]}
 surface:
   type: SoR
   frame: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}
-  tool_side: auto
+  tool_side: normals
 robot:
   model: panda
   tool: {xyz: [0, 0, 0.10], rpy_deg: [0, 0, 0]}
@@ -17,6 +17,8 @@ task:
   cell: [0.01, 0.01]
   pattern: {kind: raster, spacing: 0.03, direction_deg: auto}
   speed: 0.10
+path:
+  roll: minimal_change
 feasibility:
   step_deg: 0.5
   seed: 1

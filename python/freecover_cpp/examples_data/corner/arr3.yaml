@@ -3,11 +3,11 @@
 mesh:
   file: corner.obj
   units: mm
-  pose: {xyz: [0.62, 0.22, 0.35], rpy_deg: [0, 0, -20]}
+  pose: {xyz: [0.648, 0.324, 0.262], rpy_deg: [-117.24, 41.64, 106.12]}
 surface:
   type: SoTR
   frame: {xyz: [0, -250, 0], rpy_deg: [0, 0, 0]}
-  tool_side: auto
+  tool_side: normals
 robot:
   model: panda
   tool: {xyz: [0, 0, 0.10], rpy_deg: [0, 0, 0]}
@@ -17,6 +17,8 @@ task:
   cell: [0.01, 0.01]
   pattern: {kind: raster, spacing: 0.03, direction_deg: auto}
   speed: 0.10
+path:
+  roll: minimal_change
 feasibility:
   step_deg: 0.5
   seed: 1

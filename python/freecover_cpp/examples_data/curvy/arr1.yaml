@@ -3,11 +3,11 @@
 mesh:
   file: curvy.stl
   units: m
-  pose: {xyz: [0.5, 0, 0.15], rpy_deg: [0, 0, 0]}
+  pose: {xyz: [0.4, 0, 0.2], rpy_deg: [0, 60, 0]}
 surface:
   type: SoT
   frame: {xyz: [0, -0.2, 0], rpy_deg: [0, 0, 0]}
-  tool_side: auto
+  tool_side: normals
 robot:
   model: panda
   tool: {xyz: [0, 0, 0.10], rpy_deg: [0, 0, 0]}
@@ -17,6 +17,8 @@ task:
   cell: [0.01, 0.01]
   pattern: {kind: raster, spacing: 0.03, direction_deg: auto}
   speed: 0.10
+path:
+  roll: minimal_change
 feasibility:
   step_deg: 0.5
   seed: 1

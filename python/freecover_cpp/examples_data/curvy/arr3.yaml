@@ -3,11 +3,11 @@
 mesh:
   file: curvy.stl
   units: m
-  pose: {xyz: [0.45, 0.25, 0.45], rpy_deg: [0, 0, 30]}
+  pose: {xyz: [0.451, 0.165, 0.28], rpy_deg: [0, 40, 35]}
 surface:
   type: SoT
   frame: {xyz: [0, -0.2, 0], rpy_deg: [0, 0, 0]}
-  tool_side: auto
+  tool_side: normals
 robot:
   model: panda
   tool: {xyz: [0, 0, 0.10], rpy_deg: [0, 0, 0]}
@@ -17,6 +17,8 @@ task:
   cell: [0.01, 0.01]
   pattern: {kind: raster, spacing: 0.03, direction_deg: auto}
   speed: 0.10
+path:
+  roll: minimal_change
 feasibility:
   step_deg: 0.5
   seed: 1

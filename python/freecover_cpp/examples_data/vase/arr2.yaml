@@ -3,11 +3,11 @@
 mesh:
   file: vase.ply
   units: mm
-  pose: {xyz: [0.75, 0, 0.2], rpy_deg: [0, 0, 105]}
+  pose: {xyz: [0.492, 0, 0.159], rpy_deg: [74.5, -14.48, 93.97]}
 surface:
   type: SoR
   frame: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}
-  tool_side: auto
+  tool_side: normals
 robot:
   model: panda
   tool: {xyz: [0, 0, 0.10], rpy_deg: [0, 0, 0]}
@@ -17,6 +17,8 @@ task:
   cell: [0.01, 0.01]
   pattern: {kind: raster, spacing: 0.03, direction_deg: auto}
   speed: 0.10
+path:
+  roll: minimal_change
 feasibility:
   step_deg: 0.5
   seed: 1

@@ -3,11 +3,11 @@
 mesh:
   file: vase.ply
   units: mm
-  pose: {xyz: [0.58, 0.28, 0.3], rpy_deg: [0, 0, 130]}
+  pose: {xyz: [0.402, 0.152, 0.169], rpy_deg: [69.35, -14.08, 130.24]}
 surface:
   type: SoR
   frame: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}
-  tool_side: auto
+  tool_side: normals
 robot:
   model: panda
   tool: {xyz: [0, 0, 0.10], rpy_deg: [0, 0, 0]}
@@ -17,6 +17,8 @@ task:
   cell: [0.01, 0.01]
   pattern: {kind: raster, spacing: 0.03, direction_deg: auto}
   speed: 0.10
+path:
+  roll: minimal_change
 feasibility:
   step_deg: 0.5
   seed: 1
