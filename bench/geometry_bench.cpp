@@ -34,30 +34,11 @@ void wavy_height_field(int n, Vertices& vertices, Faces& faces) {
     }
 }
 
-double thread_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-/// Like bench::time_per_call, but in this thread's CPU time: on a shared, loaded machine the wall
-/// clock also counts the time other processes hold the core.
-template <class F>
-freecover::bench::Stats cpu_time_per_call(F&& body, int repeats, int batch) {
-  std::vector<double> samples;
-  for (int r = 0; r < repeats; ++r) {
-    const double t0 = thread_cpu_seconds();
-    for (int i = 0; i < batch; ++i) body(i);
-    samples.push_back((thread_cpu_seconds() - t0) / batch);
-  }
-  return freecover::bench::summarize(samples);
-}
-
 /// Prints wall-clock and CPU-time statistics of `body`, per call, in microseconds.
 template <class F>
 void report(const char* what, F&& body, int repeats, int batch) {
   const auto wall = freecover::bench::time_per_call(body, repeats, batch);
-  const auto cpu = cpu_time_per_call(body, repeats, batch);
+  const auto cpu = freecover::bench::cpu_time_per_call(body, repeats, batch);
   std::printf("%-36s wall median %9.3f p95 %9.3f | cpu median %9.3f p95 %9.3f  (us)\n", what, wall.median * 1e6,
               wall.p95 * 1e6, cpu.median * 1e6, cpu.p95 * 1e6);
 }

@@ -16,28 +16,10 @@ using freecover::IkMode;
 using freecover::IkOptions;
 using freecover::RobotModel;
 
-double thread_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-/// Per-call thread CPU time of `body` in `repeats` batches of `batch` calls (seconds).
-template <class F>
-freecover::bench::Stats cpu_per_call(F&& body, int repeats, int batch) {
-  std::vector<double> samples;
-  for (int r = 0; r < repeats; ++r) {
-    const double t0 = thread_cpu_seconds();
-    for (int i = 0; i < batch; ++i) body(i);
-    samples.push_back((thread_cpu_seconds() - t0) / batch);
-  }
-  return freecover::bench::summarize(samples);
-}
-
 template <class F>
 void report(const char* name, F&& body, int batch) {
   const auto wall = freecover::bench::time_per_call(body, 31, batch);
-  const auto cpu = cpu_per_call(body, 31, batch);
+  const auto cpu = freecover::bench::cpu_time_per_call(body, 31, batch);
   std::printf("| %s | %.3f | %.3f | %.3f | %.3f |\n", name, wall.median * 1e6, wall.p95 * 1e6, cpu.median * 1e6,
               cpu.p95 * 1e6);
 }
