@@ -36,26 +36,28 @@ Vertices transformed(const Vertices& vertices, const Eigen::Isometry3d& pose) {
   return out;
 }
 
-/// +1 when the winding normals face the robot base (origin of world), area-weighted, else -1.
-int normal_sign_facing_base(const MeshIndex& mesh) {
+/// +1 when the winding normals face `viewpoint` (area-weighted over the faces), else -1.
+int normal_sign_facing(const MeshIndex& mesh, const Eigen::Vector3d& viewpoint) {
   const Vertices& v = mesh.vertices();
   const Faces& f = mesh.faces();
   double score = 0.0;
   for (int i = 0; i < mesh.num_faces(); ++i) {
     const Eigen::Vector3d centroid = (v.row(f(i, 0)) + v.row(f(i, 1)) + v.row(f(i, 2))).transpose() / 3.0;
     const double area = face_area(v, f, i);
-    score += area * mesh.face_normal(i).dot(-centroid.normalized());
+    score += area * mesh.face_normal(i).dot((viewpoint - centroid).normalized());
   }
   return score >= 0.0 ? +1 : -1;
 }
 
-int resolve_normal_sign(ToolSide side, const MeshIndex& mesh) {
-  switch (side) {
+/// Auto: the side facing the robot, seen from the TCP of the start configuration (the robot's
+/// base sits below most parts, so "facing the base" would pick the underside of a part on a table).
+int resolve_normal_sign(const PlannerConfig& c, const MeshIndex& mesh) {
+  switch (c.tool_side) {
     case ToolSide::Normals: return +1;
     case ToolSide::Flip: return -1;
     case ToolSide::Auto: break;
   }
-  return normal_sign_facing_base(mesh);
+  return normal_sign_facing(mesh, (c.robot.fk(c.start) * c.tool).translation());
 }
 
 /// Measures each stage's wall time into PlanResult::timings_s.
@@ -179,7 +181,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   const MeshIndex mesh(transformed(vertices, c.mesh_pose), faces);
   const Eigen::Isometry3d frame_world = c.mesh_pose * c.surface_frame;
   result.uv_map = build_uv_map(mesh, c.surface_type, frame_world);
-  result.normal_sign = resolve_normal_sign(c.tool_side, mesh);
+  result.normal_sign = resolve_normal_sign(c, mesh);
   const UvGrid grid(mesh, result.uv_map, c.du, c.dv, result.normal_sign);
   result.cells = grid.cells();
   result.uv_boundary = grid.boundary();

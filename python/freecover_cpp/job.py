@@ -408,6 +408,8 @@ class _Node:
             if required:
                 raise self.fail("required key missing")
             return None
+        if "\0" in name:
+            raise self.fail(f"not a file name (it contains a NUL character): {name!r}")
         path = (base / name).resolve()
         if not path.is_file():
             raise self.fail(f"no such file '{name}' (looked for {path})")

@@ -22,7 +22,7 @@ namespace freecover {
 
 /// Which side of the mesh the tool works on.
 enum class ToolSide {
-  Auto,     ///< one side for the whole part: the one facing the robot base (area-weighted)
+  Auto,     ///< one side for the whole part: the one facing the TCP of the start configuration (area-weighted)
   Normals,  ///< the side the mesh's winding normals point to
   Flip,     ///< the other side
 };
