@@ -20,3 +20,6 @@ build/consumer/freecover_consumer
 echo "==> pytest"
 export FREECOVER_INSTALL_PREFIX="$PWD/build/install"
 .venv/bin/python -m pytest -q -p no:cacheprovider
+
+echo "==> GoogleTest again under AddressSanitizer + UBSan"
+scripts/sanitize.sh
