@@ -10,7 +10,9 @@ from __future__ import annotations
 import base64
 import itertools
 import json
+import os
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
@@ -47,7 +49,8 @@ class HeadlessPage:
         self._process = subprocess.Popen(
             [chromium(), *HEADLESS_FLAGS, f"--user-data-dir={self._profile.name}", f"--window-size={size[0]},{size[1]}",
              "--remote-debugging-port=0", "about:blank"],
-            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+            start_new_session=True)  # its own process group: close() ends the renderers and helpers too
         self._ids = itertools.count(1)
         try:
             self._socket = connect(self._page_socket_url(), max_size=None, open_timeout=timeout_s)
@@ -135,13 +138,26 @@ class HeadlessPage:
     def close(self) -> None:
         if hasattr(self, "_socket"):
             self._socket.close()
-        self._process.terminate()
+        self._signal_group(signal.SIGTERM)
         try:
             self._process.wait(timeout=10)
         except subprocess.TimeoutExpired:
-            self._process.kill()
+            self._signal_group(signal.SIGKILL)
             self._process.wait()
+        # Helper processes can still be writing the profile for a moment after the main one exits.
+        for _ in range(50):
+            try:
+                self._profile.cleanup()
+                return
+            except OSError:
+                time.sleep(0.1)
         self._profile.cleanup()
+
+    def _signal_group(self, sig: int) -> None:
+        try:
+            os.killpg(self._process.pid, sig)
+        except ProcessLookupError:
+            pass
 
     def __enter__(self) -> "HeadlessPage":
         return self
