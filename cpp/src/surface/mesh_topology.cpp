@@ -5,16 +5,6 @@
 
 namespace freecover::surface_detail {
 
-namespace {
-
-std::uint64_t edge_key(int a, int b) {
-  const auto lo = static_cast<std::uint64_t>(std::min(a, b));
-  const auto hi = static_cast<std::uint64_t>(std::max(a, b));
-  return (hi << 32) | lo;
-}
-
-}  // namespace
-
 MeshTopology::MeshTopology(const Vertices& vertices, const Faces& faces) {
   const int num_vertices = static_cast<int>(vertices.rows());
   const int num_faces = static_cast<int>(faces.rows());

@@ -4,9 +4,18 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross products
+#include <algorithm>
+#include <cstdint>
 #include <vector>
 
 namespace freecover::surface_detail {
+
+/// A key for the undirected edge between vertices a and b (the same for (a, b) and (b, a)).
+inline std::uint64_t edge_key(int a, int b) {
+  const auto lo = static_cast<std::uint64_t>(std::min(a, b));
+  const auto hi = static_cast<std::uint64_t>(std::max(a, b));
+  return (hi << 32) | lo;
+}
 
 /// Adjacency built once per mesh; read-only afterwards.
 class MeshTopology {

@@ -1,5 +1,7 @@
 #include "surface/sections.hpp"
 
+#include "surface/mesh_topology.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -9,12 +11,6 @@
 namespace freecover::surface_detail {
 
 namespace {
-
-std::uint64_t edge_key(int a, int b) {
-  const auto lo = static_cast<std::uint64_t>(std::min(a, b));
-  const auto hi = static_cast<std::uint64_t>(std::max(a, b));
-  return (hi << 32) | lo;
-}
 
 /// One straight piece of a section inside one face; its ends lie on two edges of the face.
 struct Segment {
