@@ -61,6 +61,14 @@ constexpr double kShortC0Fraction = 0.5;
 constexpr double kMaxMeanDeviationDeg = 10.0;
 // The uv maps preserve area on a surface of their type; a larger mismatch means a wrong type or axis.
 constexpr double kMaxAreaMismatch = 0.10;
+// A vertex this near to a section plane, relative to the mesh's bounding-box diagonal, lies in it.
+// Mesh files store float32 (STL) or a few decimals (OBJ, PLY): a vertex placed exactly on a plane
+// comes back up to ~1e-7 of its coordinates off it. A tighter band splits, say, the vertices along
+// a sector's straight edge into "in the plane" and "just beside it", and the section through an edge
+// vertex then seems to start there (v = 0 in the middle of the edge).
+constexpr double kOnPlaneRelative = 1e-6;
+// A vertex on the axis of a SoR this near (relative to the diagonal) to the start of C_0 starts it.
+constexpr double kAxisStartRelative = 1e-6;
 
 std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
   char text[512];
@@ -107,7 +115,7 @@ const Polyline* nearest_to_origin(const std::vector<Polyline>& pieces) {
 
 /// Curve C_0 in S_f coordinates, v = 0 first; nullopt when the section misses the mesh.
 std::optional<Polyline> c0_in_frame(const Vertices& v, const Faces& f, SurfaceType type) {
-  const double tol = 1e-9 * diagonal(v);
+  const double tol = kOnPlaneRelative * diagonal(v);
   std::vector<Polyline> pieces;
   const Polyline* chosen = nullptr;
   switch (type) {
@@ -133,7 +141,7 @@ std::optional<Polyline> c0_in_frame(const Vertices& v, const Faces& f, SurfaceTy
 /// Curve U of a SoTR in S_f coordinates, ordered so that it runs toward +y where it passes nearest
 /// to the origin (p_0).
 std::optional<Polyline> guide_in_frame(const Vertices& v, const Faces& f) {
-  const std::vector<Polyline> pieces = plane_section(v, f, Eigen::Vector3d::UnitZ(), 0.0, 1e-9 * diagonal(v));
+  const std::vector<Polyline> pieces = plane_section(v, f, Eigen::Vector3d::UnitZ(), 0.0, kOnPlaneRelative * diagonal(v));
   const Polyline* chosen = nearest_to_origin(pieces);
   if (!chosen) return std::nullopt;
   Polyline u = *chosen;
@@ -183,7 +191,7 @@ int direction_from_front(const Polyline& c0, const MeshTopology& topology, const
 
 struct FrameMesh {
   FrameMesh(Vertices local, const Faces& f)
-      : vertices(std::move(local)), faces(f), topology(vertices, faces), tolerance(1e-9 * diagonal(vertices)) {}
+      : vertices(std::move(local)), faces(f), topology(vertices, faces), tolerance(kOnPlaneRelative * diagonal(vertices)) {}
   Vertices vertices;  // in S_f coordinates
   const Faces& faces;
   MeshTopology topology;
@@ -228,7 +236,7 @@ ArcLengths v_from_start(const FrameMesh& m, const SectionPlanes& planes, const P
   SectionArcLength arc(m.vertices, m.faces, m.topology, planes, m.tolerance);
   std::vector<int> axis_starts;  // a SoR whose C_0 starts on the axis (a closed bottom, an apex)
   for (Eigen::Index v = 0; v < m.vertices.rows(); ++v)
-    if (planes.normal[v].isZero() && (Eigen::Vector3d(m.vertices.row(v)) - c0.points.front()).norm() <= m.tolerance * 1e3)
+    if (planes.normal[v].isZero() && (Eigen::Vector3d(m.vertices.row(v)) - c0.points.front()).norm() <= kAxisStartRelative * diagonal(m.vertices))
       axis_starts.push_back(static_cast<int>(v));
   return arc.from_boundary(direction, axis_starts);
 }

@@ -75,6 +75,17 @@ INSTANTIATE_TEST_SUITE_P(Surfaces, AnalyticUvMap,
                                            Case{"bell", make_bell}, Case{"l_wall", make_l_wall}),
                          [](const auto& info) { return std::string(info.param.name); });
 
+/// Mesh files keep float32 (STL) or a few decimals: vertices placed on the oblique edge phi = 150 deg
+/// of a sector come back just beside that half-plane. The map must not take them for section starts.
+TEST(UvMap, SectorEdgeSurvivesFloat32Coordinates) {
+  for (AnalyticSurface s : {testing::cylinder(5 * testing::kPi / 6), testing::bell(5 * testing::kPi / 6)}) {
+    s.vertices = s.vertices.cast<float>().cast<double>();
+    const UvMap map = build_uv_map(MeshIndex(s.vertices, s.faces), s.type, s.frame);
+    EXPECT_LT(max_uv_error(map, s).maxCoeff(), 0.5e-3) << s.name;
+    for (const auto& w : map.warnings) ADD_FAILURE() << s.name << ": unexpected warning: " << w;
+  }
+}
+
 TEST(CurveC0, FollowsTheFrameAndHasTheSectionLength) {
   const AnalyticSurface s = testing::cylinder();
   const MeshIndex mesh(s.vertices, s.faces);
