@@ -8,3 +8,9 @@ foreach(area IN ITEMS geometry surface robot feasibility pattern path planner)
     target_compile_definitions(${area}_bench PRIVATE FREECOVER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
 endforeach()
+# surface_bench reads the bundled example meshes with CGAL's readers.
+if(TARGET surface_bench)
+  target_link_libraries(surface_bench PRIVATE CGAL::CGAL)
+  target_compile_definitions(surface_bench PRIVATE
+    FREECOVER_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/python/freecover_cpp/examples_data")
+endif()

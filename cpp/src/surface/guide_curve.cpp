@@ -44,17 +44,20 @@ GuideCurve::GuideCurve(const Polyline& u) : closed_(u.closed), tree_(std::make_u
   }
   tree_->tree.insert(tree_->segments.begin(), tree_->segments.end());
   tree_->tree.build();
-  tree_->tree.accelerate_distance_queries();  // built now, so that later const queries do not build it
-  p0_ = raw_foot(Eigen::Vector3d::Zero());
+  Hint start{points_[0], 0};  // every query has a hint, so CGAL never builds its (lazy, locked) kd-tree
+  p0_ = raw_foot(Eigen::Vector3d::Zero(), start);
 }
 
 GuideCurve::~GuideCurve() = default;
 GuideCurve::GuideCurve(GuideCurve&&) noexcept = default;
 
-GuideCurve::RawFoot GuideCurve::raw_foot(const Eigen::Vector3d& p) const {
+GuideCurve::RawFoot GuideCurve::raw_foot(const Eigen::Vector3d& p, Hint& hint) const {
   const Eigen::Vector2d q = p.head<2>();
-  const auto [closest, id] = tree_->tree.closest_point_and_primitive(Kernel::Point_3(q.x(), q.y(), 0.0));
+  const auto [closest, id] = tree_->tree.closest_point_and_primitive(
+      Kernel::Point_3(q.x(), q.y(), 0.0),
+      {Kernel::Point_3(hint.point.x(), hint.point.y(), 0.0), tree_->segments.begin() + hint.segment});
   const int k = static_cast<int>(id - tree_->segments.begin());
+  hint = {Eigen::Vector2d(closest.x(), closest.y()), k};
   const int last = static_cast<int>(direction_.size()) - 1;
   const Eigen::Vector2d f(closest.x(), closest.y());
   const double along = (f - points_[k]).dot(direction_[k]);
@@ -79,9 +82,15 @@ GuideCurve::RawFoot GuideCurve::raw_foot(const Eigen::Vector3d& p) const {
   return {normal, s, theta, (q - f).dot(left_of(normal))};
 }
 
-GuideFoot GuideCurve::foot(const Eigen::Vector3d& p) const {
-  const RawFoot f = raw_foot(p);
-  return {Eigen::Vector3d(f.normal.x(), f.normal.y(), 0.0), (f.s - p0_.s) - f.rho * (f.theta - p0_.theta)};
+std::vector<GuideFoot> GuideCurve::feet(const Vertices& points) const {
+  std::vector<GuideFoot> out;
+  out.reserve(points.rows());
+  Hint hint{points_[0], 0};  // mesh vertices come in runs of neighbours: the last foot is a tight bound
+  for (Eigen::Index v = 0; v < points.rows(); ++v) {
+    const RawFoot f = raw_foot(points.row(v), hint);
+    out.push_back({Eigen::Vector3d(f.normal.x(), f.normal.y(), 0.0), (f.s - p0_.s) - f.rho * (f.theta - p0_.theta)});
+  }
+  return out;
 }
 
 }  // namespace freecover::surface_detail

@@ -33,10 +33,16 @@ class GuideCurve {
   ~GuideCurve();
   GuideCurve(GuideCurve&&) noexcept;
 
-  GuideFoot foot(const Eigen::Vector3d& p) const;
+  /// The foot of every row of `points` (S_f coordinates), in order.
+  std::vector<GuideFoot> feet(const Vertices& points) const;
 
  private:
   struct Tree;
+  /// A point on U and its segment: the best foot so far, where a closest-point search starts.
+  struct Hint {
+    Eigen::Vector2d point;
+    int segment;
+  };
   /// The foot of p measured from the start of the polyline.
   struct RawFoot {
     Eigen::Vector2d normal;  ///< plane normal
@@ -44,7 +50,8 @@ class GuideCurve {
     double theta;            ///< angle U has turned at the foot
     double rho;              ///< horizontal offset of p from U, positive to the left
   };
-  RawFoot raw_foot(const Eigen::Vector3d& p) const;
+  /// `hint` starts the search and becomes p's foot: the next query near p then prunes the tree at once.
+  RawFoot raw_foot(const Eigen::Vector3d& p, Hint& hint) const;
 
   std::vector<Eigen::Vector2d> points_;
   std::vector<Eigen::Vector2d> direction_;  ///< unit direction of each segment

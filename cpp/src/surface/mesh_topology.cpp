@@ -1,7 +1,6 @@
 #include "surface/mesh_topology.hpp"
 
 #include <algorithm>
-#include <cstdint>
 
 namespace freecover::surface_detail {
 
@@ -31,21 +30,25 @@ MeshTopology::MeshTopology(const Vertices& vertices, const Faces& faces) {
   }
   for (auto& n : vertex_normals_) n.normalize();
 
-  // An edge is a boundary edge when exactly one face uses it: sort all edge keys and count runs.
-  std::vector<std::uint64_t> keys;
-  keys.reserve(3 * static_cast<std::size_t>(num_faces));
-  for (int f = 0; f < num_faces; ++f)
-    for (int c = 0; c < 3; ++c) keys.push_back(edge_key(faces(f, c), faces(f, (c + 1) % 3)));
-  std::sort(keys.begin(), keys.end());
+  // An edge is a boundary edge when exactly one face uses it. Counted around each vertex (how many of
+  // its faces reach each neighbour): linear, where a sort of all 3n edges is n log n.
   on_boundary_.assign(num_vertices, 0);
-  for (std::size_t i = 0; i < keys.size();) {
-    std::size_t j = i + 1;
-    while (j < keys.size() && keys[j] == keys[i]) ++j;
-    if (j - i == 1) {
-      on_boundary_[keys[i] & 0xffffffffu] = 1;
-      on_boundary_[keys[i] >> 32] = 1;
+  std::vector<int> around;
+  for (int v = 0; v < num_vertices; ++v) {
+    around.clear();
+    for (const int* f = faces_begin(v); f != faces_end(v); ++f)
+      for (int c = 0; c < 3; ++c)
+        if (faces(*f, c) == v) {
+          around.push_back(faces(*f, (c + 1) % 3));
+          around.push_back(faces(*f, (c + 2) % 3));
+        }
+    std::sort(around.begin(), around.end());
+    for (std::size_t i = 0; i < around.size() && !on_boundary_[v];) {
+      std::size_t j = i + 1;
+      while (j < around.size() && around[j] == around[i]) ++j;
+      on_boundary_[v] = j - i == 1;
+      i = j;
     }
-    i = j;
   }
 }
 

@@ -20,9 +20,10 @@ inline std::uint64_t edge_key(int a, int b) {
 /// Adjacency built once per mesh; read-only afterwards.
 class MeshTopology {
  public:
+  /// Every face has three distinct vertices (MeshIndex rejects degenerate faces).
   MeshTopology(const Vertices& vertices, const Faces& faces);
 
-  /// Faces incident to vertex v, as a [begin, end) range of face indices.
+  /// Faces incident to vertex v, as a [begin, end) range of face indices in increasing order.
   const int* faces_begin(int v) const { return incident_.data() + offsets_[v]; }
   const int* faces_end(int v) const { return incident_.data() + offsets_[v + 1]; }
   /// True when v lies on an edge used by a single face.

@@ -25,10 +25,11 @@ class SectionArcLength::Sweep {
       : owner_(owner),
         direction_(direction),
         value_(owner.vertices_.rows(), kNaN),
+        queued_(owner.vertices_.rows(), std::numeric_limits<double>::infinity()),
         settled_(owner.vertices_.rows(), 0),
         extrapolate_(owner.vertices_.rows(), 0) {}
 
-  void seed(int v, double value) { heap_.emplace(value, v); }
+  void seed(int v, double value) { push(value, v); }
   /// v takes its value from neighbours (no face feeds it).
   void mark_extrapolated(int v) { extrapolate_[v] = 1; }
   const std::vector<double>& values() const { return value_; }
@@ -51,7 +52,7 @@ class SectionArcLength::Sweep {
         for (const int* f = owner_.topology_.faces_begin(c); f != owner_.topology_.faces_end(c); ++f)
           for (int corner = 0; corner < 3; ++corner) {
             const int x = owner_.faces_(*f, corner);
-            if (settled_[x]) heap_.emplace(extrapolated(x, c), c);
+            if (settled_[x]) push(extrapolated(x, c), c);
           }
       }
       const std::size_t before = std::count(settled_.begin(), settled_.end(), 1);
@@ -64,6 +65,14 @@ class SectionArcLength::Sweep {
   }
 
  private:
+  /// Queues a candidate value for v, unless one as low is queued already: v settles at its lowest
+  /// candidate, so a higher one would only be popped and dropped.
+  void push(double value, int v) {
+    if (!(value < queued_[v])) return;
+    queued_[v] = value;
+    heap_.emplace(value, v);
+  }
+
   void settle(int x, double value) {
     value_[x] = value;
     settled_[x] = 1;
@@ -71,12 +80,12 @@ class SectionArcLength::Sweep {
       const Link& link = owner_.links_[owner_.using_[i]];
       if (link.side != -direction_ || settled_[link.c]) continue;
       if (!settled_[link.a] || !settled_[link.b]) continue;
-      heap_.emplace((1.0 - link.t) * value_[link.a] + link.t * value_[link.b] + link.length, link.c);
+      push((1.0 - link.t) * value_[link.a] + link.t * value_[link.b] + link.length, link.c);
     }
     for (const int* f = owner_.topology_.faces_begin(x); f != owner_.topology_.faces_end(x); ++f)
       for (int corner = 0; corner < 3; ++corner) {
         const int c = owner_.faces_(*f, corner);
-        if (extrapolate_[c] && !settled_[c]) heap_.emplace(extrapolated(x, c), c);
+        if (extrapolate_[c] && !settled_[c]) push(extrapolated(x, c), c);
       }
   }
 
@@ -91,6 +100,7 @@ class SectionArcLength::Sweep {
   const SectionArcLength& owner_;
   int direction_;
   std::vector<double> value_;
+  std::vector<double> queued_;  // lowest value queued for each vertex so far
   std::vector<char> settled_, extrapolate_;
   std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap_;
 };
@@ -104,57 +114,54 @@ SectionArcLength::SectionArcLength(const Vertices& vertices, const Faces& faces,
     const Eigen::Vector3d t = topology_.vertex_normal(v).cross(planes_.normal[v]);
     tangent_[v] = t.norm() > 0.0 ? Eigen::Vector3d(t.normalized()) : Eigen::Vector3d::Zero();
   }
+  // Built vertex by vertex, so they come grouped by c without a sort.
   links_.reserve(2 * static_cast<std::size_t>(faces_.rows()));
-  for (int f = 0; f < static_cast<int>(faces_.rows()); ++f) add_links(f, links_);
+  link_offsets_.assign(num_vertices + 1, 0);
+  for (int c = 0; c < num_vertices; ++c) {
+    if (!on_every_section(c))
+      for (const int* f = topology_.faces_begin(c); f != topology_.faces_end(c); ++f) add_links(c, *f, links_);
+    link_offsets_[c + 1] = static_cast<int>(links_.size());
+  }
   index_links();
 }
 
-void SectionArcLength::add_links(int face, std::vector<Link>& out) const {
+void SectionArcLength::add_links(int c, int face, std::vector<Link>& out) const {
   const Eigen::Vector3d& face_normal = topology_.face_normal(face);
-  for (int corner = 0; corner < 3; ++corner) {
-    const int c = faces_(face, corner);
-    if (on_every_section(c)) continue;
-    const int a = faces_(face, (corner + 1) % 3);
-    const int b = faces_(face, (corner + 2) % 3);
-    const Eigen::Vector3d pc = vertices_.row(c);
-    const Eigen::Vector3d pa = vertices_.row(a);
-    const Eigen::Vector3d pb = vertices_.row(b);
-    const Eigen::Vector3d& n = planes_.normal[c];
-    const Eigen::Vector3d along = face_normal.cross(n);  // section direction in this face
-    const auto on_c_side = [&](const Eigen::Vector3d& p) {
-      return !planes_.half_planes || p.head<2>().dot(pc.head<2>()) >= 0.0;
-    };
-    const auto add = [&](int from, int to, double t, const Eigen::Vector3d& m) {
-      const int side = sign_of((m - pc).dot(along), 0.0);
-      if (side != 0 && on_c_side(m)) out.push_back({c, from, to, t, (m - pc).norm(), face, side});
-    };
-    const double da = n.dot(pa - pc);
-    const double db = n.dot(pb - pc);
-    const int sa = sign_of(da, tolerance_);
-    const int sb = sign_of(db, tolerance_);
-    if (sa * sb < 0) {
-      const double t = da / (da - db);
-      add(a, b, t, pa + t * (pb - pa));
-    }
-    if (sa == 0) add(a, a, 0.0, pa);
-    if (sb == 0) add(b, b, 0.0, pb);
+  const int corner = faces_(face, 0) == c ? 0 : (faces_(face, 1) == c ? 1 : 2);
+  const int a = faces_(face, (corner + 1) % 3);
+  const int b = faces_(face, (corner + 2) % 3);
+  const Eigen::Vector3d pc = vertices_.row(c);
+  const Eigen::Vector3d pa = vertices_.row(a);
+  const Eigen::Vector3d pb = vertices_.row(b);
+  const Eigen::Vector3d& n = planes_.normal[c];
+  const Eigen::Vector3d along = face_normal.cross(n);  // section direction in this face
+  const auto on_c_side = [&](const Eigen::Vector3d& p) {
+    return !planes_.half_planes || p.head<2>().dot(pc.head<2>()) >= 0.0;
+  };
+  const auto add = [&](int from, int to, double t, const Eigen::Vector3d& m) {
+    const int side = sign_of((m - pc).dot(along), 0.0);
+    if (side != 0 && on_c_side(m)) out.push_back({c, from, to, t, (m - pc).norm(), face, side});
+  };
+  const double da = n.dot(pa - pc);
+  const double db = n.dot(pb - pc);
+  const int sa = sign_of(da, tolerance_);
+  const int sb = sign_of(db, tolerance_);
+  if (sa * sb < 0) {
+    const double t = da / (da - db);
+    add(a, b, t, pa + t * (pb - pa));
   }
+  if (sa == 0) add(a, a, 0.0, pa);
+  if (sb == 0) add(b, b, 0.0, pb);
 }
 
 void SectionArcLength::index_links() {
   const int num_vertices = static_cast<int>(vertices_.rows());
-  std::stable_sort(links_.begin(), links_.end(), [](const Link& l, const Link& r) { return l.c < r.c; });
-  link_offsets_.assign(num_vertices + 1, 0);
   using_offsets_.assign(num_vertices + 1, 0);
   for (const Link& link : links_) {
-    ++link_offsets_[link.c + 1];
     ++using_offsets_[link.a + 1];
     if (link.b != link.a) ++using_offsets_[link.b + 1];
   }
-  for (int v = 0; v < num_vertices; ++v) {
-    link_offsets_[v + 1] += link_offsets_[v];
-    using_offsets_[v + 1] += using_offsets_[v];
-  }
+  for (int v = 0; v < num_vertices; ++v) using_offsets_[v + 1] += using_offsets_[v];
   using_.resize(using_offsets_.back());
   std::vector<int> fill(using_offsets_.begin(), using_offsets_.end() - 1);
   for (int i = 0; i < static_cast<int>(links_.size()); ++i) {

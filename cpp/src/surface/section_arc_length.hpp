@@ -66,7 +66,9 @@ class SectionArcLength {
   };
   class Sweep;
 
-  void add_links(int face, std::vector<Link>& out) const;
+  /// The links of vertex c inside `face`.
+  void add_links(int c, int face, std::vector<Link>& out) const;
+  /// Fills using_ from links_.
   void index_links();
   bool on_every_section(int v) const { return planes_.normal[v].isZero(); }
 
@@ -76,7 +78,7 @@ class SectionArcLength {
   SectionPlanes planes_;
   double tolerance_;
   std::vector<Eigen::Vector3d> tangent_;  ///< unit section tangent at each vertex (direction +1)
-  std::vector<Link> links_;           ///< sorted by c
+  std::vector<Link> links_;           ///< grouped by c, each group in face order
   std::vector<int> link_offsets_;     ///< links ending at vertex v: links_[link_offsets_[v] .. link_offsets_[v + 1])
   std::vector<int> using_offsets_;    ///< links whose edge ab has v as an end: using_[using_offsets_[v] ..]
   std::vector<int> using_;

@@ -8,9 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdint>
 #include <limits>
-#include <map>
 #include <string>
 
 namespace freecover {
@@ -89,46 +87,101 @@ class UvLocator {
   std::vector<int> faces_;
 };
 
+/// A directed uv edge between two corner keys (see boundary_loops); `corner` = 3 * face + corner of its start.
+struct DirectedEdge {
+  int from, to, corner;
+};
+
+/// The edges grouped by `key(edge)` in [0, num_keys), each group in input order (a counting sort):
+/// group k is out[offsets[k] .. offsets[k + 1]).
+template <class Key>
+std::vector<DirectedEdge> group_by(const std::vector<DirectedEdge>& edges, int num_keys, Key key,
+                                   std::vector<int>& offsets) {
+  offsets.assign(static_cast<std::size_t>(num_keys) + 1, 0);
+  for (const DirectedEdge& e : edges) ++offsets[key(e) + 1];
+  for (int k = 0; k < num_keys; ++k) offsets[k + 1] += offsets[k];
+  std::vector<DirectedEdge> out(edges.size());
+  std::vector<int> fill(offsets.begin(), offsets.end() - 1);
+  for (const DirectedEdge& e : edges) out[fill[key(e)]++] = e;
+  return out;
+}
+
+/// The directed edges left when each one, in face order, cancels an earlier reverse copy of itself
+/// (and a repeat in the same direction replaces the earlier one), grouped by start key, each group
+/// ordered by end key.
+std::vector<DirectedEdge> unpaired_edges(const std::vector<DirectedEdge>& edges, int num_keys,
+                                         std::vector<int>& offsets) {
+  // An edge and its reverse share their lower key: within one such group (a few edges) cancel in order.
+  const std::vector<DirectedEdge> by_lower =
+      group_by(edges, num_keys, [](const DirectedEdge& e) { return std::min(e.from, e.to); }, offsets);
+  std::vector<DirectedEdge> left;
+  left.reserve(edges.size());
+  for (int k = 0; k < num_keys; ++k) {
+    const std::size_t first = left.size();
+    for (int i = offsets[k]; i < offsets[k + 1]; ++i) {
+      const DirectedEdge& e = by_lower[i];
+      const auto match = [&](int from, int to) {
+        return std::find_if(left.begin() + first, left.end(),
+                            [&](const DirectedEdge& l) { return l.from == from && l.to == to; });
+      };
+      if (const auto reverse = match(e.to, e.from); reverse != left.end())
+        left.erase(reverse);
+      else if (const auto same = match(e.from, e.to); same != left.end())
+        same->corner = e.corner;
+      else
+        left.push_back(e);
+    }
+  }
+  std::vector<DirectedEdge> by_start =
+      group_by(left, num_keys, [](const DirectedEdge& e) { return e.from; }, offsets);
+  for (int k = 0; k < num_keys; ++k)
+    std::sort(by_start.begin() + offsets[k], by_start.begin() + offsets[k + 1],
+              [](const DirectedEdge& l, const DirectedEdge& r) { return l.to < r.to; });
+  return by_start;
+}
+
 /// Boundary loops of the usable uv triangles. An edge is inside the domain when two usable faces
 /// share it with the same uv at both ends; a corner lifted across the SoR seam is a separate point.
+/// Flat arrays indexed by corner key keep this linear in the mesh size (a tree of edges cost more
+/// than all the cell lookups).
 std::vector<std::vector<Eigen::Vector2d>> boundary_loops(const Faces& faces, const UvFaces& uv,
                                                          const VertexUv& vertex_uv) {
   // Corner key: vertex index, and whether the seam lifted it.
-  const auto key = [&](int f, int c) -> std::int64_t {
+  const auto key = [&](int f, int c) {
     const int v = faces(f, c);
-    return 2 * static_cast<std::int64_t>(v) + (uv.corner_uv[f][c].x() != vertex_uv(v, 0) ? 1 : 0);
+    return 2 * v + (uv.corner_uv[f][c].x() != vertex_uv(v, 0) ? 1 : 0);
   };
+  const int num_keys = 2 * static_cast<int>(vertex_uv.rows());
   // Directed edges in the uv orientation of the domain; an edge cancels against its reverse.
-  std::map<std::pair<std::int64_t, std::int64_t>, int> directed;  // -> face * 3 + corner of its start
+  std::vector<DirectedEdge> edges;
+  edges.reserve(3 * static_cast<std::size_t>(faces.rows()));
   for (int f = 0; f < static_cast<int>(faces.rows()); ++f) {
     if (!uv.usable[f]) continue;
     for (int c = 0; c < 3; ++c) {
       const int from = uv.orientation > 0 ? c : (c + 1) % 3;
       const int to = uv.orientation > 0 ? (c + 1) % 3 : c;
-      const auto reverse = directed.find({key(f, to), key(f, from)});
-      if (reverse != directed.end())
-        directed.erase(reverse);
-      else
-        directed[{key(f, from), key(f, to)}] = 3 * f + from;
+      edges.push_back({key(f, from), key(f, to), 3 * f + from});
     }
   }
-  std::multimap<std::int64_t, std::pair<std::int64_t, int>> next;  // start key -> (end key, corner)
-  for (const auto& [edge, corner] : directed) next.emplace(edge.first, std::make_pair(edge.second, corner));
+  std::vector<int> offsets;
+  const std::vector<DirectedEdge> next = unpaired_edges(edges, num_keys, offsets);
 
+  // Follow the edges from the lowest start key left, each time taking the first edge left at the end key.
+  std::vector<int> cursor(offsets.begin(), offsets.end() - 1);  // first edge not yet followed, per start key
+  const auto first_left = [&](int k) { return cursor[k] < offsets[k + 1] ? cursor[k] : -1; };
   std::vector<std::vector<Eigen::Vector2d>> loops;
-  while (!next.empty()) {
-    std::vector<Eigen::Vector2d> loop;
-    auto it = next.begin();
-    const std::int64_t first = it->first;
-    while (it != next.end()) {
-      const int corner = it->second.second;
-      loop.push_back(uv.corner_uv[corner / 3][corner % 3]);
-      const std::int64_t end = it->second.first;
-      next.erase(it);
-      if (end == first) break;
-      it = next.find(end);
+  for (int start = 0; start < num_keys; ++start) {
+    while (first_left(start) >= 0) {
+      std::vector<Eigen::Vector2d> loop;
+      for (int i = first_left(start); i >= 0;) {
+        const DirectedEdge& e = next[i];
+        loop.push_back(uv.corner_uv[e.corner / 3][e.corner % 3]);
+        ++cursor[e.from];
+        if (e.to == start) break;
+        i = first_left(e.to);
+      }
+      loops.push_back(std::move(loop));
     }
-    loops.push_back(std::move(loop));
   }
   const auto signed_area = [](const std::vector<Eigen::Vector2d>& p) {
     double a = 0.0;

@@ -221,10 +221,10 @@ SectionPlanes uniform_planes(const FrameMesh& m, const Eigen::Vector3d& normal) 
 SectionPlanes guide_planes(const FrameMesh& m, const GuideCurve& guide, UvMap& map) {
   SectionPlanes planes;
   planes.normal.resize(m.vertices.rows());
+  const std::vector<GuideFoot> feet = guide.feet(m.vertices);
   for (Eigen::Index v = 0; v < m.vertices.rows(); ++v) {
-    const GuideFoot foot = guide.foot(m.vertices.row(v));
-    planes.normal[v] = foot.plane_normal;
-    map.vertex_uv(v, 0) = foot.u;
+    planes.normal[v] = feet[v].plane_normal;
+    map.vertex_uv(v, 0) = feet[v].u;
   }
   return planes;
 }

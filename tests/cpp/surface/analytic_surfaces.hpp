@@ -204,6 +204,29 @@ inline AnalyticSurface l_wall(int ns = 90, int nt = 20, unsigned seed = 5) {
   return out;
 }
 
+/// SoT: a flat wall x = 0, y in [0, 0.4], z in [0, 0.3], on a regular 5 cm grid (no jitter) with a
+/// hole of y in [0.15, 0.25], z in [0.10, 0.15]; uv = (z, y). Every section through a vertex runs
+/// along grid edges, so none is cut short by the hole.
+inline AnalyticSurface plate_with_hole() {
+  AnalyticSurface plate;
+  plate.name = "plate_with_hole";
+  plate.type = SurfaceType::SoT;
+  const int ns = 8, nt = 6;
+  mesh_parameter_grid(plate, ns, nt, 0.0, 1, false, [](double s, double t) {
+    const Eigen::Vector3d p(0.0, 0.4 * s, 0.3 * t);
+    return std::make_pair(p, Eigen::Vector2d(p.z(), p.y()));
+  });
+  AnalyticSurface out = plate;
+  out.faces.resize(plate.faces.rows() - 4, 3);
+  int kept = 0;
+  for (int i = 0; i < ns; ++i)
+    for (int k = 0; k < nt; ++k)
+      if (!((i == 3 || i == 4) && k == 2))
+        for (int half = 0; half < 2; ++half) out.faces.row(kept++) = plate.faces.row(2 * (i * nt + k) + half);
+  out.point_at = [](double u, double v) { return Eigen::Vector3d(0.0, v, u); };
+  return out;
+}
+
 /// The same surface moved rigidly by `motion`: vertices, frame and inverse map together.
 inline AnalyticSurface moved(AnalyticSurface s, const Eigen::Isometry3d& motion) {
   for (Eigen::Index v = 0; v < s.vertices.rows(); ++v)

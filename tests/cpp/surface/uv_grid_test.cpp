@@ -159,6 +159,27 @@ TEST(UvGrid, NeighboursAndBoundaryOfARectangle) {
   EXPECT_NEAR(area, 0.2 * testing::kPi * 0.4, 1e-3);  // counter-clockwise, the domain's area
 }
 
+double signed_area(const std::vector<Eigen::Vector2d>& loop) {
+  double area = 0.0;
+  for (std::size_t i = 0; i < loop.size(); ++i)
+    area += 0.5 * (loop[i].x() * loop[(i + 1) % loop.size()].y() - loop[(i + 1) % loop.size()].x() * loop[i].y());
+  return area;
+}
+
+TEST(UvGrid, BoundaryOfAPlateWithAHoleListsTheHoleClockwise) {
+  const AnalyticSurface s = testing::plate_with_hole();
+  const MeshIndex mesh(s.vertices, s.faces);
+  const UvMap map = build_uv_map(mesh, s.type, s.frame);
+  for (Eigen::Index v = 0; v < s.vertices.rows(); ++v) EXPECT_LT((map.vertex_uv.row(v) - s.uv.row(v)).norm(), 1e-12);
+  const UvGrid grid(mesh, map, 0.01, 0.01);
+  EXPECT_EQ(grid.size(), 30 * 40 - 10 * 5);  // 1 cm cells on the 0.3 x 0.4 m plate, less the 0.05 x 0.1 m hole
+  ASSERT_EQ(grid.boundary().size(), 2u);
+  EXPECT_NEAR(signed_area(grid.boundary()[0]), 0.3 * 0.4, 1e-12);    // the outline, counter-clockwise
+  EXPECT_NEAR(signed_area(grid.boundary()[1]), -0.05 * 0.1, 1e-12);  // the hole, clockwise
+  EXPECT_EQ(grid.boundary()[0].size(), 28u);  // every grid vertex on the outline: 2 (8 + 6)
+  EXPECT_EQ(grid.boundary()[1].size(), 6u);
+}
+
 TEST(UvGrid, FullRevolutionWrapsAcrossTheSeam) {
   const AnalyticSurface s = testing::cylinder(2 * testing::kPi, 64, 20);
   const MeshIndex mesh(s.vertices, s.faces);
