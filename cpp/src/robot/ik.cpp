@@ -1,10 +1,12 @@
 // Damped least squares IK (Levenberg-Marquardt with adaptive damping). Each iteration solves the
 // task step dq = J^T (J J^T + lambda I)^-1 e, adds a pull toward the seed projected onto the null
 // space of J (a redundant arm then settles on the solution nearest the seed), locks joints that sit
-// at a limit and are pushed beyond it, and clamps the result to the limits. A trial step is kept
-// only if it lowers |e|^2; otherwise lambda grows and the step is retried. The pull starts once
-// the tolerances are met; from then on a step is also kept while within kRefineSlack of them, and
-// a rejected one shortens the pull instead.
+// at a limit and are pushed beyond it, shortens the step to kMaxJointStep and clamps the result to
+// the limits. A trial step is kept only if it lowers |e|^2; otherwise lambda grows and the step is
+// retried. The pull starts once the tolerances are met; from then on a step is also kept while
+// within kRefineSlack of them, and a rejected one shortens the pull instead. A descent that fails
+// with joints pinned at a limit is restarted (IkOptions::restarts) from the seed with those joints
+// at mid-range: the arm then reaches around the limit instead of into it.
 #include "freecover/robot/ik.hpp"
 
 #include "robot/checks.hpp"
@@ -23,6 +25,7 @@ namespace {
 constexpr double kInitialDamping = 1e-3;   // m^2: lambda, in units of J J^T
 constexpr double kMinDamping = 1e-12;
 constexpr double kMaxDamping = 1e6;        // beyond this the steps vanish: a local minimum
+constexpr double kMaxJointStep = 0.5;      // rad: the longest joint move one trial step may make
 constexpr double kSeedPullGain = 0.5;      // fraction of the null-space distance to the seed closed per step
 constexpr double kSeedPullTolerance = 1e-5;  // rad: a smaller pull counts as settled
 constexpr double kMinPullScale = 1e-3;       // a pull shortened further makes no headway
@@ -171,6 +174,13 @@ Step compute_step(const TaskState& s, const Eigen::VectorXd& q, const Eigen::Vec
   return damped_step(s.jacobian, s.error, q, home, damping, pull_scale, limits);
 }
 
+// dq shortened (keeping its direction) to at most kMaxJointStep per joint: far from the target the
+// linearisation says little, and a long step only lands the arm on its joint limits.
+Eigen::VectorXd capped(const Eigen::VectorXd& dq) {
+  const double largest = dq.cwiseAbs().maxCoeff();
+  return largest > kMaxJointStep ? Eigen::VectorXd(dq * (kMaxJointStep / largest)) : dq;
+}
+
 std::string format_errors(const TaskState& s, int iterations) {
   char text[160];
   std::snprintf(text, sizeof text, "position error %.3g mm, orientation error %.3g deg after %d iterations",
@@ -202,24 +212,27 @@ void check_options(const IkOptions& options) {
   check_pose(options.tool, "IK tool");
   if (options.max_iterations < 1)
     throw InvalidInputError("IK max_iterations must be >= 1, got " + std::to_string(options.max_iterations));
+  if (options.restarts < 0)
+    throw InvalidInputError("IK restarts must be >= 0, got " + std::to_string(options.restarts));
   if (!(options.position_tolerance > 0) || !(options.orientation_tolerance > 0))
     throw InvalidInputError("IK position_tolerance and orientation_tolerance must be > 0");
   if (options.mode == IkMode::ToolZCone && !(options.cone_angle >= 0 && options.cone_angle <= kPi))
     throw InvalidInputError("IK cone_angle must be in [0, pi] rad, got " + std::to_string(options.cone_angle));
 }
 
-}  // namespace
+struct Descent {
+  Eigen::VectorXd q;
+  TaskState state;
+  bool found = false;  // q meets the tolerances
+  bool stuck = false;  // the damping grew without bound: a local minimum
+  int iterations = 0;
+};
 
-IkResult solve_ik(const RobotModel& robot, const Eigen::Isometry3d& target, const Eigen::VectorXd& seed,
-                  const IkOptions& options) {
-  detail::check_joint_vector(seed, robot.dof(), "IK seed");
-  check_pose(target, "IK target");
-  check_options(options);
-
-  const JointLimits& limits = robot.limits();
-  const Eigen::VectorXd home = seed.cwiseMax(limits.lower).cwiseMin(limits.upper);
-  const IkProblem problem(robot, target, options);
-  Eigen::VectorXd q = home;
+// The damped least squares iteration from `start`, with the null-space pull toward `home` once the
+// task is solved.
+Descent descend(const IkProblem& problem, const JointLimits& limits, const Eigen::VectorXd& start,
+                const Eigen::VectorXd& home, int max_iterations) {
+  Eigen::VectorXd q = start;
   TaskState current, trial;
   problem.evaluate(q, current);
   double damping = kInitialDamping;
@@ -231,7 +244,7 @@ IkResult solve_ik(const RobotModel& robot, const Eigen::Isometry3d& target, cons
   Eigen::VectorXd solution;
   TaskState solution_state;
   int iteration = 0;
-  for (; iteration < options.max_iterations; ++iteration) {
+  for (; iteration < max_iterations; ++iteration) {
     if (problem.within(current)) {
       if (!found) pull_scale = 1.0;
       found = true;
@@ -240,7 +253,7 @@ IkResult solve_ik(const RobotModel& robot, const Eigen::Isometry3d& target, cons
     }
     const Step step = compute_step(current, q, home, damping, pull_scale, limits);
     if (problem.within(current) && step.seed_pull <= kSeedPullTolerance) break;
-    const Eigen::VectorXd q_trial = (q + step.dq).cwiseMax(limits.lower).cwiseMin(limits.upper);
+    const Eigen::VectorXd q_trial = (q + capped(step.dq)).cwiseMax(limits.lower).cwiseMin(limits.upper);
     problem.evaluate(q_trial, trial);
     if (trial.cost() < current.cost() || (found && problem.within(trial, kRefineSlack))) {
       q = q_trial;
@@ -263,13 +276,51 @@ IkResult solve_ik(const RobotModel& robot, const Eigen::Isometry3d& target, cons
     current = solution_state;
   }
 
+  return {q, current, found, stuck, iteration};
+}
+
+// Where to start again after a descent from `start` ended at `failed`: `start` with the joints that
+// `failed` pins at a limit moved to mid-range, so the arm reaches the target around them, not
+// through them. Deterministic; the other joints keep their values in `start` (from the seed).
+Eigen::VectorXd restart_point(const Eigen::VectorXd& start, const Eigen::VectorXd& failed, const JointLimits& limits) {
+  Eigen::VectorXd next = start;
+  for (Eigen::Index i = 0; i < start.size(); ++i)
+    if ((failed[i] <= limits.lower[i] || failed[i] >= limits.upper[i]) && std::isfinite(limits.upper[i] - limits.lower[i]))
+      next[i] = 0.5 * (limits.lower[i] + limits.upper[i]);
+  return next;
+}
+
+}  // namespace
+
+IkResult solve_ik(const RobotModel& robot, const Eigen::Isometry3d& target, const Eigen::VectorXd& seed,
+                  const IkOptions& options) {
+  detail::check_joint_vector(seed, robot.dof(), "IK seed");
+  check_pose(target, "IK target");
+  check_options(options);
+
+  const JointLimits& limits = robot.limits();
+  const Eigen::VectorXd home = seed.cwiseMax(limits.lower).cwiseMin(limits.upper);
+  const IkProblem problem(robot, target, options);
+  Descent best = descend(problem, limits, home, home, options.max_iterations);
+  int iterations = best.iterations;
+  Eigen::VectorXd failed = best.q, start = home;
+  for (int attempt = 0; attempt < options.restarts && !best.found; ++attempt) {
+    const Eigen::VectorXd next = restart_point(start, failed, limits);
+    if (next == start) break;  // no joint pinned: a local minimum that a restart would only repeat
+    start = next;
+    const Descent again = descend(problem, limits, start, home, options.max_iterations);
+    iterations += again.iterations;
+    failed = again.q;
+    if (again.found) best = again;
+  }
+
   IkResult result;
-  result.q = q;
-  result.success = found;
-  result.position_error = current.position_error;
-  result.orientation_error = current.orientation_error;
-  result.iterations = iteration;
-  if (!result.success) result.reason = failure_reason(robot, q, current, iteration, stuck);
+  result.q = best.q;
+  result.success = best.found;
+  result.position_error = best.state.position_error;
+  result.orientation_error = best.state.orientation_error;
+  result.iterations = iterations;
+  if (!result.success) result.reason = failure_reason(robot, best.q, best.state, iterations, best.stuck);
   return result;
 }
 

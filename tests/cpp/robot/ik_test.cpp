@@ -1,5 +1,6 @@
 // solve_ik: round trips of fk in all three modes from nearby seeds, the branch nearest the seed,
-// joint limits, failures as results and bad input as errors.
+// joint limits (reached around from far seeds, chain steps next to them), failures as results and
+// bad input as errors.
 #include <freecover/error.hpp>
 #include <freecover/robot/ik.hpp>
 
@@ -8,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 namespace freecover {
 namespace {
@@ -151,6 +153,103 @@ TEST(Ik, StaysWithinJointLimits) {
   EXPECT_LT(failures, 60);
 }
 
+// The planner's TCP: 10 cm out along the flange z.
+IkOptions planner_options(IkMode mode) {
+  IkOptions options;
+  options.mode = mode;
+  options.tool = Eigen::Isometry3d(Eigen::Translation3d(0, 0, 0.1));
+  return options;
+}
+
+class IkFromFarSeeds : public testing::TestWithParam<IkMode> {};
+
+TEST_P(IkFromFarSeeds, ReachesAroundJointLimits) {
+  // Reachable targets anywhere in the workspace from unrelated seeds. A single descent pins joints
+  // at their limits on about half of them; restarting with the pinned joints at mid-range reaches
+  // most of the rest.
+  const RobotModel robot = RobotModel::builtin("panda");
+  const IkOptions options = planner_options(GetParam());
+  IkOptions single = options;
+  single.restarts = 0;
+  std::mt19937 rng(23);
+  int solved = 0, solved_single = 0;
+  const int samples = 200;
+  for (int sample = 0; sample < samples; ++sample) {
+    const Eigen::Isometry3d target = robot.fk(random_configuration(robot, rng)) * options.tool;
+    const Eigen::VectorXd seed = random_configuration(robot, rng);
+    const IkResult result = solve_ik(robot, target, seed, options);
+    EXPECT_TRUE(robot.within_limits(result.q));
+    solved += result.success ? 1 : 0;
+    solved_single += solve_ik(robot, target, seed, single).success ? 1 : 0;
+  }
+  EXPECT_GE(solved, 80 * samples / 100);  // 174 (Full) and 184 (FreeToolZ); the old solver: 89 and 101
+  EXPECT_GT(solved, solved_single);
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, IkFromFarSeeds, testing::Values(IkMode::Full, IkMode::FreeToolZ));
+
+TEST(Ik, RestartsOnlyAfterTheDescentFromTheSeedFails) {
+  // From a seed next to a solution the answer is the same with or without restarts.
+  const RobotModel robot = RobotModel::builtin("panda");
+  const IkOptions options = planner_options(IkMode::Full);
+  IkOptions single = options;
+  single.restarts = 0;
+  std::mt19937 rng(29);
+  for (int sample = 0; sample < 50; ++sample) {
+    const Eigen::VectorXd q_true = random_configuration(robot, rng);
+    const Eigen::Isometry3d target = robot.fk(q_true) * options.tool;
+    const Eigen::VectorXd seed = noisy(q_true, 0.02, rng);
+    const IkResult local = solve_ik(robot, target, seed, single);
+    if (!local.success) continue;
+    EXPECT_EQ(solve_ik(robot, target, seed, options).q, local.q) << "sample " << sample;
+  }
+}
+
+// A configuration with one random joint within 10 deg of one of its limits, the others uniform.
+Eigen::VectorXd near_limit(const RobotModel& robot, std::mt19937& rng) {
+  Eigen::VectorXd q = random_configuration(robot, rng);
+  const int joint = std::uniform_int_distribution<int>(0, robot.dof() - 1)(rng);
+  const double inset = std::uniform_real_distribution<double>(0.0, 0.1745)(rng);  // 10 deg
+  q[joint] = std::bernoulli_distribution(0.5)(rng) ? robot.limits().lower[joint] + inset
+                                                   : robot.limits().upper[joint] - inset;
+  return q;
+}
+
+TEST(Ik, ChainStepNextToAJointLimitStaysNearTheSeed) {
+  // A path step of 1 cm and 0.02 rad from q* near a joint limit, seeded from q*. Where solving it in
+  // 20 sub-steps (tracking the solution set from q*) stays within 0.35 rad of q*, the direct call
+  // must find that nearby solution, not slide along the self-motion.
+  const RobotModel robot = RobotModel::builtin("panda");
+  const IkOptions options = planner_options(IkMode::FreeToolZ);
+  std::mt19937 rng(37);
+  std::normal_distribution<double> normal;
+  int nearby = 0;
+  for (int sample = 0; sample < 150; ++sample) {
+    const Eigen::VectorXd q_star = near_limit(robot, rng);
+    const Eigen::Vector3d move = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized() * 0.01;
+    const Eigen::Vector3d axis = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    const Eigen::Isometry3d start = robot.fk(q_star) * options.tool;
+    Eigen::VectorXd tracked = q_star;
+    bool tracked_ok = true;
+    for (int k = 1; k <= 20 && tracked_ok; ++k) {
+      Eigen::Isometry3d sub = start * Eigen::AngleAxisd(0.02 * k / 20.0, axis);
+      sub.translation() += move * (k / 20.0);
+      const IkResult r = solve_ik(robot, sub, tracked, options);
+      tracked_ok = r.success;
+      tracked = r.q;
+    }
+    const double tracked_jump = (tracked - q_star).cwiseAbs().maxCoeff();
+    if (!tracked_ok || tracked_jump > 0.35) continue;
+    ++nearby;
+    Eigen::Isometry3d target = start * Eigen::AngleAxisd(0.02, axis);
+    target.translation() += move;
+    const IkResult result = solve_ik(robot, target, q_star, options);
+    ASSERT_TRUE(result.success) << "sample " << sample << ": " << result.reason;
+    EXPECT_LT((result.q - q_star).cwiseAbs().maxCoeff(), tracked_jump + 0.05) << "sample " << sample;
+  }
+  EXPECT_GT(nearby, 120);
+}
+
 // A planar two-link arm (links 0.5 m and 0.4 m, about z) whose elbow stops at 2.0 rad.
 const char* kPlanarArm = R"(<robot name="planar">
   <link name="base"/><link name="upper"/><link name="fore"/><link name="hand"/>
@@ -184,7 +283,7 @@ TEST(Ik, UnreachableTargetIsAResultWithAReason) {
   EXPECT_GT(result.position_error, 1.0);
   EXPECT_NE(result.reason.find("mm"), std::string::npos) << result.reason;
   EXPECT_TRUE(robot.within_limits(result.q));
-  EXPECT_LE(result.iterations, 100);
+  EXPECT_LE(result.iterations, 100 * (1 + IkOptions{}.restarts));  // per descent
 }
 
 TEST(Ik, SeedOutsideTheLimitsIsClampedNotRejected) {
@@ -214,6 +313,9 @@ TEST(Ik, BadInputThrows) {
   IkOptions no_iterations;
   no_iterations.max_iterations = 0;
   EXPECT_THROW(solve_ik(robot, target, Eigen::VectorXd::Zero(7), no_iterations), InvalidInputError);
+  IkOptions negative_restarts;
+  negative_restarts.restarts = -1;
+  EXPECT_THROW(solve_ik(robot, target, Eigen::VectorXd::Zero(7), negative_restarts), InvalidInputError);
   try {
     solve_ik(robot, target, Eigen::VectorXd::Zero(6));
   } catch (const InvalidInputError& e) {

@@ -20,7 +20,11 @@ struct IkOptions {
   IkMode mode = IkMode::Full;
   double cone_angle = 0.0;                 ///< rad, for ToolZCone
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< TCP in the tip frame; the target is the TCP pose
-  int max_iterations = 100;
+  int max_iterations = 100;                ///< per descent (the first and each restart)
+  /// Descents that end with joints pinned at a limit start again from the seed with those joints at
+  /// mid-range, up to this many times (0: only the descent from the seed). A restart's answer may lie
+  /// far from the seed, but only when the descent from the seed found none.
+  int restarts = 2;
   double position_tolerance = 1e-7;        ///< m
   double orientation_tolerance = 1e-6;     ///< rad
 };
@@ -39,7 +43,9 @@ struct IkResult {
 /// Solves for the TCP pose `target` (base frame; TCP = fk(q) * options.tool) starting from `seed`
 /// (clamped into the limits). The answer stays within the joint limits and is the solution the
 /// iteration reaches from the seed, refined toward the solution nearest the seed (for a redundant
-/// arm), so consecutive calls along a path seeded from the previous answer stay on one branch.
+/// arm), so consecutive calls along a path seeded from the previous answer stay on one branch. Only
+/// when that iteration fails with joints at a limit do up to options.restarts deterministic restarts
+/// follow (their answer, also pulled toward the seed, may lie farther from it).
 /// Throws InvalidInputError for a seed of the wrong size, non-finite input or bad options.
 IkResult solve_ik(const RobotModel& robot, const Eigen::Isometry3d& target, const Eigen::VectorXd& seed,
                   const IkOptions& options = {});
