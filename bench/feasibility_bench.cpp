@@ -1,5 +1,6 @@
-// Feasibility (Algorithms 1-2) on surfaces shaped like the four examples, both search variants:
-// the whole check, and each neighbouring-pair search (check_pair) timed alone.
+// Feasibility (Algorithms 1-2) on surfaces shaped like the four examples, all three search variants:
+// the whole check, the run's own pair checks (FeasibilityResult::pair_us), and each edge's
+// Algorithm 2 search (check_pair) timed alone. The bundled examples: bench/feasibility_examples.py.
 //   build/<dir>/bench/feasibility_bench
 #include "bench_util.hpp"
 
@@ -121,7 +122,8 @@ int main() {
     std::printf("\n%s: %d faces, %d cells, offset tolerance %.1f mm\n", s.name.c_str(), mesh.num_faces(), grid.size(),
                 1000 * constraints.offset_tolerance());
     std::vector<FeasibilityResult> results;
-    for (SearchVariant variant : {SearchVariant::Paper, SearchVariant::PseudoInverse}) {
+    const SearchVariant variants[] = {SearchVariant::Paper, SearchVariant::PseudoInverse, SearchVariant::IkWalk};
+    for (SearchVariant variant : variants) {
       FeasibilityOptions options;
       options.variant = variant;
       const FeasibilityChecker checker(constraints, robot, options);
@@ -142,20 +144,23 @@ int main() {
         pair_jcells.push_back(static_cast<double>(pair.jcells_visited));
       }
       const bench::Stats pt = bench::summarize(pair_time), pj = bench::summarize(pair_jcells);
+      const bench::Stats own = bench::summarize(std::vector<double>(r.pair_us.begin(), r.pair_us.end()));
       std::printf("  %-15s whole check median %7.3f s (min %.3f) | feasible %d, components %d, edges %zu, pairs %lld "
-                  "(exhausted %lld, budget %lld), J-cells %lld | per pair median %6.1f us, p95 %7.1f us, "
-                  "J-cells median %.0f, p95 %.0f\n",
+                  "(exhausted %lld, budget %lld), J-cells %lld | run's pair checks median %6.1f us, p95 %7.1f us | "
+                  "check_pair per edge median %6.1f us, p95 %7.1f us, J-cells median %.0f, p95 %.0f\n",
                   to_string(variant), w.median, w.min, int(r.feasible), r.num_components, r.edges.size(),
                   static_cast<long long>(r.pairs_checked), static_cast<long long>(r.pairs_exhausted),
                   static_cast<long long>(r.pairs_budget_reached), static_cast<long long>(r.jcells_visited),
-                  1e6 * pt.median, 1e6 * pt.p95, pj.median, pj.p95);
+                  own.median, own.p95, 1e6 * pt.median, 1e6 * pt.p95, pj.median, pj.p95);
       if (!r.feasible) std::printf("    reason: %s\n", r.reason.c_str());
       results.push_back(std::move(r));
     }
-    int same = 0;
-    for (int c = 0; c < grid.size(); ++c) same += (results[0].component[c] == 0) == (results[1].component[c] == 0);
-    std::printf("  variants agree on feasibility: %s; on %d of %d cells' reachability\n",
-                results[0].feasible == results[1].feasible ? "yes" : "NO", same, grid.size());
+    for (size_t v = 1; v < results.size(); ++v) {
+      int same = 0;
+      for (int c = 0; c < grid.size(); ++c) same += (results[0].component[c] == 0) == (results[v].component[c] == 0);
+      std::printf("  paper and %s agree on feasibility: %s; on %d of %d cells' reachability\n", to_string(variants[v]),
+                  results[0].feasible == results[v].feasible ? "yes" : "NO", same, grid.size());
+    }
   }
   return 0;
 }

@@ -74,30 +74,35 @@ void bind_task(py::module_& m) {
 void bind_options(py::module_& m) {
   py::class_<FeasibilityOptions>(m, "FeasibilityOptions", "Algorithm 1-2 settings: joint step, seed, budget, variant")
       .def(py::init([](double step, std::uint64_t seed, std::int64_t max_jcells_per_pair, const std::string& variant,
-                       bool eight_neighbours) {
+                       bool eight_neighbours, std::int64_t max_jcells_per_edge) {
              FeasibilityOptions o;
              o.step = step;
              o.seed = seed;
              o.max_jcells_per_pair = max_jcells_per_pair;
              o.variant = search_variant_from_string(variant);
              o.eight_neighbours = eight_neighbours;
+             o.max_jcells_per_edge = max_jcells_per_edge;
              return o;
            }),
            py::arg("step") = kDefaultJointStep, py::arg("seed") = FeasibilityOptions{}.seed,
            py::arg("max_jcells_per_pair") = FeasibilityOptions{}.max_jcells_per_pair, py::arg("variant") = "ik_walk",
-           py::arg("eight_neighbours") = false)
+           py::arg("eight_neighbours") = false,
+           py::arg("max_jcells_per_edge") = FeasibilityOptions{}.max_jcells_per_edge)
       .def_readwrite("step", &FeasibilityOptions::step, "delta q, rad")
       .def_readwrite("seed", &FeasibilityOptions::seed)
       .def_readwrite("max_jcells_per_pair", &FeasibilityOptions::max_jcells_per_pair)
+      .def_readwrite("max_jcells_per_edge", &FeasibilityOptions::max_jcells_per_edge,
+                     "budget for a pair whose target cell is already reached (it can only add an edge)")
       .def_property(
           "variant", [](const FeasibilityOptions& o) { return std::string(to_string(o.variant)); },
           [](FeasibilityOptions& o, const std::string& name) { o.variant = search_variant_from_string(name); },
-          "'paper' (Algorithm 2) or 'pseudo_inverse'")
+          "'ik_walk' (default), 'paper' (Algorithm 2) or 'pseudo_inverse'")
       .def_readwrite("eight_neighbours", &FeasibilityOptions::eight_neighbours)
       .def("__repr__", [](const FeasibilityOptions& o) {
         std::ostringstream out;
         out << "FeasibilityOptions(step=" << o.step << ", seed=" << o.seed
-            << ", max_jcells_per_pair=" << o.max_jcells_per_pair << ", variant='" << to_string(o.variant)
+            << ", max_jcells_per_pair=" << o.max_jcells_per_pair << ", max_jcells_per_edge=" << o.max_jcells_per_edge
+            << ", variant='" << to_string(o.variant)
             << "', eight_neighbours=" << (o.eight_neighbours ? "True" : "False") << ")";
         return out.str();
       });
@@ -145,6 +150,10 @@ void bind_result(py::module_& m) {
                                d["pairs_budget_reached"] = p.r.pairs_budget_reached;
                                return d;
                              })
+      .def_property_readonly("pair_jcells", [](const R& p) { return p.r.pair_jcells; },
+                             "per pair checked, in order: J-cells evaluated")
+      .def_property_readonly("pair_us", [](const R& p) { return p.r.pair_us; },
+                             "per pair checked, in order: wall time of the check, us")
       .def_property_readonly("edge_chains",
                              [](const R& p) {
                                std::vector<RowMatrix> out;

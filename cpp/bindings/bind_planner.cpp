@@ -198,6 +198,10 @@ void bind_result(py::module_& m) {
                                d["start_cell"] = f.start_cell;
                                return d;
                              })
+      .def_property_readonly("pair_jcells", [](const R& p) { return p.r.feasibility.pair_jcells; },
+                             "per pair checked, in order: J-cells evaluated")
+      .def_property_readonly("pair_us", [](const R& p) { return p.r.feasibility.pair_us; },
+                             "per pair checked, in order: wall time of the check, us")
       // Stage C
       .def_property_readonly("pattern_ok", [](const R& p) { return p.r.pattern.ok; })
       .def_property_readonly("pattern_reason", [](const R& p) { return p.r.pattern.reason; })

@@ -5,12 +5,14 @@
 #include "freecover/robot/ik.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <deque>
-#include <optional>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <unordered_set>
 
@@ -231,19 +233,44 @@ class FeasibilityRun {
     if (component == 0 && result_.status[cell] != CellStatus::Start) result_.status[cell] = CellStatus::Connected;
   }
 
+  using Clock = std::chrono::steady_clock;
+
+  /// A reached cell whose neighbours are being checked.
+  struct Expansion {
+    int cell;
+    std::vector<int> neighbours;
+    std::size_t next = 0;
+  };
+
+  /// A pair whose straight walks failed, waiting for its depth-first search.
+  struct Deferred {
+    int cell;
+    int neighbour;
+    PairOutcome outcome;   // the walks' J-cells and rejections
+    Clock::duration took;  // and the time
+  };
+
   /// Algorithm 1's TREESEARCH with an explicit stack. Deviation from the paper: every neighbour of an
   /// expanded cell is checked, also one already visited (that adds only an edge; the search descends
   /// into unvisited ones only). The paper's "unvisited neighbours" yields a spanning tree, which a
   /// raster pattern (consecutive waypoints are neighbouring cells) cannot follow.
+  /// The IkWalk variant links by straight walks first and runs the depth-first search of a pair whose
+  /// walks failed only once no walk is left to try: a failing search spends its whole budget, and its
+  /// target is mostly reached by a walk from another neighbour meanwhile (the search then can only add
+  /// an edge, and gets the smaller edge budget).
   void grow_component(int root, const Lattice& root_x, int component) {
-    struct Expansion {
-      int cell;
-      std::vector<int> neighbours;
-      std::size_t next = 0;
-    };
     mark_reached(root, root_x, component);
-    std::vector<Expansion> stack;
-    stack.push_back({root, grid_.neighbours(root, options_.eight_neighbours)});
+    std::vector<Expansion> stack{{root, grid_.neighbours(root, options_.eight_neighbours)}};
+    std::vector<Deferred> deferred;
+    for (std::size_t next = 0;; ++next) {
+      expand(stack, deferred, component);
+      if (cancelled() || next == deferred.size()) return;
+      search_deferred(deferred[next], stack, component);
+    }
+  }
+
+  /// Checks the neighbours of the cells on the stack (and of the cells that reaches) until it is empty.
+  void expand(std::vector<Expansion>& stack, std::vector<Deferred>& deferred, int component) {
     while (!stack.empty()) {
       if (cancelled()) return;
       Expansion& top = stack.back();
@@ -254,36 +281,83 @@ class FeasibilityRun {
       const int cell = top.cell;
       const int neighbour = top.neighbours[top.next++];
       // A failed pair is tried again from the other side, which starts from another configuration.
-      if (edge_keys_.count(edge_key(cell, neighbour))) continue;
-      const PairOutcome outcome = connect_pair(cell, neighbour);
-      record(outcome, neighbour, component);
-      if (outcome.end != PairEnd::Reached) continue;
-      edge_keys_.insert(edge_key(cell, neighbour));
-      add_edge(cell, neighbour, outcome);
-      if (result_.component[neighbour] < 0) {
-        mark_reached(neighbour, outcome.reached, component);
-        stack.push_back({neighbour, grid_.neighbours(neighbour, options_.eight_neighbours)});
+      if (linked(cell, neighbour)) continue;
+      const Clock::time_point t0 = Clock::now();
+      if (options_.variant != SearchVariant::IkWalk) {
+        PairOutcome searched = search(cell, neighbour);  // before the clock is read: argument order is unspecified
+        finish(cell, neighbour, std::move(searched), Clock::now() - t0, stack, component);
+        continue;
       }
+      PairOutcome walked = walk_pair(cell, neighbour);
+      if (walked.end == PairEnd::Reached)
+        finish(cell, neighbour, std::move(walked), Clock::now() - t0, stack, component);
+      else
+        deferred.push_back({cell, neighbour, std::move(walked), Clock::now() - t0});
     }
   }
 
-  /// Algorithm 2 between a reached cell and its neighbour; the IkWalk variant first tries the straight
-  /// lattice walk to the IK solution at the neighbour's centre (seeded from the cell's J-cell), which
-  /// connects most pairs with a handful of J-cells, and searches only where that walk fails.
-  PairOutcome connect_pair(int cell, int neighbour) {
-    const Lattice& from = lattice_[cell];
-    if (options_.variant != SearchVariant::IkWalk) return search_.connect(from, cell, neighbour);
-    ConstraintViolation why = ConstraintViolation::None;
-    if (const std::optional<Eigen::VectorXd> q = cell_ik(neighbour, search_.configuration(from), why, nullptr, true)) {
-      if (const std::optional<Lattice> to = search_.snap(*q, neighbour)) {
-        PairOutcome walked = search_.walk(from, *to, cell, neighbour);
-        if (walked.end == PairEnd::Reached) return walked;
-        PairOutcome searched = search_.connect(from, cell, neighbour);
-        searched.evaluated += walked.evaluated;
-        return searched;
-      }
+  /// The depth-first search of a deferred pair, unless the pair got linked from its other side meanwhile.
+  void search_deferred(const Deferred& pair, std::vector<Expansion>& stack, int component) {
+    if (linked(pair.cell, pair.neighbour)) {
+      count_pair(pair.outcome.evaluated, pair.took);
+      return;
     }
-    return search_.connect(from, cell, neighbour);
+    const Clock::time_point t0 = Clock::now();
+    PairOutcome outcome = search(pair.cell, pair.neighbour);
+    outcome.evaluated += pair.outcome.evaluated;
+    for (int v = 0; v < detail::kNumViolations; ++v) outcome.violations[v] += pair.outcome.violations[v];
+    finish(pair.cell, pair.neighbour, std::move(outcome), pair.took + (Clock::now() - t0), stack, component);
+  }
+
+  /// Records a checked pair; a linked one becomes an edge of G, and a new cell goes onto the stack.
+  void finish(int cell, int neighbour, PairOutcome outcome, Clock::duration took, std::vector<Expansion>& stack,
+              int component) {
+    record(outcome, neighbour, component, took);
+    if (outcome.end != PairEnd::Reached) return;
+    edge_keys_.insert(edge_key(cell, neighbour));
+    add_edge(cell, neighbour, outcome);
+    if (result_.component[neighbour] < 0) {
+      mark_reached(neighbour, outcome.reached, component);
+      stack.push_back({neighbour, grid_.neighbours(neighbour, options_.eight_neighbours)});
+    }
+  }
+
+  bool linked(int a, int b) const { return edge_keys_.count(edge_key(a, b)) > 0; }
+
+  /// Algorithm 2 between a reached cell and its neighbour. In the IkWalk variant a pair into a reached
+  /// cell, which can only add an edge, gets the smaller edge budget (a failing search spends all of it).
+  /// The other variants keep the full budget, so they search as the paper does: the paper's random
+  /// first step is drawn per search, and one more search (from the other side of a pair that the smaller
+  /// budget failed) would shift the draws of every later one.
+  PairOutcome search(int cell, int neighbour) {
+    const bool edge_only = result_.component[neighbour] >= 0 && options_.variant == SearchVariant::IkWalk;
+    const std::int64_t budget = edge_only ? std::min(options_.max_jcells_per_edge, options_.max_jcells_per_pair)
+                                          : options_.max_jcells_per_pair;
+    return search_.connect(lattice_[cell], cell, neighbour, budget);
+  }
+
+  /// The IkWalk variant's straight lattice walks, which link most pairs with a handful of J-cells, each
+  /// tried when the one before fails: to the neighbour's own J-cell when it has one; to one
+  /// least-squares step toward the neighbour's centre (a few microseconds); to the IK solution there,
+  /// seeded from the cell's J-cell (tens of microseconds). Exhausted when all fail.
+  PairOutcome walk_pair(int cell, int neighbour) {
+    const Lattice& from = lattice_[cell];
+    PairOutcome out;  // the last walk, with the J-cells and rejections of all
+    auto walk_to = [&](const std::optional<Lattice>& to) {
+      if (!to) return false;
+      PairOutcome walked = search_.walk(from, *to, cell, neighbour);
+      walked.evaluated += out.evaluated;
+      for (int v = 0; v < detail::kNumViolations; ++v) walked.violations[v] += out.violations[v];
+      out = std::move(walked);
+      return out.end == PairEnd::Reached;
+    };
+    if (result_.component[neighbour] >= 0 && walk_to(lattice_[neighbour])) return out;
+    // The walk stops where it enters the neighbour, so the guess itself need not meet the constraints.
+    if (walk_to(search_.nearest(search_.step_toward(from, neighbour)))) return out;
+    ConstraintViolation why = ConstraintViolation::None;
+    if (const std::optional<Eigen::VectorXd> q = cell_ik(neighbour, search_.configuration(from), why, nullptr, true))
+      walk_to(search_.snap(*q, neighbour));
+    return out;
   }
 
   std::uint64_t edge_key(int a, int b) const {
@@ -300,10 +374,19 @@ class FeasibilityRun {
     result_.edge_chains.push_back(std::move(chain));
   }
 
-  void record(const PairOutcome& outcome, int target, int component) {
+  /// Counts a checked pair with its J-cells and time.
+  void count_pair(std::int64_t evaluated, Clock::duration took) {
     FeasibilityResult& r = result_;
     ++r.pairs_checked;
-    r.jcells_visited += outcome.evaluated;
+    r.jcells_visited += evaluated;
+    const std::int64_t most = std::numeric_limits<std::int32_t>::max();
+    r.pair_jcells.push_back(static_cast<std::int32_t>(std::min(evaluated, most)));
+    r.pair_us.push_back(std::chrono::duration<float, std::micro>(took).count());
+  }
+
+  void record(const PairOutcome& outcome, int target, int component, Clock::duration took) {
+    FeasibilityResult& r = result_;
+    count_pair(outcome.evaluated, took);
     if (outcome.end == PairEnd::Exhausted) ++r.pairs_exhausted;
     if (outcome.end == PairEnd::BudgetReached) ++r.pairs_budget_reached;
     if (component == 0 && outcome.end != PairEnd::Reached) {  // why the start's component did not get there
@@ -472,6 +555,9 @@ FeasibilityChecker::FeasibilityChecker(const TaskConstraintEvaluator& constraint
   if (options.max_jcells_per_pair <= 0)
     throw InvalidInputError("feasibility max_jcells_per_pair must be > 0, got " +
                             std::to_string(options.max_jcells_per_pair));
+  if (options.max_jcells_per_edge <= 0)
+    throw InvalidInputError("feasibility max_jcells_per_edge must be > 0, got " +
+                            std::to_string(options.max_jcells_per_edge));
   if (robot.dof() != constraints.robot().dof())
     throw InvalidInputError("the feasibility checker's robot has " + std::to_string(robot.dof()) +
                             " joints, the constraint evaluator's " + std::to_string(constraints.robot().dof()));
@@ -514,7 +600,7 @@ PairCheck FeasibilityChecker::check_pair(const Eigen::VectorXd& q_from, int from
                             std::to_string(from_cell) + " (violation: " + to_string(origin.violation) +
                             ", cell " + std::to_string(origin.cell) + ")");
   detail::JCellSearch search(constraints_, options_, q_from, keep_chain);
-  const PairOutcome outcome = search.connect(Lattice{}, from_cell, to_cell);
+  const PairOutcome outcome = search.connect(Lattice{}, from_cell, to_cell, options_.max_jcells_per_pair);
   PairCheck out;
   out.jcells_visited = outcome.evaluated;
   out.status = outcome.end == PairEnd::Reached  ? CellStatus::Connected

@@ -69,34 +69,50 @@ ConstraintCheck JCellSearch::evaluate(const Lattice& x) {
   return constraints_.check(q_);
 }
 
+std::optional<Lattice> JCellSearch::nearest(const Eigen::VectorXd& q) const {
+  Lattice x{};
+  for (int i = 0; i < dof_; ++i) {
+    const double t = (q[i] - anchor_[i]) / options_.step;
+    if (!(std::abs(t) < kLatticeLimit - 1)) return std::nullopt;
+    x[i] = static_cast<std::int16_t>(std::lround(t));
+  }
+  return x;
+}
+
 std::optional<Lattice> JCellSearch::snap(const Eigen::VectorXd& q, int cell) {
   Lattice lower{};
-  Eigen::VectorXd fraction(dof_);
+  std::array<double, kMaxJoints> fraction{};
+  std::uint32_t rounded = 0;  // the nearest corner, tried first: it mostly succeeds, and sorting costs more
   for (int i = 0; i < dof_; ++i) {
     const double t = (q[i] - anchor_[i]) / options_.step;
     if (!(std::abs(t) < kLatticeLimit - 1)) return std::nullopt;
     lower[i] = static_cast<std::int16_t>(std::floor(t));
     fraction[i] = t - lower[i];
+    if (fraction[i] > 0.5) rounded |= 1u << i;
   }
-  // Corner `mask` rounds joint i up when bit i is set; visit the corners by distance from q.
-  std::vector<std::uint32_t> corners(std::size_t{1} << dof_);
-  std::iota(corners.begin(), corners.end(), 0u);
-  auto distance = [&](std::uint32_t mask) {
-    double d2 = 0.0;
-    for (int i = 0; i < dof_; ++i) {
-      const double d = (mask >> i & 1u) ? 1.0 - fraction[i] : fraction[i];
-      d2 += d * d;
-    }
-    return d2;
-  };
-  std::stable_sort(corners.begin(), corners.end(),
-                   [&](std::uint32_t a, std::uint32_t b) { return distance(a) < distance(b); });
-  for (std::uint32_t mask : corners) {
+  auto corner = [&](std::uint32_t mask) {
     Lattice x = lower;
     for (int i = 0; i < dof_; ++i) x[i] = static_cast<std::int16_t>(x[i] + (mask >> i & 1u));
+    return x;
+  };
+  auto fits = [&](const Lattice& x) {
     const ConstraintCheck c = evaluate(x);
-    if (c.ok() && c.cell == cell) return x;
-  }
+    return c.ok() && c.cell == cell;
+  };
+  if (fits(corner(rounded))) return corner(rounded);
+  // Corner `mask` rounds joint i up when bit i is set; visit the others by distance from q.
+  std::vector<std::uint32_t> corners(std::size_t{1} << dof_);
+  std::vector<double> distance(corners.size(), 0.0);
+  std::iota(corners.begin(), corners.end(), 0u);
+  for (std::uint32_t mask : corners)
+    for (int i = 0; i < dof_; ++i) {
+      const double d = (mask >> i & 1u) ? 1.0 - fraction[i] : fraction[i];
+      distance[mask] += d * d;
+    }
+  std::stable_sort(corners.begin(), corners.end(),
+                   [&](std::uint32_t a, std::uint32_t b) { return distance[a] < distance[b]; });
+  for (std::uint32_t mask : corners)
+    if (mask != rounded && fits(corner(mask))) return corner(mask);
   return std::nullopt;
 }
 
@@ -122,18 +138,52 @@ Steps JCellSearch::random_steps() {
   return dq;
 }
 
-void JCellSearch::linearise(Frame& frame, int to_cell) {
-  for (int i = 0; i < dof_; ++i) q_[i] = anchor_[i] + options_.step * frame.x[i];
+Eigen::Isometry3d JCellSearch::aim_rows(const Lattice& x, AimRows& rows) {
+  for (int i = 0; i < dof_; ++i) q_[i] = anchor_[i] + options_.step * x[i];
   robot_.fk_and_jacobian(q_, tip_, jac_);
   const Eigen::Isometry3d tcp = tip_ * constraints_.tool();
   const double d = constraints_.task().offset;
   // The aimed point p_aim = TCP + d * a is where p' lies when the offset holds; its Jacobian tells how
   // far each joint moves the point the tool covers.
   const Eigen::Vector3d aim = tcp.translation() + d * tcp.linear().col(2);
-  Eigen::Matrix<double, 5, Eigen::Dynamic, 0, 5, kMaxJoints> rows(5, dof_);
+  rows.resize(5, dof_);
   rows.topRows<3>() = jac_.topRows<3>() - skew(aim - tip_.translation()) * jac_.bottomRows<3>();
   rows.row(3) = tcp.linear().col(0).transpose() * jac_.bottomRows<3>();  // tilt of a about tool x
   rows.row(4) = tcp.linear().col(1).transpose() * jac_.bottomRows<3>();  // tilt of a about tool y
+  return tcp;
+}
+
+JCellSearch::JointMove JCellSearch::least_squares(const AimRows& rows, const Eigen::Matrix<double, 5, 1>& error) const {
+  constexpr double kDamping = 1e-3;
+  const Eigen::Matrix<double, 5, 5> gram =
+      rows * rows.transpose() + kDamping * kDamping * Eigen::Matrix<double, 5, 5>::Identity();
+  return rows.transpose() * gram.ldlt().solve(error);
+}
+
+Eigen::VectorXd JCellSearch::step_toward(const Lattice& x, int to_cell) {
+  AimRows rows;
+  const Eigen::Isometry3d tcp = aim_rows(x, rows);
+  const UvCell& target = constraints_.grid().cell(to_cell);
+  const Eigen::Vector3d a = tcp.linear().col(2);
+  // Rows: the aimed point and the whole tool rotation. The error turns a onto -b by the least rotation
+  // and leaves the roll about a where it is, as the IK's target does: a free roll would drift from pair
+  // to pair, and Stage D starts from these configurations.
+  Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxJoints> pose(6, dof_);
+  pose.topRows<3>() = rows.topRows<3>();
+  pose.bottomRows<3>() = jac_.bottomRows<3>();
+  Eigen::Matrix<double, 6, 1> error;
+  error.head<3>() = target.point - (tcp.translation() + constraints_.task().offset * a);
+  error.tail<3>() = a.cross(-target.normal);
+  constexpr double kDamping = 1e-3;
+  const Eigen::Matrix<double, 6, 6> gram =
+      pose * pose.transpose() + kDamping * kDamping * Eigen::Matrix<double, 6, 6>::Identity();
+  return configuration(x) + pose.transpose() * gram.ldlt().solve(error);
+}
+
+void JCellSearch::linearise(Frame& frame, int to_cell) {
+  AimRows rows;
+  const Eigen::Isometry3d tcp = aim_rows(frame.x, rows);
+  const Eigen::Vector3d aim = tcp.translation() + constraints_.task().offset * tcp.linear().col(2);
 
   std::array<double, kMaxJoints> effect{};
   for (int i = 0; i < dof_; ++i) effect[i] = rows.block(0, i, 3, 1).norm();
@@ -148,16 +198,8 @@ void JCellSearch::linearise(Frame& frame, int to_cell) {
   // tilting a; rotation about a and the self-motion are left free. Only the direction matters.
   Eigen::Matrix<double, 5, 1> error = Eigen::Matrix<double, 5, 1>::Zero();
   error.head<3>() = constraints_.grid().cell(to_cell).point - aim;
-  constexpr double kDamping = 1e-3;
-  const Eigen::Matrix<double, 5, 5> gram =
-      rows * rows.transpose() + kDamping * kDamping * Eigen::Matrix<double, 5, 5>::Identity();
-  const Eigen::Matrix<double, 5, 1> w = gram.ldlt().solve(error);
-  std::array<double, kMaxJoints> v{};  // joint velocities rows^T w
-  double largest = 0.0;
-  for (int i = 0; i < dof_; ++i) {
-    v[i] = rows.col(i).dot(w);
-    largest = std::max(largest, std::abs(v[i]));
-  }
+  const JointMove v = least_squares(rows, error);  // joint velocities
+  const double largest = v.cwiseAbs().maxCoeff();
   frame.base = Steps{};
   for (int i = 0; i < dof_; ++i)
     if (largest > 0 && std::abs(v[i]) >= 0.5 * largest) frame.base[i] = static_cast<std::int8_t>(v[i] > 0 ? 1 : -1);
@@ -189,7 +231,7 @@ bool JCellSearch::next_transition(Frame& frame, Steps& dq) const {
   return false;
 }
 
-PairOutcome JCellSearch::connect(const Lattice& from, int from_cell, int to_cell) {
+PairOutcome JCellSearch::connect(const Lattice& from, int from_cell, int to_cell, std::int64_t budget) {
   PairOutcome out;
   const UvGrid& grid = constraints_.grid();
   const Eigen::Vector2d target = grid.cell(to_cell).uv;
@@ -214,7 +256,7 @@ PairOutcome JCellSearch::connect(const Lattice& from, int from_cell, int to_cell
       continue;
     }
     if (!step(top.x, dq, next) || !visited_.insert(next).second) continue;
-    if (out.evaluated >= options_.max_jcells_per_pair) {
+    if (out.evaluated >= budget) {
       out.end = PairEnd::BudgetReached;
       return out;
     }

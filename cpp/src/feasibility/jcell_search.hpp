@@ -59,12 +59,19 @@ class JCellSearch {
   Eigen::VectorXd configuration(const Lattice& x) const;
   /// Evaluates eq. 16 at J-cell x.
   ConstraintCheck evaluate(const Lattice& x);
+  /// The lattice point nearest to q (rad), unchecked; nullopt beyond the lattice's range.
+  std::optional<Lattice> nearest(const Eigen::VectorXd& q) const;
   /// A lattice point next to q (one of the 2^n corners of its lattice box, nearest first) that meets
   /// the constraints and maps into `cell`; nullopt if there is none.
   std::optional<Lattice> snap(const Eigen::VectorXd& q, int cell);
   /// Algorithm 2: searches the J-manifold from J-cell `from` (mapping into from_cell) to a J-cell
-  /// mapping into the neighbouring to_cell, through J-cells that map into the pair's cells.
-  PairOutcome connect(const Lattice& from, int from_cell, int to_cell);
+  /// mapping into the neighbouring to_cell, through J-cells that map into the pair's cells; BudgetReached
+  /// once `budget` J-cells were evaluated.
+  PairOutcome connect(const Lattice& from, int from_cell, int to_cell, std::int64_t budget);
+  /// One damped least-squares step from J-cell x that moves the aimed point TCP + d * a onto to_cell's
+  /// centre and turns a onto -b there, keeping the roll about a (the self-motion stays free), rad: a
+  /// cheap guess at the IK solution there, good for a neighbouring cell.
+  Eigen::VectorXd step_toward(const Lattice& x, int to_cell);
   /// The straight lattice walk from J-cell `from` toward `to` (a J-cell in to_cell), stopping at the
   /// first J-cell inside to_cell; Exhausted as soon as a J-cell fails the constraints or leaves the pair.
   PairOutcome walk(const Lattice& from, const Lattice& to, int from_cell, int to_cell);
@@ -80,6 +87,15 @@ class JCellSearch {
     std::int64_t next = 0;  ///< next transition number, 0 = base, up to 3^n - 1
   };
 
+  /// Jacobian of (p_aim, tilt of a about tool x and y) at J-cell x.
+  using AimRows = Eigen::Matrix<double, 5, Eigen::Dynamic, 0, 5, kMaxJoints>;
+
+  /// Fills `rows` at J-cell x; returns the TCP pose there.
+  Eigen::Isometry3d aim_rows(const Lattice& x, AimRows& rows);
+  /// A joint-space vector with no heap allocation (the search's hot loop).
+  using JointMove = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
+  /// The damped least-squares joint move rows^+ error, rad.
+  JointMove least_squares(const AimRows& rows, const Eigen::Matrix<double, 5, 1>& error) const;
   Frame make_frame(const Lattice& x, double distance, const Steps& incoming, int to_cell);
   /// Fills frame.order (and, for the pseudo-inverse variant, frame.base) from the Jacobian at frame.x.
   void linearise(Frame& frame, int to_cell);

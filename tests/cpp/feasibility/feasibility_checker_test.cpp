@@ -224,6 +224,56 @@ TEST(FeasibilityChecker, TinyBudgetIsReportedApartFromExhaustion) {
   EXPECT_NE(r.reason.find("max_jcells_per_pair"), std::string::npos) << r.reason;
 }
 
+TEST(FeasibilityChecker, EdgeBudgetChangesOnlyTheEdges) {
+  // A pair into a cell that already has a configuration cannot reach a new cell: cutting its budget
+  // may drop edges but must leave the cells, their configurations and the components as they were.
+  const PlateScene scene = straddling_scene(0.04);
+  FeasibilityOptions full, cut;
+  full.max_jcells_per_edge = full.max_jcells_per_pair;
+  cut.max_jcells_per_edge = 1;  // the search stops after its first J-cell
+  const FeasibilityResult a = scene.run(full);
+  const FeasibilityResult b = scene.run(cut);
+  EXPECT_EQ(a.feasible, b.feasible);
+  EXPECT_EQ(a.component, b.component);
+  EXPECT_EQ(a.status, b.status);
+  for (size_t i = 0; i < a.cell_q.size(); ++i) EXPECT_EQ(a.cell_q[i], b.cell_q[i]) << "cell " << i;
+  const std::set<std::pair<int, int>> kept = as_set(b.edges), all = as_set(a.edges);
+  EXPECT_TRUE(std::includes(all.begin(), all.end(), kept.begin(), kept.end()));
+  EXPECT_LT(b.jcells_visited, a.jcells_visited);  // some searches between reached cells were cut
+  // The paper's variant ignores the edge budget.
+  full.variant = cut.variant = SearchVariant::Paper;
+  EXPECT_EQ(as_set(scene.run(full).edges), as_set(scene.run(cut).edges));
+}
+
+TEST(FeasibilityChecker, IkWalkLinksReachedNeighboursByStraightWalks) {
+  // With almost no budget for the search between reached cells, the straight lattice walks alone
+  // still link every pair of 4-neighbours on a plate well inside the workspace.
+  const PlateScene scene = inside_scene();
+  FeasibilityOptions options;
+  options.max_jcells_per_edge = 1;
+  const FeasibilityResult r = scene.run(options);
+  ASSERT_TRUE(r.feasible) << r.reason;
+  std::set<std::pair<int, int>> pairs;
+  for (int cell = 0; cell < scene.grid->size(); ++cell)
+    for (int n : scene.grid->neighbours(cell)) pairs.insert({std::min(cell, n), std::max(cell, n)});
+  EXPECT_EQ(as_set(r.edges), pairs);
+  EXPECT_EQ(r.pairs_budget_reached, 0);
+}
+
+TEST(FeasibilityChecker, RecordsEveryPairCheck) {
+  const FeasibilityResult r = straddling_scene(0.04).run();
+  ASSERT_GT(r.pairs_checked, 0);
+  ASSERT_EQ(r.pair_jcells.size(), static_cast<size_t>(r.pairs_checked));
+  ASSERT_EQ(r.pair_us.size(), static_cast<size_t>(r.pairs_checked));
+  std::int64_t total = 0;
+  for (std::int32_t n : r.pair_jcells) {
+    EXPECT_GE(n, 1);
+    total += n;
+  }
+  EXPECT_EQ(total, r.jcells_visited);
+  EXPECT_TRUE(std::all_of(r.pair_us.begin(), r.pair_us.end(), [](float us) { return us >= 0; }));
+}
+
 TEST(FeasibilityChecker, EightNeighboursAddsDiagonalEdges) {
   const PlateScene scene = inside_scene(0.04);
   FeasibilityOptions options;
@@ -263,6 +313,9 @@ TEST(FeasibilityChecker, RejectsBadArguments) {
   options.step = 0;
   EXPECT_THROW(FeasibilityChecker(*scene.constraints, scene.robot, options), InvalidInputError);
   options.step = 2 * kDefaultJointStep;  // the evaluator derived its band from the default step
+  EXPECT_THROW(FeasibilityChecker(*scene.constraints, scene.robot, options), InvalidInputError);
+  options = FeasibilityOptions{};
+  options.max_jcells_per_edge = 0;
   EXPECT_THROW(FeasibilityChecker(*scene.constraints, scene.robot, options), InvalidInputError);
   const FeasibilityChecker checker(*scene.constraints, scene.robot, {});
   EXPECT_THROW(checker.run(Eigen::VectorXd::Zero(6)), InvalidInputError);

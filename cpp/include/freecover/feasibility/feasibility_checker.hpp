@@ -20,8 +20,9 @@ using ProgressCallback = std::function<void(const std::string& stage, double fra
 enum class SearchVariant {
   Paper,           ///< Algorithm 2: random first dq; on failure change the least significant joint (by |J column|) first
   PseudoInverse,   ///< dq from the Jacobian pseudo-inverse toward the neighbour's centre, rounded to the grid
-  IkWalk,          ///< IK at the neighbour's centre seeded from the current J-cell, then a straight lattice
-                   ///< walk to it (each step one lattice step per joint); PseudoInverse where the walk fails
+  IkWalk,          ///< straight lattice walks (each step one lattice step per joint) to the neighbour's
+                   ///< J-cell, to a least-squares step toward its centre, to the IK solution there seeded
+                   ///< from the current J-cell; PseudoInverse, after all walks, where they fail
 };
 const char* to_string(SearchVariant v);
 /// Parses "paper" / "pseudo_inverse" / "ik_walk"; throws InvalidInputError otherwise.
@@ -31,6 +32,9 @@ struct FeasibilityOptions {
   double step = kDefaultJointStep;          ///< delta q, rad
   std::uint64_t seed = 1;                   ///< random dq choice in Algorithm 1
   std::int64_t max_jcells_per_pair = 20000; ///< search budget for one neighbouring pair (J-cells evaluated)
+  /// ik_walk only: budget (J-cells) for a pair whose target cell already has a configuration; such a search
+  /// can only add an edge to G, not a cell (capped at max_jcells_per_pair).
+  std::int64_t max_jcells_per_edge = 2000;
   SearchVariant variant = SearchVariant::IkWalk;
   bool eight_neighbours = false;            ///< also link diagonal cells
 };
@@ -73,7 +77,9 @@ struct FeasibilityResult {
   std::int64_t pairs_checked = 0;
   std::int64_t jcells_visited = 0;           ///< J-cells evaluated (FK + ray cast) by all pair searches
   std::int64_t pairs_exhausted = 0;          ///< searches that ran out of valid transitions
-  std::int64_t pairs_budget_reached = 0;     ///< searches stopped by max_jcells_per_pair
+  std::int64_t pairs_budget_reached = 0;     ///< searches stopped by their budget
+  std::vector<std::int32_t> pair_jcells;     ///< per pair checked, in order: J-cells evaluated
+  std::vector<float> pair_us;                ///< per pair checked, in order: wall time of the check, us
   /// The J-cell chain behind each edge (same order as edges): consecutive configurations one step apart.
   std::vector<std::vector<Eigen::VectorXd>> edge_chains;
 };
@@ -90,7 +96,7 @@ struct PairCheck {
 /// Thread-safe: run() keeps all its state local.
 class FeasibilityChecker {
  public:
-  /// Throws InvalidInputError for a bad option (non-positive step or budget) or when the evaluator's offset
+  /// Throws InvalidInputError for a bad option (non-positive step or budgets) or when the evaluator's offset
   /// band was derived from another joint step than options.step.
   FeasibilityChecker(const TaskConstraintEvaluator& constraints, const RobotModel& robot,
                      const FeasibilityOptions& options);
