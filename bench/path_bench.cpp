@@ -40,6 +40,8 @@ int main() {
       {"table 14 passes, 5 mm", testing::raster(testing::table_at(0.10), 0.25, 0.0, 0.03, 14, 0.005), testing::panda_ready()},
       {"cylinder 8 passes, 1 cm", testing::raster(testing::cylinder_at(0.65, 0.25), 0.15, 0.75, 0.03, 8, 0.01),
        testing::panda_facing_wall()},
+      // J7 reaches its limit at waypoint 48, where the roll-free retry takes over.
+      {"arc around the base, J7 at its limit", testing::arc_around_base(1.4), testing::panda_j7_near_limit()},
   };
   const int repeats = 11;
   for (const Case& c : cases) {

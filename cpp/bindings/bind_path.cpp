@@ -140,7 +140,8 @@ void bind_path(py::module_& m) {
       [](const RobotModel& robot, const RowMatrix& points, const RowMatrix& normals, const Eigen::VectorXd& q_start,
          double offset, double max_angle, const std::optional<Eigen::MatrixXd>& tool, const std::string& roll,
          double epsilon, int max_smoothing_rounds, int smoothing_window, double max_joint_step,
-         const std::optional<Eigen::VectorXi>& passes) {
+         const std::optional<Eigen::VectorXi>& passes, const std::optional<Eigen::VectorXi>& cells,
+         const std::optional<RowMatrix>& cell_seeds) {
         PathOptions o;
         o.offset = offset;
         o.max_angle = max_angle;
@@ -150,18 +151,31 @@ void bind_path(py::module_& m) {
         o.max_smoothing_rounds = max_smoothing_rounds;
         o.smoothing_window = smoothing_window;
         o.max_joint_step = max_joint_step;
-        const std::vector<Waypoint> waypoints = make_waypoints(points, normals, passes);
+        std::vector<Waypoint> waypoints = make_waypoints(points, normals, passes);
+        if (cells && cells->size() != points.rows())
+          throw InvalidInputError("cells must have one entry per point, got " + std::to_string(cells->size()) +
+                                  " for " + std::to_string(points.rows()) + " points");
+        if (cells)
+          for (Eigen::Index i = 0; i < cells->size(); ++i) waypoints[i].cell = (*cells)[i];
+        std::vector<Eigen::VectorXd> seeds;
+        if (cell_seeds)
+          for (Eigen::Index c = 0; c < cell_seeds->rows(); ++c)
+            seeds.push_back(cell_seeds->row(c).allFinite() ? Eigen::VectorXd(cell_seeds->row(c).transpose())
+                                                           : Eigen::VectorXd());
         py::gil_scoped_release release;
-        return plan_path(robot, waypoints, q_start, o);
+        return plan_path(robot, waypoints, q_start, o, seeds);
       },
       py::arg("robot"), py::arg("points"), py::arg("normals"), py::arg("q_start"), py::arg("offset"),
       py::arg("max_angle"), py::arg("tool") = py::none(), py::arg("roll") = "minimal_change",
       py::arg("epsilon") = PathOptions{}.epsilon, py::arg("max_smoothing_rounds") = PathOptions{}.max_smoothing_rounds,
       py::arg("smoothing_window") = PathOptions{}.smoothing_window,
       py::arg("max_joint_step") = PathOptions{}.max_joint_step, py::arg("passes") = py::none(),
+      py::arg("cells") = py::none(), py::arg("cell_seeds") = py::none(),
       "Algorithm 3: poses by eq. 17 (offset d in m, max_angle alpha in rad), IK from q_start, singularity "
       "detection and orientation smoothing. points h and normals b (toward the tool) are (M, 3), base frame; "
-      "tool is the TCP in the tip frame (4x4); roll is 'minimal_change' or 'travel_direction'.");
+      "tool is the TCP in the tip frame (4x4); roll is 'minimal_change' or 'travel_direction'. cells (M,) "
+      "gives each point's uv cell and cell_seeds (cells, N) rad a configuration per cell (Stage B's cell_q; "
+      "NaN rows for none) where the IK is retried when the previous configuration gives a singular segment.");
 
   m.def(
       "time_trajectory",

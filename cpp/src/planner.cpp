@@ -216,7 +216,8 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   }
   if (cancelled(cancel, result)) return result;
 
-  // Stage D: start from the configuration the search reached in the first waypoint's cell.
+  // Stage D: start from the configuration the search reached in the first waypoint's cell; the
+  // ones it reached in the other cells are plan_path's fallback seeds.
   clock.start();
   report("path", 0.0);
   PathOptions path_options = c.path;
@@ -225,7 +226,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   path_options.tool = c.tool;
   const Eigen::VectorXd& reached = result.feasibility.cell_q[result.pattern.waypoints.front().cell];
   const Eigen::VectorXd q_start = reached.size() == c.robot.dof() ? reached : c.start;
-  result.path = plan_path(c.robot, result.pattern.waypoints, q_start, path_options);
+  result.path = plan_path(c.robot, result.pattern.waypoints, q_start, path_options, result.feasibility.cell_q);
   clock.stop("path");
   report("path", 1.0);
   if (!result.path.feasible) {
@@ -243,6 +244,13 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   result.metrics = compute_metrics(c.robot, c.tool, result.pattern.waypoints, result.path, result.trajectory);
   clock.stop("timing");
   report("timing", 1.0);
+  // The path keeps its waypoints inside the position limits; the spline between them must too
+  // (a Stage D failure: the timed trajectory is the path's output).
+  if (result.metrics.min_joint_limit_margin < 0) {
+    fail(result, "path", "the timed trajectory passes a joint position limit by " +
+                               std::to_string(-result.metrics.min_joint_limit_margin) + " rad");
+    return result;
+  }
 
   result.feasible = true;
   return result;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace freecover {
 namespace {
@@ -14,7 +15,21 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kCartesianTolerance = 1e-9;  // m: FK round-off allowed when testing eq. 18
 constexpr double kLimitTouch = 1e-6;          // rad: an IK failure this close to a limit is a joint-limit one
+constexpr double kLimitMargin = 0.01;         // rad, see inside_limits
 constexpr double kTravelMin = 1e-3;           // travel within ~0.06 deg of the approach gives no roll direction
+
+// The IK keeps every joint this far inside its position limits, so the timed spline between
+// waypoints, which can swing slightly past a knot where a joint leaves a limit, stays within them.
+RobotModel inside_limits(const RobotModel& robot) {
+  RobotModel copy = robot;
+  JointLimits limits = robot.limits();
+  const Eigen::VectorXd margin = (kLimitMargin * Eigen::VectorXd::Ones(robot.dof()))
+                                     .cwiseMin(0.25 * (limits.upper - limits.lower));
+  limits.lower += margin;
+  limits.upper -= margin;
+  copy.set_limits(limits);
+  return copy;
+}
 
 std::string format_deg(double rad) {
   char buffer[32];
@@ -61,8 +76,12 @@ void validate(const RobotModel& robot, const std::vector<Waypoint>& waypoints, c
 class PathBuilder {
  public:
   PathBuilder(const RobotModel& robot, const std::vector<Waypoint>& waypoints, const Eigen::VectorXd& q_start,
-              const PathOptions& options)
-      : robot_(robot), waypoints_(waypoints), q_start_(q_start), options_(options) {
+              const PathOptions& options, const std::vector<Eigen::VectorXd>& cell_seeds)
+      : robot_(inside_limits(robot)),
+        waypoints_(waypoints),
+        q_start_(q_start),
+        options_(options),
+        cell_seeds_(cell_seeds) {
     const int m = static_cast<int>(waypoints.size());
     for (const Waypoint& w : waypoints) surface_approach_.push_back(-w.normal.normalized());
     approach_ = surface_approach_;
@@ -83,8 +102,7 @@ class PathBuilder {
       return infeasible(0, result_.singularities.back().kind + " at the first waypoint");
     }
     for (int i = 1; i < m; ++i) {
-      place(i);
-      std::optional<std::string> kind = check_segment(i);
+      std::optional<std::string> kind = place(i);
       if (!kind) continue;
       const size_t episode_start = result_.singularities.size();
       int singular = i;
@@ -128,15 +146,66 @@ class PathBuilder {
     return r;
   }
 
-  // Eq. 17 pose for waypoint k and its IK, seeded from the previous configuration.
-  void place(int k) {
+  // Eq. 17 pose for waypoint k and its IK; for k >= 1 returns the singularity of the segment from
+  // k-1, if any. The IK is seeded from the previous configuration (the nearest solution; q_start
+  // for the first waypoint). Near a
+  // joint limit that answer can slide far along the self-motion (the Panda's J1/J3 near J2 = 0) or
+  // the roll can run J7 into its limit, which is no singularity of the surface, so before
+  // reporting one the IK is retried from the configuration Stage B reached in the waypoint's cell
+  // (on the branch the feasibility search proved connected), then, for a symmetric tool
+  // (MinimalChange), with the roll about the approach left free from either seed.
+  std::optional<std::string> place(int k) {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = orientation(k);
     pose.translation() = waypoints_[k].point - options_.offset * approach_[k];
     poses_[k] = pose;
-    const IkResult ik = solve_ik(robot_, pose, k == 0 ? q_start_ : joints_[k - 1], ik_);
+    const Eigen::VectorXd& previous = k == 0 ? q_start_ : joints_[k - 1];
+    std::vector<const Eigen::VectorXd*> seeds = {&previous};
+    const Eigen::VectorXd* cell_seed = seed_of_cell(waypoints_[k].cell);
+    if (cell_seed != nullptr) seeds.push_back(cell_seed);
+    for (const Eigen::VectorXd* seed : seeds) {
+      solve(k, *seed);
+      if (regular(k)) return std::nullopt;
+    }
+    if (options_.roll == ToolRoll::MinimalChange) {
+      for (const Eigen::VectorXd* seed : seeds) {
+        if (solve_free_roll(k, *seed) && regular(k)) return std::nullopt;
+        poses_[k] = pose;
+      }
+    }
+    // Nothing regular: Algorithm 3 works on the nearest solution.
+    solve(k, previous);
+    return k == 0 ? std::nullopt : check_segment(k);
+  }
+
+  // The first waypoint has no segment before it: only its IK must succeed.
+  bool regular(int k) const { return k == 0 ? static_cast<bool>(ik_ok_[0]) : !check_segment(k); }
+
+  // IK for waypoint k with the rotation about the approach free (from `seed`); on success the
+  // pose takes the roll the arm reached and joints_[k] is its exact solution.
+  bool solve_free_roll(int k, const Eigen::VectorXd& seed) {
+    IkOptions free = ik_;
+    free.mode = IkMode::FreeToolZ;
+    const IkResult ik = solve_ik(robot_, poses_[k], seed, free);
+    if (!ik.success) return false;
+    const Eigen::Vector3d& a = approach_[k];
+    Eigen::Vector3d x = (robot_.fk(ik.q) * options_.tool).linear().col(0);
+    x = (x - x.dot(a) * a).normalized();
+    poses_[k].linear() << x, a.cross(x), a;
+    solve(k, ik.q);
+    return ik_ok_[k];
+  }
+
+  void solve(int k, const Eigen::VectorXd& seed) {
+    const IkResult ik = solve_ik(robot_, poses_[k], seed, ik_);
     joints_[k] = ik.q;
     ik_ok_[k] = ik.success && robot_.within_limits(ik.q);
+  }
+
+  const Eigen::VectorXd* seed_of_cell(int cell) const {
+    if (cell < 0 || cell >= static_cast<int>(cell_seeds_.size())) return nullptr;
+    const Eigen::VectorXd& q = cell_seeds_[cell];
+    return q.size() == robot_.dof() ? &q : nullptr;
   }
 
   std::string failure_kind(int k) const {
@@ -179,8 +248,7 @@ class PathBuilder {
   // there (and its kind in `kind`), or -1 with kind cleared.
   int replan_window(int i, std::optional<std::string>& kind) {
     for (int k = window_begin(i); k <= i; ++k) {
-      place(k);
-      kind = check_segment(k);
+      kind = place(k);
       if (kind) return k;
     }
     return -1;
@@ -206,10 +274,11 @@ class PathBuilder {
     for (int k = 0; k < count; ++k) result_.psi.push_back(angle_between(approach_[k], surface_approach_[k]));
   }
 
-  const RobotModel& robot_;
+  const RobotModel robot_;  // the arm with its position limits kLimitMargin inside
   const std::vector<Waypoint>& waypoints_;
   const Eigen::VectorXd& q_start_;
   const PathOptions& options_;
+  const std::vector<Eigen::VectorXd>& cell_seeds_;
   IkOptions ik_;
   Eigen::Matrix3d start_rotation_;
   std::vector<Eigen::Vector3d> surface_approach_;  // -b_k
@@ -234,8 +303,13 @@ const char* to_string(ToolRoll roll) {
 
 PathResult plan_path(const RobotModel& robot, const std::vector<Waypoint>& waypoints, const Eigen::VectorXd& q_start,
                      const PathOptions& options) {
+  return plan_path(robot, waypoints, q_start, options, {});
+}
+
+PathResult plan_path(const RobotModel& robot, const std::vector<Waypoint>& waypoints, const Eigen::VectorXd& q_start,
+                     const PathOptions& options, const std::vector<Eigen::VectorXd>& cell_seeds) {
   validate(robot, waypoints, q_start, options);
-  return PathBuilder(robot, waypoints, q_start, options).run();
+  return PathBuilder(robot, waypoints, q_start, options, cell_seeds).run();
 }
 
 }  // namespace freecover

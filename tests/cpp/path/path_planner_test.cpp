@@ -11,6 +11,7 @@
 namespace freecover {
 namespace {
 
+using testing::arc_around_base;
 using testing::cylinder_at;
 using testing::panda_facing_wall;
 using testing::panda_ready;
@@ -124,6 +125,46 @@ TEST(PlanPath, TravelDirectionPutsToolXAlongTheCurve) {
     EXPECT_GT(std::abs(x.dot(travel)), 1 - 1e-9) << "waypoint " << i;
     EXPECT_GT(x.dot(r.poses[i - 1].linear().col(0)), 0.99) << "waypoint " << i;  // no half turns
   }
+}
+
+TEST(PlanPath, RollIsFreedWhereJ7RunsIntoItsLimit) {
+  // Turning around the base with the minimal-change roll holds tool x fixed in the world, so J7
+  // turns against J1 and, starting 0.1 rad from its limit, reaches it (about waypoint 48): from
+  // there the IK seeded from the previous configuration stops at J7's limit, a joint-limit
+  // "singularity" that no smoothing of a vertical approach removes.
+  // A symmetric tool may turn instead; the path must then stay continuous with nothing to smooth.
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  const std::vector<Waypoint> w = arc_around_base(1.4);
+  const PathResult r = plan_path(robot, w, testing::panda_j7_near_limit(), o);
+  expect_consistent(robot, w, o, r);
+  EXPECT_EQ(r.singularities_found, 0);
+  const Eigen::Vector3d x0 = r.poses.front().linear().col(0);
+  size_t turned = 0;
+  while (turned < w.size() && r.poses[turned].linear().col(0).dot(x0) > std::cos(deg(1))) ++turned;
+  ASSERT_LT(turned, w.size()) << "the roll never left the minimal-change rule";
+  EXPECT_GT(turned, 0u);
+  // It turned only once J7 was at its limit (less the margin the path keeps inside it).
+  EXPECT_GT(r.joints[turned - 1][6], robot.limits().upper[6] - 0.02);
+}
+
+TEST(PlanPath, CellSeedsOnAnotherBranchDoNotBreakTheNearestSolution) {
+  // Seeds far along another branch must not pull a regular path off its own: the previous
+  // configuration is tried first, the cell's only where it gives no regular segment.
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  const std::vector<Waypoint> w = raster(table_at(0.10), 0.20, 0.0, 0.03, 4, 0.01);
+  const PathResult plain = plan_path(robot, w, panda_ready(), o);
+  ASSERT_TRUE(plain.feasible) << plain.reason;
+  std::vector<Eigen::VectorXd> seeds(w.size());
+  for (size_t i = 0; i < w.size(); ++i) {
+    seeds[i] = plain.joints[i];
+    seeds[i][0] += 2.0;  // J1 turned away: another, reachable-looking branch
+  }
+  seeds[3] = Eigen::VectorXd(3);  // the wrong size: ignored
+  const PathResult seeded = plan_path(robot, w, panda_ready(), o, seeds);
+  expect_consistent(robot, w, o, seeded);
+  for (size_t i = 0; i < w.size(); ++i) EXPECT_TRUE(seeded.joints[i].isApprox(plain.joints[i], 1e-12)) << i;
 }
 
 TEST(PlanPath, CurvedRasterSingularitiesAreFixedWithinTheCone) {

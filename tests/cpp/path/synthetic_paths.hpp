@@ -1,6 +1,7 @@
 #pragma once
 // Analytic coverage paths in front of the Panda for the path-area tests and benchmark: a raster on a
-// vertical plane and on a vertical cylinder, both facing the robot base (normals toward the robot).
+// vertical plane and on a vertical cylinder, both facing the robot base (normals toward the robot),
+// on a table, and an arc around the base.
 
 #include <freecover/pattern/pattern_planner.hpp>
 
@@ -22,6 +23,29 @@ inline Eigen::VectorXd panda_facing_wall() {
   Eigen::VectorXd q(7);
   q << 0.0, 0.0, 0.0, -1.2, 0.0, 2.77, 0.785;
   return q;
+}
+
+/// Tool down over the table in front of the base with J7 0.1 rad from its upper limit, rad.
+inline Eigen::VectorXd panda_j7_near_limit() {
+  Eigen::VectorXd q(7);
+  q << 0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 2.8;
+  return q;
+}
+
+/// An arc of radius 0.5 m around the base on the table z = 0.10 from angle 0 to end_angle (rad,
+/// counter-clockwise), waypoints 1 cm apart, each in its own cell, the tool facing down.
+inline std::vector<Waypoint> arc_around_base(double end_angle) {
+  std::vector<Waypoint> out;
+  const int steps = static_cast<int>(std::lround(end_angle * 50));
+  for (int i = 0; i <= steps; ++i) {
+    const double theta = end_angle * i / steps;
+    Waypoint w;
+    w.cell = i;
+    w.point = Eigen::Vector3d(0.5 * std::cos(theta), 0.5 * std::sin(theta), 0.10);
+    w.normal = Eigen::Vector3d::UnitZ();
+    out.push_back(w);
+  }
+  return out;
 }
 
 /// A boustrophedon raster in surface parameters (y, z): passes along y in [-y_half, y_half],

@@ -18,7 +18,9 @@ enum class ToolRoll {
   TravelDirection,  ///< tool x along the line of travel (h_{i+1} - h_{i-1}), sign kept from the previous pose,
                     ///< so reversing raster passes do not turn the tool; for tools that are not symmetric
   MinimalChange,    ///< the smallest rotation that takes the previous pose's z to the new approach
-                    ///< (default: the smoothest motion for a symmetric nozzle)
+                    ///< (default: the smoothest motion for a symmetric nozzle); where the IK cannot
+                    ///< follow that roll without a singular segment (e.g. J7 at its limit), the roll
+                    ///< the arm reaches with it free is taken instead
 };
 /// Parses "travel_direction" / "minimal_change"; throws InvalidInputError otherwise.
 ToolRoll tool_roll_from_string(const std::string& name);
@@ -59,9 +61,20 @@ struct PathResult {
 };
 
 /// Runs Algorithm 3 over the waypoints (h_i and b_i in the base frame, b toward the tool) from
-/// q_start (rad; the first waypoint's IK is seeded from it). Throws InvalidInputError for bad
-/// options, an empty path, non-finite points or normals, or a q_start of the wrong size.
+/// q_start (rad; the first waypoint's IK is seeded from it). Every configuration stays 0.01 rad
+/// inside the position limits, so the timed spline through them keeps within the limits. Throws
+/// InvalidInputError for bad options, an empty path, non-finite points or normals, or a q_start of
+/// the wrong size.
 PathResult plan_path(const RobotModel& robot, const std::vector<Waypoint>& waypoints,
                      const Eigen::VectorXd& q_start, const PathOptions& options);
+
+/// As above, with cell_seeds[c] a configuration known to reach uv cell c (rad; Stage B's
+/// FeasibilityResult::cell_q, an empty vector for none). Each waypoint's IK is seeded from the
+/// previous configuration; where that gives a singular segment (a jump, a limit, eq. 18) it is
+/// retried from the seed of the waypoint's cell before it counts as a singularity. Waypoints whose
+/// cell has no seed (Waypoint::cell out of range, or a vector of the wrong size) have no retry.
+PathResult plan_path(const RobotModel& robot, const std::vector<Waypoint>& waypoints,
+                     const Eigen::VectorXd& q_start, const PathOptions& options,
+                     const std::vector<Eigen::VectorXd>& cell_seeds);
 
 }  // namespace freecover
