@@ -133,6 +133,8 @@ const std::map<std::string, Setter>& setters() {
        }},
       {"feasibility.max_jcells_per_pair",
        [](PlannerConfig& c, const Line& l) { c.feasibility.max_jcells_per_pair = static_cast<std::int64_t>(l.scalar()); }},
+      {"feasibility.max_jcells_per_edge",
+       [](PlannerConfig& c, const Line& l) { c.feasibility.max_jcells_per_edge = static_cast<std::int64_t>(l.scalar()); }},
       {"feasibility.variant",
        [](PlannerConfig& c, const Line& l) { c.feasibility.variant = l.parsed(search_variant_from_string); }},
       {"feasibility.eight_neighbours",
@@ -223,6 +225,7 @@ std::string config_to_text(const PlannerConfig& c) {
       << "feasibility.step " << number(c.feasibility.step) << "\n"
       << "feasibility.seed " << c.feasibility.seed << "\n"
       << "feasibility.max_jcells_per_pair " << c.feasibility.max_jcells_per_pair << "\n"
+      << "feasibility.max_jcells_per_edge " << c.feasibility.max_jcells_per_edge << "\n"
       << "feasibility.variant " << to_string(c.feasibility.variant) << "\n"
       << "feasibility.eight_neighbours " << (c.feasibility.eight_neighbours ? 1 : 0) << "\n"
       << "path.epsilon " << number(c.path.epsilon) << "\n"

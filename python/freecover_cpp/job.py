@@ -113,6 +113,7 @@ class FeasibilitySpec:
     step_deg: float = 0.5
     seed: int = 1
     max_jcells_per_pair: int = 20000
+    max_jcells_per_edge: int = 2000  # ik_walk: budget of a search that can only add an edge of G
     variant: str = "ik_walk"
 
 
@@ -188,6 +189,7 @@ class Job:
         cfg.feasibility.step = math.radians(self.feasibility.step_deg)
         cfg.feasibility.seed = self.feasibility.seed
         cfg.feasibility.max_jcells_per_pair = self.feasibility.max_jcells_per_pair
+        cfg.feasibility.max_jcells_per_edge = self.feasibility.max_jcells_per_edge
         cfg.feasibility.variant = self.feasibility.variant
         cfg.path.roll = self.path_options.roll
         cfg.path.epsilon = self.path_options.epsilon
@@ -558,11 +560,12 @@ def _parse_pattern(node: _Node) -> PatternSpec:
 
 
 def _parse_feasibility(node: _Node) -> FeasibilitySpec:
-    keys = node.mapping(("step_deg", "seed", "max_jcells_per_pair", "variant"))
+    keys = node.mapping(("step_deg", "seed", "max_jcells_per_pair", "max_jcells_per_edge", "variant"))
     return FeasibilitySpec(
         step_deg=keys["step_deg"].positive(FeasibilitySpec.step_deg, "deg"),
         seed=keys["seed"].integer(FeasibilitySpec.seed, 0),
         max_jcells_per_pair=keys["max_jcells_per_pair"].integer(FeasibilitySpec.max_jcells_per_pair, 1),
+        max_jcells_per_edge=keys["max_jcells_per_edge"].integer(FeasibilitySpec.max_jcells_per_edge, 1),
         variant=keys["variant"].choice(FeasibilitySpec.variant, SEARCH_VARIANTS),
     )
 

@@ -94,7 +94,7 @@ VALID_JOB = {
         "pattern": {"kind": "raster", "spacing": 0.04, "direction_deg": "auto", "direction_step_deg": 5},
         "speed": 0.1,
     },
-    "feasibility": {"step_deg": 0.5, "seed": 1, "max_jcells_per_pair": 20000, "variant": "ik_walk"},
+    "feasibility": {"step_deg": 0.5, "seed": 1, "max_jcells_per_pair": 20000, "max_jcells_per_edge": 2000, "variant": "ik_walk"},
     "path": {"roll": "travel_direction", "epsilon": 0.05, "max_smoothing_rounds": 20},
     "timing": {"sample_period": 0.01},
     "output": "out/plate",
@@ -602,7 +602,7 @@ config_value = st.one_of(edge_floats, st.floats(allow_nan=True, allow_infinity=T
 CONFIG_FIELDS = [
     "task.offset", "task.max_angle", "task.offset_tolerance", "du", "dv", "speed", "pattern.spacing",
     "pattern.direction", "pattern.direction_step", "pattern.kind", "feasibility.step", "feasibility.seed",
-    "feasibility.max_jcells_per_pair", "feasibility.variant", "feasibility.eight_neighbours", "path.epsilon",
+    "feasibility.max_jcells_per_pair", "feasibility.max_jcells_per_edge", "feasibility.variant", "feasibility.eight_neighbours", "path.epsilon",
     "path.max_smoothing_rounds", "path.max_joint_step", "path.smoothing_window", "path.roll",
     "timing.sample_period", "start", "tool", "mesh_pose", "surface_frame", "surface_type", "tool_side", "robot",
 ]

@@ -244,6 +244,7 @@ def test_extended_defaults_match_the_cpp_defaults(tmp_path):
     job = load_job(write_job(tmp_path, MINIMAL))
     cpp = fc.PlannerConfig()
     assert job.feasibility.max_jcells_per_pair == cpp.feasibility.max_jcells_per_pair
+    assert job.feasibility.max_jcells_per_edge == cpp.feasibility.max_jcells_per_edge
     assert job.path_options.epsilon == pytest.approx(cpp.path.epsilon)
     assert job.path_options.max_smoothing_rounds == cpp.path.max_smoothing_rounds
     assert job.timing.sample_period == pytest.approx(cpp.timing.sample_period)
