@@ -295,10 +295,12 @@ class _Node:
         return self.node is None or (isinstance(self.node, yaml.ScalarNode) and self.node.tag == "tag:yaml.org,2002:null")
 
     def value(self) -> Any:
+        """The Python value of the node; a value PyYAML cannot build is a JobError here."""
         try:
             return yaml.SafeLoader("").construct_object(self.node, deep=True)
-        except (yaml.YAMLError, ValueError) as exc:  # e.g. an unknown !!tag, or "!!int abc"
-            problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        # e.g. an unknown !!tag, "!!int abc"; PyYAML raises KeyError for "!!bool maybe"
+        except (yaml.YAMLError, ValueError, KeyError) as exc:
+            problem = getattr(exc, "problem", None) or (str(exc).splitlines() or [type(exc).__name__])[0]
             raise self.fail(f"cannot read this value: {problem}") from None
 
     def describe(self) -> str:
@@ -317,7 +319,13 @@ class _Node:
         else:
             children = {}
             for key_node, value_node in self.node.value:
-                name = yaml.SafeLoader("").construct_object(key_node)
+                key = _Node(key_node, self.key, self.source, key_node.start_mark.line + 1, {})
+                name = key.value()
+                if not isinstance(name, str):  # "? {a: 1}" or "[1, 2]: x": YAML allows any key
+                    if not self.key:
+                        raise JobError(f"{self.source}:{key.line}: the job file is not a mapping of names: "
+                                       f"a key is {key.describe()}")
+                    raise key.fail(f"a key must be a name, got {key.describe()}")
                 path = f"{self.key}.{name}" if self.key else str(name)
                 child = _Node(value_node, path, self.source, key_node.start_mark.line + 1, self.lines)
                 if name not in keys:

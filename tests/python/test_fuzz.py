@@ -265,6 +265,16 @@ def test_job_numbers_beyond_the_config_types_are_job_errors(tmp_path, value, key
         fc.load_job(path).to_config()
 
 
+@pytest.mark.parametrize("value", ["seed: !!bool maybe", "!!bool maybe: 1"])  # PyYAML raises KeyError for these
+def test_yaml_values_pyyaml_cannot_build_are_job_errors(tmp_path, value):
+    (tmp_path / "plate.obj").write_text(PLATE_OBJ)
+    text = "mesh: {file: plate.obj, units: mm}\nsurface: {type: SoT, frame: {xyz: [0, -150, 0]}}\nfeasibility:\n  " + value + "\n"
+    path = tmp_path / "job.yaml"
+    path.write_text(text)
+    with pytest.raises(fc.JobError, match=re.escape(f"{path}:4: feasibility") + r"(\.seed)?: cannot read this value"):
+        fc.load_job(path)
+
+
 # ---------------------------------------------------------------------------------------------
 # The mesh loader
 
