@@ -217,7 +217,9 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   if (cancelled(cancel, result)) return result;
 
   // Stage D: start from the configuration the search reached in the first waypoint's cell; the
-  // ones it reached in the other cells are plan_path's fallback seeds.
+  // ones it reached in the other cells are plan_path's fallback seeds. Where that start leads the
+  // path into a singularity that smoothing cannot remove, the job's start configuration is tried:
+  // the search's configurations can wander far along the arm's self-motion.
   clock.start();
   report("path", 0.0);
   PathOptions path_options = c.path;
@@ -227,6 +229,11 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   const Eigen::VectorXd& reached = result.feasibility.cell_q[result.pattern.waypoints.front().cell];
   const Eigen::VectorXd q_start = reached.size() == c.robot.dof() ? reached : c.start;
   result.path = plan_path(c.robot, result.pattern.waypoints, q_start, path_options, result.feasibility.cell_q);
+  if (!result.path.feasible && q_start != c.start) {
+    PathResult from_job_start =
+        plan_path(c.robot, result.pattern.waypoints, c.start, path_options, result.feasibility.cell_q);
+    if (from_job_start.feasible) result.path = std::move(from_job_start);
+  }
   clock.stop("path");
   report("path", 1.0);
   if (!result.path.feasible) {
