@@ -201,11 +201,13 @@ POSES = {  # (x, y, z, roll, pitch, yaw) per arrangement; see the module docstri
         [0.797, 0.0, 0.148, 107.19, -28.88, -98.5],
         [0.65, 0.325, 0.184, 112.8, -28.02, -66.17],
     ),
-    # on its side, the axis horizontal along +x (mouth away from the robot), the front 150 deg up
+    # on its side, the axis horizontal along +x (mouth away from the robot), the front 150 deg up;
+    # its foot at x = 0.39 m: at 0.42 m the IK reached 24 of the 752 cells near the neck's far edge
+    # only with the tool tilted, which is not "comfortably inside" (arrangements 2 and 3 moved alike)
     "vase": (
-        [0.42, 0.0, 0.096, 90, -15, 90],
-        [0.492, 0.0, 0.159, 74.5, -14.48, 93.97],
-        [0.402, 0.152, 0.169, 69.35, -14.08, 130.24],
+        [0.39, 0.0, 0.096, 90, -15, 90],
+        [0.462, 0.0, 0.159, 74.5, -14.48, 93.97],
+        [0.372, 0.152, 0.169, 69.35, -14.08, 130.24],
     ),
     # the L on its back: the wall's height along -x, the inside of the L (the working side) facing up
     "corner": (

@@ -100,7 +100,7 @@ OUTPUT_FILES = {"report.json", "uv_grid.csv", "waypoints.csv", "trajectory.csv",
                 "planner_config.txt"}
 
 
-@pytest.mark.parametrize("name", ["cone", "curvy"])
+@pytest.mark.parametrize("name", ["cone", "curvy", "vase"])  # vase: the README's main job
 def test_run_example_plans_and_writes_everything(run_cli, tmp_path, name):
     process = run_cli("run", "--example", name, cwd=tmp_path)
     assert process.returncode == 0, process.stderr

@@ -3,7 +3,7 @@
 mesh:
   file: vase.ply
   units: mm
-  pose: {xyz: [0.492, 0, 0.159], rpy_deg: [74.5, -14.48, 93.97]}
+  pose: {xyz: [0.462, 0, 0.159], rpy_deg: [74.5, -14.48, 93.97]}
 surface:
   type: SoR
   frame: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}

@@ -3,7 +3,7 @@
 mesh:
   file: vase.ply
   units: mm
-  pose: {xyz: [0.402, 0.152, 0.169], rpy_deg: [69.35, -14.08, 130.24]}
+  pose: {xyz: [0.372, 0.152, 0.169], rpy_deg: [69.35, -14.08, 130.24]}
 surface:
   type: SoR
   frame: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}

@@ -3,7 +3,7 @@
 mesh:
   file: vase.ply
   units: mm
-  pose: {xyz: [0.42, 0, 0.096], rpy_deg: [90, -15, 90]}
+  pose: {xyz: [0.39, 0, 0.096], rpy_deg: [90, -15, 90]}
 surface:
   type: SoR
   frame: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}
