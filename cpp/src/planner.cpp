@@ -87,6 +87,32 @@ void fail(PlanResult& result, const std::string& stage, const std::string& reaso
   result.reason = reason;
 }
 
+/// Stage D from the configuration the search reached in the first waypoint's cell (the ones it
+/// reached in the other cells are plan_path's fallback seeds). Where smoothing cannot remove a
+/// singularity, the path is planned again from the job's start configuration (the search's
+/// configurations can wander far along the arm's self-motion), then backwards from the last
+/// waypoint: a raster or spiral covers the same cells in either direction. A backwards success
+/// reverses `waypoints`; when every attempt fails, the first one's result says why.
+PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options,
+                              const std::vector<Eigen::VectorXd>& cell_q, std::vector<Waypoint>& waypoints) {
+  const auto reached_or_start = [&](const Waypoint& w) -> const Eigen::VectorXd& {
+    const Eigen::VectorXd& q = cell_q[w.cell];
+    return q.size() == c.robot.dof() ? q : c.start;
+  };
+  PathResult first = plan_path(c.robot, waypoints, reached_or_start(waypoints.front()), options, cell_q);
+  if (first.feasible) return first;
+  std::vector<Waypoint> reversed(waypoints.rbegin(), waypoints.rend());
+  const std::vector<std::pair<const std::vector<Waypoint>*, const Eigen::VectorXd*>> retries = {
+      {&waypoints, &c.start}, {&reversed, &reached_or_start(reversed.front())}, {&reversed, &c.start}};
+  for (const auto& [path, start] : retries) {
+    PathResult retry = plan_path(c.robot, *path, *start, options, cell_q);
+    if (!retry.feasible) continue;
+    if (path == &reversed) waypoints = std::move(reversed);
+    return retry;
+  }
+  return first;
+}
+
 }  // namespace
 
 ToolSide tool_side_from_string(const std::string& name) {
@@ -216,24 +242,14 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   }
   if (cancelled(cancel, result)) return result;
 
-  // Stage D: start from the configuration the search reached in the first waypoint's cell; the
-  // ones it reached in the other cells are plan_path's fallback seeds. Where that start leads the
-  // path into a singularity that smoothing cannot remove, the job's start configuration is tried:
-  // the search's configurations can wander far along the arm's self-motion.
+  // Stage D.
   clock.start();
   report("path", 0.0);
   PathOptions path_options = c.path;
   path_options.offset = c.task.offset;
   path_options.max_angle = c.task.max_angle;
   path_options.tool = c.tool;
-  const Eigen::VectorXd& reached = result.feasibility.cell_q[result.pattern.waypoints.front().cell];
-  const Eigen::VectorXd q_start = reached.size() == c.robot.dof() ? reached : c.start;
-  result.path = plan_path(c.robot, result.pattern.waypoints, q_start, path_options, result.feasibility.cell_q);
-  if (!result.path.feasible && q_start != c.start) {
-    PathResult from_job_start =
-        plan_path(c.robot, result.pattern.waypoints, c.start, path_options, result.feasibility.cell_q);
-    if (from_job_start.feasible) result.path = std::move(from_job_start);
-  }
+  result.path = plan_coverage_path(c, path_options, result.feasibility.cell_q, result.pattern.waypoints);
   clock.stop("path");
   report("path", 1.0);
   if (!result.path.feasible) {

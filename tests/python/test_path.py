@@ -115,3 +115,27 @@ def test_bad_arrays_and_names_raise_invalid_input(robot):
         fc.plan_path(robot, points, normals, READY, 0.1, 0.1, roll="sideways")
     with pytest.raises(fc.InvalidInputError, match="speed"):
         fc.time_trajectory(robot, np.tile(READY, (3, 1)), speed=-1.0)
+
+
+def test_a_raster_that_fails_forwards_is_planned_backwards_and_stays_consistent():
+    # The bundled corner/arr3 raster hits a singularity that smoothing cannot remove when run from
+    # its first waypoint (from Stage B's configuration and from the job's start); run backwards
+    # it is planned. The reversed waypoints, poses and joints must still agree with each other.
+    from freecover_cpp import examples
+
+    job = fc.load_job(examples.example_job("corner/arr3"))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    result = fc.Planner(config).plan(mesh)
+    assert result.feasible, result.reason
+    passes = np.asarray(result.wp_pass)
+    assert passes[0] > passes[-1] and np.all(np.diff(passes) <= 0)  # the last pass first
+    poses, joints = np.asarray(result.poses), np.asarray(result.joints)
+    points, normals = np.asarray(result.wp_points), np.asarray(result.wp_normals)
+    assert len(poses) == len(joints) == len(points)
+    tool = np.asarray(config.tool)
+    for i in range(0, len(joints), 25):
+        np.testing.assert_allclose(config.robot.fk(joints[i]) @ tool, poses[i], atol=1e-6)
+        # h_i = p_i + d a_i, within max_angle of -b_i
+        np.testing.assert_allclose(poses[i][:3, 3] + config.task.offset * poses[i][:3, 2], points[i], atol=1e-6)
+        assert -normals[i] @ poses[i][:3, 2] >= math.cos(config.task.max_angle) - 1e-9
