@@ -304,8 +304,7 @@ class FeasibilityRun {
     }
     const Clock::time_point t0 = Clock::now();
     PairOutcome outcome = search(pair.cell, pair.neighbour);
-    outcome.evaluated += pair.outcome.evaluated;
-    for (int v = 0; v < detail::kNumViolations; ++v) outcome.violations[v] += pair.outcome.violations[v];
+    outcome.add_work_of(pair.outcome);
     finish(pair.cell, pair.neighbour, std::move(outcome), pair.took + (Clock::now() - t0), stack, component);
   }
 
@@ -346,8 +345,7 @@ class FeasibilityRun {
     auto walk_to = [&](const std::optional<Lattice>& to) {
       if (!to) return false;
       PairOutcome walked = search_.walk(from, *to, cell, neighbour);
-      walked.evaluated += out.evaluated;
-      for (int v = 0; v < detail::kNumViolations; ++v) walked.violations[v] += out.violations[v];
+      walked.add_work_of(out);
       out = std::move(walked);
       return out.end == PairEnd::Reached;
     };

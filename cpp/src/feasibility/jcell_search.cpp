@@ -21,6 +21,19 @@ Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   return s;
 }
 
+/// A joint-space vector with no heap allocation (the search's hot loop).
+using JointMove = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
+
+/// The damped least-squares joint move rows^+ error (rad) for task rows of any height.
+template <int Rows>
+JointMove damped_least_squares(const Eigen::Matrix<double, Rows, Eigen::Dynamic, 0, Rows, kMaxJoints>& rows,
+                               const Eigen::Matrix<double, Rows, 1>& error) {
+  constexpr double kDamping = 1e-3;
+  const Eigen::Matrix<double, Rows, Rows> gram =
+      rows * rows.transpose() + kDamping * kDamping * Eigen::Matrix<double, Rows, Rows>::Identity();
+  return rows.transpose() * gram.ldlt().solve(error);
+}
+
 /// The value of a joint's step after `turns` changes: cycles -1 -> 0 -> +1 -> -1 starting from v.
 std::int8_t cycled(std::int8_t v, int turns) { return static_cast<std::int8_t>((v + 1 + turns) % 3 - 1); }
 
@@ -153,13 +166,6 @@ Eigen::Isometry3d JCellSearch::aim_rows(const Lattice& x, AimRows& rows) {
   return tcp;
 }
 
-JCellSearch::JointMove JCellSearch::least_squares(const AimRows& rows, const Eigen::Matrix<double, 5, 1>& error) const {
-  constexpr double kDamping = 1e-3;
-  const Eigen::Matrix<double, 5, 5> gram =
-      rows * rows.transpose() + kDamping * kDamping * Eigen::Matrix<double, 5, 5>::Identity();
-  return rows.transpose() * gram.ldlt().solve(error);
-}
-
 Eigen::VectorXd JCellSearch::step_toward(const Lattice& x, int to_cell) {
   AimRows rows;
   const Eigen::Isometry3d tcp = aim_rows(x, rows);
@@ -174,10 +180,7 @@ Eigen::VectorXd JCellSearch::step_toward(const Lattice& x, int to_cell) {
   Eigen::Matrix<double, 6, 1> error;
   error.head<3>() = target.point - (tcp.translation() + constraints_.task().offset * a);
   error.tail<3>() = a.cross(-target.normal);
-  constexpr double kDamping = 1e-3;
-  const Eigen::Matrix<double, 6, 6> gram =
-      pose * pose.transpose() + kDamping * kDamping * Eigen::Matrix<double, 6, 6>::Identity();
-  return configuration(x) + pose.transpose() * gram.ldlt().solve(error);
+  return configuration(x) + damped_least_squares<6>(pose, error);
 }
 
 void JCellSearch::linearise(Frame& frame, int to_cell) {
@@ -198,7 +201,7 @@ void JCellSearch::linearise(Frame& frame, int to_cell) {
   // tilting a; rotation about a and the self-motion are left free. Only the direction matters.
   Eigen::Matrix<double, 5, 1> error = Eigen::Matrix<double, 5, 1>::Zero();
   error.head<3>() = constraints_.grid().cell(to_cell).point - aim;
-  const JointMove v = least_squares(rows, error);  // joint velocities
+  const JointMove v = damped_least_squares<5>(rows, error);  // joint velocities
   const double largest = v.cwiseAbs().maxCoeff();
   frame.base = Steps{};
   for (int i = 0; i < dof_; ++i)

@@ -46,6 +46,12 @@ struct PairOutcome {
   std::vector<Lattice> chain;           ///< source J-cell ... reached, one step apart (keep_chains only)
   std::int64_t evaluated = 0;           ///< J-cells evaluated
   std::array<std::int64_t, kNumViolations> violations{};  ///< rejected J-cells by constraint violated
+
+  /// Adds the J-cells and rejections of an earlier attempt at the same pair.
+  void add_work_of(const PairOutcome& earlier) {
+    evaluated += earlier.evaluated;
+    for (int v = 0; v < kNumViolations; ++v) violations[v] += earlier.violations[v];
+  }
 };
 
 /// The J-cell lattice anchored at one configuration, and Algorithm 2 on it. Holds scratch buffers:
@@ -92,10 +98,6 @@ class JCellSearch {
 
   /// Fills `rows` at J-cell x; returns the TCP pose there.
   Eigen::Isometry3d aim_rows(const Lattice& x, AimRows& rows);
-  /// A joint-space vector with no heap allocation (the search's hot loop).
-  using JointMove = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxJoints, 1>;
-  /// The damped least-squares joint move rows^+ error, rad.
-  JointMove least_squares(const AimRows& rows, const Eigen::Matrix<double, 5, 1>& error) const;
   Frame make_frame(const Lattice& x, double distance, const Steps& incoming, int to_cell);
   /// Fills frame.order (and, for the pseudo-inverse variant, frame.base) from the Jacobian at frame.x.
   void linearise(Frame& frame, int to_cell);
