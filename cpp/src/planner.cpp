@@ -99,11 +99,16 @@ PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options
     const Eigen::VectorXd& q = cell_q[w.cell];
     return q.size() == c.robot.dof() ? q : c.start;
   };
-  PathResult first = plan_path(c.robot, waypoints, reached_or_start(waypoints.front()), options, cell_q);
+  const Eigen::VectorXd& forward_start = reached_or_start(waypoints.front());
+  PathResult first = plan_path(c.robot, waypoints, forward_start, options, cell_q);
   if (first.feasible) return first;
   std::vector<Waypoint> reversed(waypoints.rbegin(), waypoints.rend());
-  const std::vector<std::pair<const std::vector<Waypoint>*, const Eigen::VectorXd*>> retries = {
-      {&waypoints, &c.start}, {&reversed, &reached_or_start(reversed.front())}, {&reversed, &c.start}};
+  const Eigen::VectorXd& backward_start = reached_or_start(reversed.front());
+  using Attempt = std::pair<const std::vector<Waypoint>*, const Eigen::VectorXd*>;
+  std::vector<Attempt> retries;
+  if (forward_start != c.start) retries.push_back({&waypoints, &c.start});  // else: tried above
+  retries.push_back({&reversed, &backward_start});
+  if (backward_start != c.start) retries.push_back({&reversed, &c.start});
   for (const auto& [path, start] : retries) {
     PathResult retry = plan_path(c.robot, *path, *start, options, cell_q);
     if (!retry.feasible) continue;
