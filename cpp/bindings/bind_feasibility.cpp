@@ -33,16 +33,6 @@ RowMatrix joint_rows(const std::vector<Eigen::VectorXd>& qs, int dof) {
   return out;
 }
 
-py::dict region_dict(const UnreachableRegion& region) {
-  py::dict d;
-  d["status"] = to_string(region.status);
-  d["cause"] = to_string(region.cause);
-  d["cells"] = region.cells;
-  d["uv_min"] = region.uv_min;
-  d["uv_max"] = region.uv_max;
-  d["reason"] = region.reason;
-  return d;
-}
 
 template <class Enum>
 std::vector<std::string> names(const std::vector<Enum>& values) {
@@ -85,7 +75,7 @@ void bind_options(py::module_& m) {
              return o;
            }),
            py::arg("step") = kDefaultJointStep, py::arg("seed") = FeasibilityOptions{}.seed,
-           py::arg("max_jcells_per_pair") = FeasibilityOptions{}.max_jcells_per_pair, py::arg("variant") = "ik_walk",
+           py::arg("max_jcells_per_pair") = FeasibilityOptions{}.max_jcells_per_pair, py::arg("variant") = "continuation",
            py::arg("eight_neighbours") = false,
            py::arg("max_jcells_per_edge") = FeasibilityOptions{}.max_jcells_per_edge)
       .def_readwrite("step", &FeasibilityOptions::step, "delta q, rad")
@@ -96,7 +86,7 @@ void bind_options(py::module_& m) {
       .def_property(
           "variant", [](const FeasibilityOptions& o) { return std::string(to_string(o.variant)); },
           [](FeasibilityOptions& o, const std::string& name) { o.variant = search_variant_from_string(name); },
-          "'ik_walk' (default), 'paper' (Algorithm 2) or 'pseudo_inverse'")
+          "'continuation' (default), 'ik_walk', 'paper' (Algorithm 2) or 'pseudo_inverse'")
       .def_readwrite("eight_neighbours", &FeasibilityOptions::eight_neighbours)
       .def("__repr__", [](const FeasibilityOptions& o) {
         std::ostringstream out;
@@ -169,6 +159,22 @@ void bind_result(py::module_& m) {
 }
 
 }  // namespace
+
+py::dict region_dict(const UnreachableRegion& region) {
+  py::dict d;
+  d["status"] = to_string(region.status);
+  d["cause"] = to_string(region.cause);
+  d["cells"] = region.cells;
+  d["uv_min"] = region.uv_min;
+  d["uv_max"] = region.uv_max;
+  d["reason"] = region.reason;
+  d["kind"] = region.kind;
+  py::dict evidence;
+  for (const auto& [key, value] : region.evidence) evidence[py::str(key)] = value;
+  if (!region.blocking.empty()) evidence["blocking"] = region.blocking;
+  d["evidence"] = evidence;
+  return d;
+}
 
 void bind_feasibility(py::module_& m) {
   bind_task(m);

@@ -187,6 +187,13 @@ void bind_result(py::module_& m) {
                              })
       .def_property_readonly("num_components", [](const R& p) { return p.r.feasibility.num_components; })
       .def_property_readonly("cell_q", [](const R& p) { return stack_joints(p.r.feasibility.cell_q, p.dof); })
+      .def_property_readonly("infeasible_regions",
+                             [](const R& p) {
+                               py::list out;
+                               for (const UnreachableRegion& region : p.r.feasibility.regions) out.append(region_dict(region));
+                               return out;
+                             },
+                             "Stage B's regions outside the start's component (dicts: cells, kind, evidence, reason)")
       .def_property_readonly("feasibility_stats",
                              [](const R& p) {
                                const FeasibilityResult& f = p.r.feasibility;

@@ -4,11 +4,14 @@
 
 namespace freecover {
 struct PlanMetrics;
+struct UnreachableRegion;
 }
 
 namespace freecover::bindings {
 /// The Table II metrics as a dict (shared by bind_path and bind_planner).
 pybind11::dict metrics_as_dict(const PlanMetrics& metrics);
+/// A region outside the start's component as a dict: cells (indices), status, cause, kind, evidence, reason.
+pybind11::dict region_dict(const UnreachableRegion& region);
 
 void bind_errors(pybind11::module_& m);
 void bind_geometry(pybind11::module_& m);

@@ -226,7 +226,9 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   clock.start();
   const TaskConstraintEvaluator constraints(c.robot, c.tool, mesh, grid, result.normal_sign, c.task,
                                             c.feasibility.step);
-  const FeasibilityChecker checker(constraints, c.robot, c.feasibility);
+  FeasibilityOptions feasibility = c.feasibility;
+  feasibility.max_joint_step = c.path.max_joint_step;
+  const FeasibilityChecker checker(constraints, c.robot, feasibility);
   result.feasibility = checker.run(c.start, -1, false, progress, cancel);
   clock.stop("feasibility");
   if (cancelled(cancel, result)) return result;
@@ -254,7 +256,12 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   path_options.offset = c.task.offset;
   path_options.max_angle = c.task.max_angle;
   path_options.tool = c.tool;
-  result.path = plan_coverage_path(c, path_options, result.feasibility.cell_q, result.pattern.waypoints);
+  // G's edges compose in the Continuation variant: Stage D is the walk on G the pattern takes. The
+  // lattice variants and a tool that must keep its roll along the travel run Algorithm 3 instead.
+  if (c.feasibility.variant == SearchVariant::Continuation && c.path.roll == ToolRoll::MinimalChange)
+    result.path = follow_graph(c.robot, result.pattern.waypoints, result.feasibility.cell_q, path_options);
+  else
+    result.path = plan_coverage_path(c, path_options, result.feasibility.cell_q, result.pattern.waypoints);
   clock.stop("path");
   report("path", 1.0);
   if (!result.path.feasible) {

@@ -23,7 +23,7 @@ from .mesh_io import UNIT_SCALE
 SURFACE_TYPES = ("SoT", "SoR", "SoTR")
 TOOL_SIDES = ("auto", "normals", "flip")
 PATTERN_KINDS = ("raster", "spiral", "dual_spiral")
-SEARCH_VARIANTS = ("ik_walk", "paper", "pseudo_inverse")
+SEARCH_VARIANTS = ("continuation", "ik_walk", "paper", "pseudo_inverse")
 TOOL_ROLLS = ("travel_direction", "minimal_change")
 # Franka's "ready" configuration, the default seed for the builtin Panda models (rad).
 READY_POSE = (0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4)
@@ -114,7 +114,7 @@ class FeasibilitySpec:
     seed: int = 1
     max_jcells_per_pair: int = 20000
     max_jcells_per_edge: int = 2000  # ik_walk: budget of a search that can only add an edge of G
-    variant: str = "ik_walk"
+    variant: str = "continuation"
 
 
 @dataclass(frozen=True)

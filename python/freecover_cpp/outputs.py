@@ -213,6 +213,8 @@ def build_report(job, mesh, robot, result) -> Dict[str, Any]:
         "versions": versions(),
         "job": job.resolved(),
     }
+    if result.failed_stage == "feasibility":
+        report["infeasible_regions"] = infeasible_regions(result)
     if stage_ran(result, "pattern"):
         report["pattern"] = {
             "kind": job.task.pattern.kind,
@@ -239,6 +241,22 @@ def build_report(job, mesh, robot, result) -> Dict[str, Any]:
             **dict(result.metrics),
         }
     return report
+
+
+def infeasible_regions(result) -> List[Dict[str, Any]]:
+    """Stage B's regions outside the start's component: cells as [j, k], kind, evidence, reason."""
+    jk = np.asarray(result.cell_jk)
+    return [
+        {
+            "cells": [[int(jk[c, 0]), int(jk[c, 1])] for c in region["cells"]],
+            "kind": region["kind"],
+            "evidence": dict(region["evidence"]),
+            "reason": region["reason"],
+            "uv_min": list(region["uv_min"]),
+            "uv_max": list(region["uv_max"]),
+        }
+        for region in result.infeasible_regions
+    ]
 
 
 def versions() -> Dict[str, str]:

@@ -1,5 +1,6 @@
 #include "freecover/feasibility/feasibility_checker.hpp"
 
+#include "feasibility/continuation.hpp"
 #include "feasibility/jcell_search.hpp"
 #include "freecover/error.hpp"
 #include "freecover/robot/ik.hpp"
@@ -21,12 +22,15 @@ namespace freecover {
 using detail::Lattice;
 using detail::PairEnd;
 using detail::PairOutcome;
+using detail::format_m;
 
 SearchVariant search_variant_from_string(const std::string& name) {
   if (name == "paper") return SearchVariant::Paper;
   if (name == "pseudo_inverse") return SearchVariant::PseudoInverse;
   if (name == "ik_walk") return SearchVariant::IkWalk;
-  throw InvalidInputError("feasibility variant must be 'ik_walk', 'paper' or 'pseudo_inverse', got '" + name + "'");
+  if (name == "continuation") return SearchVariant::Continuation;
+  throw InvalidInputError("feasibility variant must be 'continuation', 'ik_walk', 'paper' or 'pseudo_inverse', got '" +
+                          name + "'");
 }
 
 const char* to_string(SearchVariant v) {
@@ -34,6 +38,7 @@ const char* to_string(SearchVariant v) {
     case SearchVariant::Paper: return "paper";
     case SearchVariant::PseudoInverse: return "pseudo_inverse";
     case SearchVariant::IkWalk: return "ik_walk";
+    case SearchVariant::Continuation: return "continuation";
   }
   return "unknown";
 }
@@ -64,12 +69,6 @@ ConstraintViolation most_frequent(const ViolationCounts& counts) {
   for (int v = 1; v < detail::kNumViolations; ++v)
     if (counts[v] > counts[best]) best = v;
   return static_cast<ConstraintViolation>(best);
-}
-
-std::string format_m(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.2f", value);
-  return buffer;
 }
 
 std::string explain(CellStatus status, ConstraintViolation cause) {
@@ -112,7 +111,7 @@ class FeasibilityRun {
     FeasibilityResult& r = result_;
     std::optional<Lattice> start;
     std::string first_failure;  // the nearest candidate's, the one reported
-    const std::vector<int> candidates = start_candidates(start_cell);
+    const std::vector<int> candidates = detail::start_candidates(constraints_, q_start_, start_cell, kStartCandidates);
     for (int candidate : candidates) {
       start = start_jcell(candidate);
       if (start || first_failure.empty()) r.start_cell = candidate;
@@ -142,21 +141,6 @@ class FeasibilityRun {
   }
 
  private:
-  /// start_cell itself, or the kStartCandidates cells nearest to the point the tool aims at in q_start.
-  std::vector<int> start_candidates(int start_cell) const {
-    if (start_cell >= 0) return {start_cell};
-    const Eigen::Isometry3d tcp = constraints_.robot().fk(q_start_) * constraints_.tool();
-    const Eigen::Vector3d aim = tcp.translation() + constraints_.task().offset * tcp.linear().col(2);
-    std::vector<int> cells(grid_.size());
-    std::iota(cells.begin(), cells.end(), 0);
-    const std::size_t count = std::min<std::size_t>(kStartCandidates, cells.size());
-    std::partial_sort(cells.begin(), cells.begin() + count, cells.end(), [&](int a, int b) {
-      return (grid_.cell(a).point - aim).squaredNorm() < (grid_.cell(b).point - aim).squaredNorm();
-    });
-    cells.resize(count);
-    return cells;
-  }
-
   /// IK at the cell centre: the TCP at offset d along the normal, a = -b. `follow_seed`: the target
   /// orientation is the seed's TCP orientation turned by the least rotation that brings its z onto -b,
   /// and the full pose is solved (a one-parameter redundancy: the answer stays next to the seed, which
@@ -469,6 +453,9 @@ class FeasibilityRun {
                            : !started ? CellStatus::Unreached
                                       : budget ? CellStatus::BudgetReached : CellStatus::Exhausted;
       region.cause = most_frequent(counts);
+      region.kind = kind ? "no_configuration_within_alpha" : "not_connected";
+      region.evidence["budget_reached"] = budget ? 1.0 : 0.0;
+      region.blocking = explain(region.status, region.cause);
       describe(region);
       for (int cell : region.cells) {
         r.status[cell] = region.status;
@@ -556,6 +543,8 @@ FeasibilityChecker::FeasibilityChecker(const TaskConstraintEvaluator& constraint
   if (options.max_jcells_per_edge <= 0)
     throw InvalidInputError("feasibility max_jcells_per_edge must be > 0, got " +
                             std::to_string(options.max_jcells_per_edge));
+  if (!(std::isfinite(options.max_joint_step) && options.max_joint_step > 0))
+    throw InvalidInputError("feasibility max_joint_step must be > 0 rad, got " + std::to_string(options.max_joint_step));
   if (robot.dof() != constraints.robot().dof())
     throw InvalidInputError("the feasibility checker's robot has " + std::to_string(robot.dof()) +
                             " joints, the constraint evaluator's " + std::to_string(constraints.robot().dof()));
@@ -579,6 +568,8 @@ FeasibilityResult FeasibilityChecker::run(const Eigen::VectorXd& q_start, int st
     empty.reason = "the uv grid has no cells";
     return empty;
   }
+  if (options_.variant == SearchVariant::Continuation)
+    return detail::run_continuation(constraints_, options_, q_start, start_cell, keep_chains, progress, cancel);
   return FeasibilityRun(constraints_, options_, q_start, keep_chains, progress, cancel).run(start_cell);
 }
 

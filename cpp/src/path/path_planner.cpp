@@ -312,4 +312,34 @@ PathResult plan_path(const RobotModel& robot, const std::vector<Waypoint>& waypo
   return PathBuilder(robot, waypoints, q_start, options, cell_seeds).run();
 }
 
+PathResult follow_graph(const RobotModel& robot, const std::vector<Waypoint>& waypoints,
+                        const std::vector<Eigen::VectorXd>& cell_q, const PathOptions& options) {
+  if (waypoints.empty()) throw InvalidInputError("follow_graph: the waypoint list is empty");
+  PathResult result;
+  auto fail = [&](size_t i, const std::string& why) {
+    result.failed_waypoint = static_cast<int>(i);
+    result.reason = "no feasible solution at waypoint " + std::to_string(i) + ": " + why;
+    return result;
+  };
+  for (size_t i = 0; i < waypoints.size(); ++i) {
+    const Waypoint& w = waypoints[i];
+    if (w.cell < 0 || w.cell >= static_cast<int>(cell_q.size()) || cell_q[w.cell].size() != robot.dof())
+      return fail(i, "its cell " + std::to_string(w.cell) + " has no configuration in G");
+    const Eigen::VectorXd& q = cell_q[w.cell];
+    if (i > 0) {
+      Eigen::Index joint = 0;
+      const double move = (q - result.joints.back()).cwiseAbs().maxCoeff(&joint);
+      if (move > options.max_joint_step)
+        return fail(i, robot.joint_names()[joint] + " moves " + std::to_string(move) +
+                           " rad from the previous waypoint: its cell is not linked to the previous one in G");
+    }
+    const Eigen::Isometry3d pose = robot.fk(q) * options.tool;
+    result.joints.push_back(q);
+    result.poses.push_back(pose);
+    result.psi.push_back(angle_between(pose.linear().col(2), -w.normal.normalized()));
+  }
+  result.feasible = true;
+  return result;
+}
+
 }  // namespace freecover

@@ -297,18 +297,21 @@ IkResult solve_ik(const RobotModel& robot, const Eigen::Isometry3d& target, cons
   detail::check_joint_vector(seed, robot.dof(), "IK seed");
   check_pose(target, "IK target");
   check_options(options);
+  if (options.posture.size() != 0) detail::check_joint_vector(options.posture, robot.dof(), "IK posture");
 
   const JointLimits& limits = robot.limits();
   const Eigen::VectorXd home = seed.cwiseMax(limits.lower).cwiseMin(limits.upper);
+  const Eigen::VectorXd pull =
+      options.posture.size() != 0 ? Eigen::VectorXd(options.posture.cwiseMax(limits.lower).cwiseMin(limits.upper)) : home;
   const IkProblem problem(robot, target, options);
-  Descent best = descend(problem, limits, home, home, options.max_iterations);
+  Descent best = descend(problem, limits, home, pull, options.max_iterations);
   int iterations = best.iterations;
   Eigen::VectorXd failed = best.q, start = home;
   for (int attempt = 0; attempt < options.restarts && !best.found; ++attempt) {
     const Eigen::VectorXd next = restart_point(start, failed, limits);
     if (next == start) break;  // no joint pinned: a local minimum that a restart would only repeat
     start = next;
-    const Descent again = descend(problem, limits, start, home, options.max_iterations);
+    const Descent again = descend(problem, limits, start, pull, options.max_iterations);
     iterations += again.iterations;
     failed = again.q;
     if (again.found) best = again;

@@ -95,9 +95,10 @@ TEST(FeasibilityChecker, SurfaceAcrossTheReachBoundaryNamesTheUnreachableRegion)
   }
 }
 
-TEST(FeasibilityChecker, EveryEdgeIsBackedByAChainOfConstrainedOneStepMoves) {
+TEST(FeasibilityChecker, EveryLatticeEdgeIsBackedByAChainOfConstrainedOneStepMoves) {
   const PlateScene scene = straddling_scene(0.04);
   FeasibilityOptions options;
+  options.variant = SearchVariant::IkWalk;
   const FeasibilityResult r = scene.run(options, /*keep_chains=*/true);
   ASSERT_EQ(r.edge_chains.size(), r.edges.size());
   ASSERT_FALSE(r.edges.empty());
@@ -229,6 +230,7 @@ TEST(FeasibilityChecker, EdgeBudgetChangesOnlyTheEdges) {
   // may drop edges but must leave the cells, their configurations and the components as they were.
   const PlateScene scene = straddling_scene(0.04);
   FeasibilityOptions full, cut;
+  full.variant = cut.variant = SearchVariant::IkWalk;
   full.max_jcells_per_edge = full.max_jcells_per_pair;
   cut.max_jcells_per_edge = 1;  // the search stops after its first J-cell
   const FeasibilityResult a = scene.run(full);
@@ -250,6 +252,7 @@ TEST(FeasibilityChecker, IkWalkLinksReachedNeighboursByStraightWalks) {
   // still link every pair of 4-neighbours on a plate well inside the workspace.
   const PlateScene scene = inside_scene();
   FeasibilityOptions options;
+  options.variant = SearchVariant::IkWalk;
   options.max_jcells_per_edge = 1;
   const FeasibilityResult r = scene.run(options);
   ASSERT_TRUE(r.feasible) << r.reason;
@@ -261,17 +264,78 @@ TEST(FeasibilityChecker, IkWalkLinksReachedNeighboursByStraightWalks) {
 }
 
 TEST(FeasibilityChecker, RecordsEveryPairCheck) {
-  const FeasibilityResult r = straddling_scene(0.04).run();
-  ASSERT_GT(r.pairs_checked, 0);
-  ASSERT_EQ(r.pair_jcells.size(), static_cast<size_t>(r.pairs_checked));
-  ASSERT_EQ(r.pair_us.size(), static_cast<size_t>(r.pairs_checked));
-  std::int64_t total = 0;
-  for (std::int32_t n : r.pair_jcells) {
-    EXPECT_GE(n, 1);
-    total += n;
+  for (SearchVariant variant : {SearchVariant::IkWalk, SearchVariant::Continuation}) {
+    FeasibilityOptions options;
+    options.variant = variant;
+    const FeasibilityResult r = straddling_scene(0.04).run(options);
+    ASSERT_GT(r.pairs_checked, 0);
+    ASSERT_EQ(r.pair_jcells.size(), static_cast<size_t>(r.pairs_checked));
+    ASSERT_EQ(r.pair_us.size(), static_cast<size_t>(r.pairs_checked));
+    std::int64_t total = 0;
+    // A lattice search evaluates its first J-cell at least; a continuation link only the points between
+    // two nodes (none when no joint moves a whole step).
+    const std::int32_t least = variant == SearchVariant::IkWalk ? 1 : 0;
+    for (std::int32_t n : r.pair_jcells) {
+      EXPECT_GE(n, least);
+      total += n;
+    }
+    EXPECT_EQ(total, r.jcells_visited);
+    EXPECT_TRUE(std::all_of(r.pair_us.begin(), r.pair_us.end(), [](float us) { return us >= 0; }));
   }
-  EXPECT_EQ(total, r.jcells_visited);
-  EXPECT_TRUE(std::all_of(r.pair_us.begin(), r.pair_us.end(), [](float us) { return us >= 0; }));
+}
+
+/// Independent check of one configuration against the task: FK, the ray along a onto the mesh, the
+/// offset band and alpha at the face it hits; returns the cell hit (-1 when the check fails).
+int cell_meeting_the_task(const PlateScene& scene, const Eigen::VectorXd& q, double offset_tolerance) {
+  if (!scene.robot.within_limits(q)) return -1;
+  const Eigen::Isometry3d tcp = scene.robot.fk(q) * scene.tool;
+  const Eigen::Vector3d a = tcp.linear().col(2);
+  const auto hit = scene.mesh->first_hit(tcp.translation(), a);
+  if (!hit || std::abs(hit->distance - scene.task.offset) > offset_tolerance + 1e-12) return -1;
+  if (std::acos(std::min(1.0, -scene.mesh->face_normal(hit->face).dot(a))) > scene.task.max_angle + 1e-12) return -1;
+  return scene.grid->cell_at(scene.grid->uv_of(hit->face, hit->barycentric));
+}
+
+TEST(FeasibilityChecker, ContinuationEdgesComposeAtTheNodes) {
+  // The guarantee Stage D builds on: an edge runs from one cell's configuration to the other's
+  // (not to some configuration over the cell), straight in joint space, within the joint step bound,
+  // and every point on it one joint step apart meets the task. So any walk on G is a joint path.
+  const PlateScene scene = straddling_scene(0.04);
+  FeasibilityOptions options;
+  ASSERT_EQ(options.variant, SearchVariant::Continuation);  // the default
+  const FeasibilityResult r = scene.run(options, /*keep_chains=*/true);
+  ASSERT_EQ(r.edge_chains.size(), r.edges.size());
+  ASSERT_FALSE(r.edges.empty());
+  for (size_t e = 0; e < r.edges.size(); ++e) {
+    const auto [from, to] = r.edges[e];
+    const std::vector<Eigen::VectorXd>& chain = r.edge_chains[e];
+    ASSERT_GE(chain.size(), 2u);
+    EXPECT_LT((chain.front() - r.cell_q[from]).norm(), 1e-12) << "edge " << e;
+    EXPECT_LT((chain.back() - r.cell_q[to]).norm(), 1e-12) << "edge " << e;
+    EXPECT_LE((r.cell_q[to] - r.cell_q[from]).cwiseAbs().maxCoeff(), options.max_joint_step) << "edge " << e;
+    for (size_t i = 0; i < chain.size(); ++i) {
+      if (i > 0) EXPECT_LE((chain[i] - chain[i - 1]).cwiseAbs().maxCoeff(), options.step + 1e-12);
+      EXPECT_GE(cell_meeting_the_task(scene, chain[i], r.offset_tolerance), 0) << "edge " << e << " point " << i;
+    }
+    EXPECT_EQ(cell_meeting_the_task(scene, chain.front(), r.offset_tolerance), from);
+    EXPECT_EQ(cell_meeting_the_task(scene, chain.back(), r.offset_tolerance), to);
+  }
+}
+
+TEST(FeasibilityChecker, ContinuationClassifiesWhatItCannotReach) {
+  const PlateScene scene = straddling_scene(0.04);
+  const FeasibilityResult r = scene.run();
+  ASSERT_FALSE(r.feasible);
+  ASSERT_FALSE(r.regions.empty());
+  for (const UnreachableRegion& region : r.regions) {
+    ASSERT_EQ(region.kind, "no_configuration_within_alpha") << region.reason;
+    EXPECT_EQ(region.status, CellStatus::NoIk);
+    // Evidence: IK from many diverse seeds at every cell, and how close the best came.
+    EXPECT_GE(region.evidence.at("ik_seeds_per_cell_min"), 10);
+    EXPECT_GT(region.evidence.at("best_position_error_mm"), 1.0);
+    EXPECT_FALSE(region.blocking.empty());
+    EXPECT_NE(region.reason.find("(j "), std::string::npos) << region.reason;
+  }
 }
 
 TEST(FeasibilityChecker, EightNeighboursAddsDiagonalEdges) {

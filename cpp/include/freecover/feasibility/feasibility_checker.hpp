@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,9 +24,13 @@ enum class SearchVariant {
   IkWalk,          ///< straight lattice walks (each step one lattice step per joint) to the neighbour's
                    ///< J-cell, to a least-squares step toward its centre, to the IK solution there seeded
                    ///< from the current J-cell; PseudoInverse, after all walks, where they fail
+  Continuation,    ///< default: one configuration per cell from an IK seeded by the neighbour it is reached
+                   ///< from and pulled toward the start posture; an edge is the straight joint-space line
+                   ///< between two cells' configurations, checked at every joint step, so edges compose
+                   ///< and any walk on G is a continuous joint path (the guarantee Stage D builds on)
 };
 const char* to_string(SearchVariant v);
-/// Parses "paper" / "pseudo_inverse" / "ik_walk"; throws InvalidInputError otherwise.
+/// Parses "continuation" / "paper" / "pseudo_inverse" / "ik_walk"; throws InvalidInputError otherwise.
 SearchVariant search_variant_from_string(const std::string& name);
 
 struct FeasibilityOptions {
@@ -35,7 +40,9 @@ struct FeasibilityOptions {
   /// ik_walk only: budget (J-cells) for a pair whose target cell already has a configuration; such a search
   /// can only add an edge to G, not a cell (capped at max_jcells_per_pair).
   std::int64_t max_jcells_per_edge = 2000;
-  SearchVariant variant = SearchVariant::IkWalk;
+  SearchVariant variant = SearchVariant::Continuation;
+  /// Continuation only: the largest move of any joint along one edge, rad (Stage D's joint-jump bound).
+  double max_joint_step = 0.35;
   bool eight_neighbours = false;            ///< also link diagonal cells
 };
 
@@ -58,6 +65,13 @@ struct UnreachableRegion {
   Eigen::Vector2d uv_min = Eigen::Vector2d::Zero();  ///< bounding box of the cells, m
   Eigen::Vector2d uv_max = Eigen::Vector2d::Zero();  ///< m
   std::string reason;                                ///< e.g. "12 cells (no IK): u 0.30-0.42 m, ..."
+  /// "no_configuration_within_alpha" (no IK from any seed tried), "not_connected" (reachable, but no
+  /// continuous motion from the start's component) or "collision".
+  std::string kind;
+  /// What shows it, for report.json: numbers (seeds tried, best residuals in mm and deg, cell indices
+  /// of the blocking pair) and `blocking`, the joint or constraint that blocks, in words.
+  std::map<std::string, double> evidence;
+  std::string blocking;
 };
 
 struct FeasibilityResult {

@@ -77,4 +77,13 @@ PathResult plan_path(const RobotModel& robot, const std::vector<Waypoint>& waypo
                      const Eigen::VectorXd& q_start, const PathOptions& options,
                      const std::vector<Eigen::VectorXd>& cell_seeds);
 
+/// Stage D on a graph whose edges compose (SearchVariant::Continuation): each waypoint's configuration is
+/// the node of its cell (`cell_q`, Stage B's FeasibilityResult::cell_q, rad), so consecutive waypoints,
+/// which the pattern keeps on linked cells, are joined by the straight joint motions Stage B checked
+/// against offset, alpha and the limits. Poses are the TCP poses of those nodes (the aimed point on the
+/// cell centre, the tool axis on the normal or tilted within alpha). Not feasible at the first waypoint
+/// whose cell has no node or whose joints move more than options.max_joint_step from the previous one.
+PathResult follow_graph(const RobotModel& robot, const std::vector<Waypoint>& waypoints,
+                        const std::vector<Eigen::VectorXd>& cell_q, const PathOptions& options);
+
 }  // namespace freecover

@@ -25,6 +25,10 @@ struct IkOptions {
   /// mid-range, up to this many times (0: only the descent from the seed). A restart's answer may lie
   /// far from the seed, but only when the descent from the seed found none.
   int restarts = 2;
+  /// rad: where the null-space pull goes once the task is met (empty: the seed). A fixed posture makes
+  /// the answer nearly a function of the target alone, so neighbouring targets get neighbouring answers
+  /// whatever the route the seeds took (no drift along the self-motion toward a joint limit).
+  Eigen::VectorXd posture;
   double position_tolerance = 1e-7;        ///< m
   double orientation_tolerance = 1e-6;     ///< rad
 };

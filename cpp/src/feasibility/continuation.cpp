@@ -1,0 +1,610 @@
+// Stage B by continuation. Each uv-cell gets one configuration (a node of G): the IK at the cell centre
+// (the aimed point TCP + d * a on the centre, a = -b, or tilted within alpha where that has no solution),
+// seeded from the configuration of the neighbour it is reached from and pulled, in the null space, toward
+// the start posture. The pull makes a node nearly a function of its cell, whatever route reached it, so
+// the nodes of neighbouring cells agree and the arm does not drift along its self-motion into a limit.
+// An edge (a, b) of G is the straight joint-space line from a's node to b's node, accepted when no joint
+// moves more than max_joint_step and every point of it one joint step apart meets the task constraints:
+// edges therefore compose, and any walk on G is a continuous joint path within offset, alpha and limits.
+// Cells the growth from the start does not reach get IK from diverse seeds; a success starts a further
+// component, which merges with the others wherever an edge links them. What stays apart is reported as
+// "no configuration within alpha" (with the seeds and the best residuals) or "not connected" (with the
+// blocking pair and the joint or constraint that blocks).
+#include "feasibility/continuation.hpp"
+
+#include "freecover/robot/ik.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <initializer_list>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <sstream>
+#include <unordered_set>
+
+namespace freecover::detail {
+
+namespace {
+
+constexpr double kLimitMargin = 0.01;  // rad: nodes stay inside the position limits (the timed spline overshoots knots)
+constexpr double kConeShare = 0.98;    // of alpha: the tilt a node may take (the aim is on the face whose normal counts)
+constexpr double kAimShift = 0.4;      // of a cell: how far from the centre an aim may move (it stays in the cell)
+constexpr double kSeedSpread = 0.6;    // rad: how far the diverse seeds move a joint from the start posture
+constexpr int kSpreadJoints = 5;       // joints 2..6 (after the base joint) get spread seeds
+constexpr int kStartCandidates = 16;
+constexpr int kProgressEveryCells = 64;
+constexpr double kPi = 3.14159265358979323846;
+
+/// How the straight line between two configurations fared.
+struct LinkCheck {
+  bool ok = false;
+  ConstraintViolation violation = ConstraintViolation::None;  ///< the first failing point's
+  int joint = -1;           ///< the joint that moves too far (violation None), else -1
+  double joint_move = 0.0;  ///< rad, the largest joint move
+  double at = 0.0;          ///< fraction of the line where the first point failed
+  std::int64_t checks = 0;  ///< points evaluated
+};
+
+/// The best an IK from many seeds got at a cell.
+struct Attempts {
+  int seeds = 0;
+  double position_error = std::numeric_limits<double>::infinity();  ///< m
+  double orientation_error = std::numeric_limits<double>::infinity();  ///< rad
+  std::string reason;  ///< the IK's word on the best attempt
+  ConstraintViolation violation = ConstraintViolation::None;  ///< when the IK met the pose but the check failed
+};
+
+/// A point of a cell the tool may aim at, with the surface normal there (toward the tool).
+struct Aim {
+  Eigen::Vector3d point;
+  Eigen::Vector3d normal;
+};
+
+class UnionFind {
+ public:
+  int add() {
+    parent_.push_back(static_cast<int>(parent_.size()));
+    return parent_.back();
+  }
+  int find(int x) {
+    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
+    return x;
+  }
+  void unite(int a, int b) {
+    a = find(a), b = find(b);
+    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
+  }
+
+ private:
+  std::vector<int> parent_;
+};
+
+RobotModel inside_limits(const RobotModel& robot) {
+  RobotModel copy = robot;
+  JointLimits limits = robot.limits();
+  const Eigen::VectorXd margin =
+      (kLimitMargin * Eigen::VectorXd::Ones(robot.dof())).cwiseMin(0.25 * (limits.upper - limits.lower));
+  limits.lower += margin;
+  limits.upper -= margin;
+  copy.set_limits(limits);
+  return copy;
+}
+
+std::string format_deg(double rad) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.1f deg", rad * 180.0 / kPi);
+  return buffer;
+}
+
+class ContinuationRun {
+ public:
+  ContinuationRun(const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options,
+                  const Eigen::VectorXd& q_start, bool keep_chains, const ProgressCallback& progress,
+                  const std::atomic<bool>* cancel)
+      : constraints_(constraints), grid_(constraints.grid()), options_(options), robot_(inside_limits(constraints.robot())),
+        keep_chains_(keep_chains), progress_(progress), cancel_(cancel), node_(grid_.size()), set_(grid_.size(), -1),
+        attempts_(grid_.size()) {
+    const JointLimits& limits = robot_.limits();
+    home_ = q_start.cwiseMax(limits.lower).cwiseMin(limits.upper);
+    aim_tool_ = constraints.tool() * Eigen::Translation3d(0, 0, constraints.task().offset);
+    FeasibilityResult& r = result_;
+    r.component.assign(grid_.size(), -1);
+    r.cell_q.assign(grid_.size(), Eigen::VectorXd());
+    r.status.assign(grid_.size(), CellStatus::Unreached);
+    r.cause.assign(grid_.size(), ConstraintViolation::None);
+    r.offset_tolerance = constraints.offset_tolerance();
+  }
+
+  FeasibilityResult run(int start_cell) {
+    FeasibilityResult& r = result_;
+    std::string start_failure;
+    for (int candidate : start_candidates(constraints_, home_, start_cell, kStartCandidates)) {
+      if (std::optional<Eigen::VectorXd> q = start_node(candidate)) {
+        r.start_cell = candidate;
+        grow(candidate, std::move(*q), sets_.add());
+        break;
+      }
+      if (start_failure.empty()) {
+        r.start_cell = candidate;
+        start_failure = "no IK at the start cell" + name_cell(grid_, candidate) + ": " + attempts_[candidate].reason + "; ";
+      }
+    }
+    if (cancelled()) return finish_cancelled();
+    if (r.start_cell >= 0 && !node_[r.start_cell]) r.start_cell = -1;
+    rescue();
+    if (cancelled()) return finish_cancelled();
+    label_components();
+    build_regions();
+    r.feasible = r.start_cell >= 0 && r.regions.empty();
+    if (!r.feasible) r.reason = (r.start_cell < 0 ? start_failure : "") + summary();
+    if (progress_) progress_("feasibility", 1.0);
+    return std::move(r);
+  }
+
+ private:
+  bool cancelled() const { return cancel_ != nullptr && cancel_->load(); }
+
+  /// The cell's centre, and (with `toward`, a uv direction) the point kAimShift of a cell from it that way.
+  std::optional<Aim> aim(int cell, const Eigen::Vector2d& toward = Eigen::Vector2d::Zero()) const {
+    const UvCell& c = grid_.cell(cell);
+    if (toward.isZero()) return Aim{c.point, c.normal};
+    const Eigen::Vector2d step = kAimShift * toward.normalized().cwiseProduct(Eigen::Vector2d(grid_.du(), grid_.dv()));
+    const std::optional<SurfacePoint> p = grid_.surface_at(c.uv + step);
+    if (!p || grid_.cell_at(c.uv + step) != cell) return std::nullopt;
+    return Aim{p->point, constraints_.normal_sign() * constraints_.mesh().face_normal(p->face)};
+  }
+
+  /// The uv direction from cell a's centre to cell b's.
+  Eigen::Vector2d direction(int a, int b) const { return grid_.cell(b).uv - grid_.cell(a).uv; }
+
+  /// The IK aiming at `target` of a cell in `mode` from `seed`, pulled toward `posture`; the node when it
+  /// meets the constraints over that cell. Every try is remembered in the cell's Attempts.
+  std::optional<Eigen::VectorXd> solve(int cell, const Aim& goal, const Eigen::VectorXd& seed,
+                                       const Eigen::VectorXd& posture, IkMode mode) {
+    const Eigen::Isometry3d seed_aim = robot_.fk(seed) * aim_tool_;
+    Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+    target.linear() = Eigen::Quaterniond::FromTwoVectors(seed_aim.linear().col(2), -goal.normal).toRotationMatrix() *
+                      seed_aim.linear();
+    target.translation() = goal.point;
+    IkOptions ik;
+    ik.tool = aim_tool_;
+    ik.mode = mode;
+    ik.cone_angle = kConeShare * constraints_.task().max_angle;
+    ik.posture = posture;
+    const IkResult solved = solve_ik(robot_, target, seed, ik);
+    Attempts& a = attempts_[cell];
+    ++a.seeds;
+    if (!solved.success) {
+      if (solved.position_error < a.position_error ||
+          (solved.position_error == a.position_error && solved.orientation_error < a.orientation_error)) {
+        a.position_error = solved.position_error;
+        a.orientation_error = solved.orientation_error;
+        a.reason = solved.reason;
+      }
+      return std::nullopt;
+    }
+    const ConstraintCheck check = constraints_.check(solved.q);
+    if (check.ok() && check.cell == cell) return solved.q;
+    a.position_error = 0;
+    a.orientation_error = 0;
+    a.violation = check.ok() ? ConstraintViolation::OutsideGrid : check.violation;
+    a.reason = std::string("the IK meets the pose but the configuration fails the task check (") +
+               to_string(a.violation) + ")";
+    return std::nullopt;
+  }
+
+  /// The start cell's node: from the start posture, the tool axis on the normal, else tilted.
+  std::optional<Eigen::VectorXd> start_node(int cell) {
+    const Aim centre = *aim(cell);
+    for (IkMode mode : {IkMode::FreeToolZ, IkMode::ToolZCone})
+      for (const Eigen::VectorXd& seed : {home_, turned_toward(home_, cell)})
+        if (std::optional<Eigen::VectorXd> q = solve(cell, centre, seed, home_, mode)) return q;
+    return std::nullopt;
+  }
+
+  /// An existence test from `seed` (tilted within alpha, pulled toward the seed), then the same solution
+  /// polished toward the tool axis on the normal when that also works.
+  std::optional<Eigen::VectorXd> solve_any(int cell, const Aim& goal, const Eigen::VectorXd& seed) {
+    std::optional<Eigen::VectorXd> q = solve(cell, goal, seed, seed, IkMode::ToolZCone);
+    if (!q) return q;
+    if (std::optional<Eigen::VectorXd> upright = solve(cell, goal, *q, *q, IkMode::FreeToolZ)) return upright;
+    return q;
+  }
+
+  /// `q` with the base joint turned toward the cell's centre (a revolute base about z).
+  Eigen::VectorXd turned_toward(const Eigen::VectorXd& q, int cell) const {
+    Eigen::VectorXd turned = q;
+    const Eigen::Vector3d p = grid_.cell(cell).point;
+    const JointLimits& limits = robot_.limits();
+    turned[0] = std::clamp(std::atan2(p.y(), p.x()), limits.lower[0], limits.upper[0]);
+    return turned;
+  }
+
+  /// The straight line from a to b: no joint moves more than max_joint_step, and every point on it one
+  /// joint step apart meets the task constraints (the ends are nodes, checked already).
+  LinkCheck link(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    LinkCheck out;
+    const Eigen::VectorXd move = b - a;
+    Eigen::Index joint = 0;
+    out.joint_move = move.cwiseAbs().maxCoeff(&joint);
+    if (out.joint_move > options_.max_joint_step) {
+      out.joint = static_cast<int>(joint);
+      return out;
+    }
+    const int steps = std::max(1, static_cast<int>(std::ceil(out.joint_move / options_.step - 1e-9)));
+    for (int i = 1; i < steps; ++i) {
+      const double t = static_cast<double>(i) / steps;
+      const ConstraintCheck check = constraints_.check(a + t * move);
+      ++out.checks;
+      if (!check.ok()) {
+        out.violation = check.violation;
+        out.at = t;
+        return out;
+      }
+    }
+    out.ok = true;
+    return out;
+  }
+
+  /// A node for the unreached `cell` from its reached neighbour's node, linked to it: the tool axis on the
+  /// normal first, then tilted; pulled toward the start posture first, then toward the neighbour's.
+  /// Near the edge of reach the aim moves toward `from` inside the cell (any point of a cell covers it).
+  std::optional<Eigen::VectorXd> reach(int cell, int from) {
+    const Eigen::VectorXd& q_from = *node_[from];
+    for (const std::optional<Aim>& goal : {aim(cell), aim(cell, direction(cell, from))}) {
+      if (!goal) continue;
+      for (IkMode mode : {IkMode::FreeToolZ, IkMode::ToolZCone})
+        for (const Eigen::VectorXd* posture : std::initializer_list<const Eigen::VectorXd*>{&home_, &q_from}) {
+          std::optional<Eigen::VectorXd> q = solve(cell, *goal, q_from, *posture, mode);
+          if (q && test_pair(from, cell, q_from, *q).ok) return q;
+        }
+    }
+    return std::nullopt;
+  }
+
+  /// link() between two cells' configurations, counted, and remembered when it fails.
+  LinkCheck test_pair(int a, int b, const Eigen::VectorXd& qa, const Eigen::VectorXd& qb) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const LinkCheck check = link(qa, qb);
+    FeasibilityResult& r = result_;
+    ++r.pairs_checked;
+    r.jcells_visited += check.checks;
+    r.pair_jcells.push_back(static_cast<std::int32_t>(check.checks));
+    r.pair_us.push_back(std::chrono::duration<float, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    if (!check.ok) {
+      ++r.pairs_exhausted;
+      failures_.push_back({a, b, check});
+    }
+    return check;
+  }
+
+  void add_edge(int a, int b) {
+    edges_.insert(key(a, b));
+    result_.edges.emplace_back(a, b);
+    if (!keep_chains_) return;
+    const Eigen::VectorXd& qa = *node_[a];
+    const Eigen::VectorXd move = *node_[b] - qa;
+    const int steps = std::max(1, static_cast<int>(std::ceil(move.cwiseAbs().maxCoeff() / options_.step - 1e-9)));
+    std::vector<Eigen::VectorXd> chain;
+    for (int i = 0; i <= steps; ++i) chain.push_back(qa + (static_cast<double>(i) / steps) * move);
+    result_.edge_chains.push_back(std::move(chain));
+  }
+
+  std::uint64_t key(int a, int b) const {
+    return static_cast<std::uint64_t>(std::min(a, b)) * static_cast<std::uint64_t>(grid_.size()) +
+           static_cast<std::uint64_t>(std::max(a, b));
+  }
+
+  /// Breadth-first growth from `root` (node q) in set `set`: unreached neighbours are reached by
+  /// continuation, reached ones linked (which merges their sets).
+  void grow(int root, Eigen::VectorXd q, int set) {
+    place(root, std::move(q), set);
+    std::deque<int> queue{root};
+    while (!queue.empty()) {
+      if (cancelled()) return;
+      const int cell = queue.front();
+      queue.pop_front();
+      for (int n : grid_.neighbours(cell, options_.eight_neighbours)) {
+        if (node_[n]) {
+          if (edges_.count(key(cell, n)) == 0 && test_pair(cell, n, *node_[cell], *node_[n]).ok) {
+            add_edge(cell, n);
+            sets_.unite(set_[cell], set_[n]);
+          }
+          continue;
+        }
+        if (std::optional<Eigen::VectorXd> reached = reach(n, cell)) {
+          place(n, std::move(*reached), set_[cell]);
+          add_edge(cell, n);
+          queue.push_back(n);
+        }
+      }
+    }
+  }
+
+  void place(int cell, Eigen::VectorXd q, int set) {
+    node_[cell] = std::move(q);
+    set_[cell] = set;
+    ++reached_;
+    if (progress_ && reached_ % kProgressEveryCells == 0)
+      progress_("feasibility", static_cast<double>(reached_) / grid_.size());
+  }
+
+  /// Seeds for a cell no growth reached: the nodes of its nearest reached cells, the start posture turned
+  /// toward the cell, and that posture with one joint at a time moved by +-kSeedSpread.
+  std::vector<Eigen::VectorXd> diverse_seeds(int cell, const std::vector<int>& nearest) const {
+    std::vector<Eigen::VectorXd> seeds;
+    if (nearest[cell] >= 0) seeds.push_back(*node_[nearest[cell]]);
+    const Eigen::VectorXd turned = turned_toward(home_, cell);
+    seeds.push_back(turned);
+    const JointLimits& limits = robot_.limits();
+    for (int j = 1; j <= std::min(kSpreadJoints, robot_.dof() - 1); ++j)
+      for (double sign : {-1.0, 1.0}) {
+        Eigen::VectorXd s = turned;
+        s[j] = std::clamp(s[j] + sign * kSeedSpread, limits.lower[j], limits.upper[j]);
+        seeds.push_back(s);
+      }
+    return seeds;
+  }
+
+  /// For each cell, the nearest cell (in grid steps) that has a node, or -1.
+  std::vector<int> nearest_reached() const {
+    std::vector<int> nearest(grid_.size(), -1);
+    std::deque<int> queue;
+    for (int i = 0; i < grid_.size(); ++i)
+      if (node_[i]) {
+        nearest[i] = i;
+        queue.push_back(i);
+      }
+    while (!queue.empty()) {
+      const int cell = queue.front();
+      queue.pop_front();
+      for (int n : grid_.neighbours(cell, false))
+        if (nearest[n] < 0) {
+          nearest[n] = nearest[cell];
+          queue.push_back(n);
+        }
+    }
+    return nearest;
+  }
+
+  /// IK from diverse seeds at every cell still without a node, aiming at its centre, then (from the
+  /// nearest reached cell's node) at points toward each of its four sides; a success grows a further set.
+  void rescue() {
+    const std::vector<int> nearest = nearest_reached();
+    for (int cell = 0; cell < grid_.size(); ++cell) {
+      if (node_[cell] || cancelled()) continue;
+      std::optional<Eigen::VectorXd> q;
+      const std::vector<Eigen::VectorXd> seeds = diverse_seeds(cell, nearest);
+      for (const Eigen::VectorXd& seed : seeds)
+        if ((q = solve_any(cell, *aim(cell), seed))) break;
+      for (const Eigen::Vector2d& side : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1),
+                                          Eigen::Vector2d(0, -1)}) {
+        if (q) break;
+        if (const std::optional<Aim> goal = aim(cell, side)) q = solve_any(cell, *goal, seeds.front());
+      }
+      if (q) grow(cell, std::move(*q), sets_.add());
+    }
+  }
+
+  /// Components: the start cell's set is 0, the other sets follow in order of their first cell.
+  void label_components() {
+    FeasibilityResult& r = result_;
+    std::vector<int> label(grid_.size() + 1, -1);
+    // Component 0 is the start's; without a start the first set found is component 1.
+    int next = r.start_cell >= 0 ? 0 : 1;
+    if (r.start_cell >= 0) label[sets_.find(set_[r.start_cell])] = next++;
+    for (int cell = 0; cell < grid_.size(); ++cell) {
+      if (!node_[cell]) continue;
+      int& l = label[sets_.find(set_[cell])];
+      if (l < 0) l = next++;
+      r.component[cell] = l;
+      r.cell_q[cell] = *node_[cell];
+      r.status[cell] = l == 0 ? CellStatus::Connected : CellStatus::Exhausted;
+    }
+    if (r.start_cell >= 0) r.status[r.start_cell] = CellStatus::Start;
+    r.num_components = r.start_cell >= 0 ? next : next - 1;
+    for (int cell = 0; cell < grid_.size(); ++cell)
+      if (!node_[cell]) {
+        r.status[cell] = CellStatus::NoIk;
+        r.cause[cell] = attempts_[cell].violation != ConstraintViolation::None ? attempts_[cell].violation
+                        : attempts_[cell].reason.find("joint limits") != std::string::npos
+                            ? ConstraintViolation::JointLimits
+                            : ConstraintViolation::NoSurfaceHit;
+      }
+  }
+
+  /// Groups the cells outside component 0 into 4-connected regions of one kind and says why each is there.
+  void build_regions() {
+    FeasibilityResult& r = result_;
+    std::vector<bool> done(grid_.size(), false);
+    for (int seed = 0; seed < grid_.size(); ++seed) {
+      if (done[seed] || r.component[seed] == 0) continue;
+      UnreachableRegion region;
+      region.status = r.status[seed];
+      std::vector<int> queue{seed};
+      done[seed] = true;
+      for (std::size_t i = 0; i < queue.size(); ++i) {
+        region.cells.push_back(queue[i]);
+        for (int n : grid_.neighbours(queue[i], false))
+          if (!done[n] && r.component[n] != 0 && r.status[n] == region.status) {
+            done[n] = true;
+            queue.push_back(n);
+          }
+      }
+      if (region.status == CellStatus::NoIk)
+        explain_unreachable(region);
+      else
+        explain_not_connected(region);
+      describe(region);
+      r.regions.push_back(std::move(region));
+    }
+    std::stable_sort(r.regions.begin(), r.regions.end(), [](const UnreachableRegion& a, const UnreachableRegion& b) {
+      return a.cells.size() > b.cells.size();
+    });
+  }
+
+  void explain_unreachable(UnreachableRegion& region) const {
+    region.kind = "no_configuration_within_alpha";
+    int seeds = std::numeric_limits<int>::max();
+    const Attempts* closest = &attempts_[region.cells.front()];
+    for (int cell : region.cells) {
+      seeds = std::min(seeds, attempts_[cell].seeds);
+      if (attempts_[cell].position_error < closest->position_error) closest = &attempts_[cell];
+    }
+    region.cause = result_.cause[region.cells.front()];
+    region.evidence["ik_seeds_per_cell_min"] = seeds;
+    region.evidence["best_position_error_mm"] = 1e3 * closest->position_error;
+    region.evidence["best_orientation_error_deg"] = closest->orientation_error * 180.0 / kPi;
+    region.evidence["max_tilt_deg"] = kConeShare * constraints_.task().max_angle * 180.0 / kPi;
+    region.blocking = closest->reason;
+  }
+
+  void explain_not_connected(UnreachableRegion& region) {
+    region.kind = "not_connected";
+    std::unordered_set<int> inside(region.cells.begin(), region.cells.end());
+    const FeasibilityResult& r = result_;
+    // The failed link on the region's border to the start's component, else any failed link of the region.
+    const Failure* best = nullptr;
+    for (const Failure& f : failures_) {
+      const bool touches = inside.count(f.a) || inside.count(f.b);
+      if (!touches) continue;
+      const bool border = r.component[f.a] == 0 || r.component[f.b] == 0;
+      if (!best || (border && !(r.component[best->a] == 0 || r.component[best->b] == 0))) best = &f;
+    }
+    region.cause = ConstraintViolation::None;
+    if (!best) {
+      region.blocking = "no neighbouring cell of the start's component was ever linked to it";
+      return;
+    }
+    region.evidence["cell_a"] = best->a;
+    region.evidence["cell_b"] = best->b;
+    region.evidence["joint_move_rad"] = best->check.joint_move;
+    region.evidence["max_joint_step_rad"] = options_.max_joint_step;
+    std::ostringstream text;
+    text << "between cells" << name_cell(grid_, best->a) << " and" << name_cell(grid_, best->b) << ": ";
+    if (best->check.joint >= 0) {
+      region.evidence["joint"] = best->check.joint;
+      text << robot_.joint_names()[best->check.joint] << " would move " << best->check.joint_move << " rad (> "
+           << options_.max_joint_step << "): the arm reaches the two cells only in different postures";
+    } else {
+      region.cause = best->check.violation;
+      region.evidence["at_fraction"] = best->check.at;
+      text << "the straight joint motion fails the task check (" << to_string(best->check.violation) << ") at "
+           << static_cast<int>(100 * best->check.at) << " % of the way";
+    }
+    region.blocking = text.str();
+  }
+
+  void describe(UnreachableRegion& region) const {
+    region.uv_min = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    region.uv_max = -region.uv_min;
+    const Eigen::Vector2d half(0.5 * grid_.du(), 0.5 * grid_.dv());
+    for (int cell : region.cells) {
+      region.uv_min = region.uv_min.cwiseMin(grid_.cell(cell).uv - half);
+      region.uv_max = region.uv_max.cwiseMax(grid_.cell(cell).uv + half);
+    }
+    std::ostringstream text;
+    const bool cut_off = region.kind == "not_connected";
+    text << region.cells.size() << " of " << grid_.size() << " cells "
+         << (cut_off ? "cut off (reachable, not connected to the start)" : "unreachable (no IK)") << ": u "
+         << format_m(region.uv_min.x()) << "-" << format_m(region.uv_max.x()) << " m, v "
+         << format_m(region.uv_min.y()) << "-" << format_m(region.uv_max.y()) << " m, first cell"
+         << name_cell(grid_, region.cells.front()) << "; ";
+    if (cut_off) {
+      text << region.blocking;
+    } else {
+      text << (region.cause == ConstraintViolation::JointLimits ? "the joint limits forbid the pose there"
+                                                                 : "the part is out of the arm's reach there")
+           << " (no IK within " << format_deg(kConeShare * constraints_.task().max_angle) << " of the normal from "
+           << static_cast<int>(region.evidence.at("ik_seeds_per_cell_min")) << " or more seeds per cell; closest: "
+           << region.blocking << ")";
+    }
+    region.reason = text.str();
+  }
+
+  std::string summary() const {
+    const FeasibilityResult& r = result_;
+    std::ostringstream text;
+    if (r.num_components > 1) text << "the reachable cells form " << r.num_components << " components; ";
+    constexpr std::size_t kListed = 3;
+    for (std::size_t i = 0; i < std::min(kListed, r.regions.size()); ++i) text << (i ? " | " : "") << r.regions[i].reason;
+    if (r.regions.size() > kListed) text << " | and " << r.regions.size() - kListed << " more regions";
+    return text.str();
+  }
+
+  FeasibilityResult finish_cancelled() {
+    label_components();
+    for (int cell = 0; cell < grid_.size(); ++cell)
+      if (!node_[cell]) result_.status[cell] = CellStatus::Unreached;
+    result_.feasible = false;
+    result_.reason = "cancelled";
+    return std::move(result_);
+  }
+
+  struct Failure {
+    int a, b;
+    LinkCheck check;
+  };
+
+  const TaskConstraintEvaluator& constraints_;
+  const UvGrid& grid_;
+  FeasibilityOptions options_;
+  const RobotModel robot_;  // the arm with its position limits kLimitMargin inside
+  bool keep_chains_;
+  const ProgressCallback& progress_;
+  const std::atomic<bool>* cancel_;
+  Eigen::VectorXd home_;           // the start posture the IK is pulled toward
+  Eigen::Isometry3d aim_tool_;     // the aimed point TCP + d * a in the tip frame
+  std::vector<std::optional<Eigen::VectorXd>> node_;  // per cell: its configuration
+  std::vector<int> set_;           // per cell: its union-find set, -1 without a node
+  std::vector<Attempts> attempts_;
+  std::vector<Failure> failures_;
+  std::unordered_set<std::uint64_t> edges_;
+  UnionFind sets_;
+  FeasibilityResult result_;
+  int reached_ = 0;
+};
+
+}  // namespace
+
+std::string format_m(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.2f", value);
+  return buffer;
+}
+
+std::string name_cell(const UvGrid& grid, int cell) {
+  const UvCell& c = grid.cell(cell);
+  std::ostringstream text;
+  text << " (j " << c.j << ", k " << c.k << ") at (" << format_m(c.point.x()) << ", " << format_m(c.point.y()) << ", "
+       << format_m(c.point.z()) << ") m";
+  return text.str();
+}
+
+std::vector<int> start_candidates(const TaskConstraintEvaluator& constraints, const Eigen::VectorXd& q_start,
+                                  int start_cell, int count) {
+  if (start_cell >= 0) return {start_cell};
+  const UvGrid& grid = constraints.grid();
+  const Eigen::Isometry3d tcp = constraints.robot().fk(q_start) * constraints.tool();
+  const Eigen::Vector3d aim = tcp.translation() + constraints.task().offset * tcp.linear().col(2);
+  std::vector<int> cells(grid.size());
+  std::iota(cells.begin(), cells.end(), 0);
+  const std::size_t kept = std::min<std::size_t>(count, cells.size());
+  std::partial_sort(cells.begin(), cells.begin() + kept, cells.end(), [&](int a, int b) {
+    return (grid.cell(a).point - aim).squaredNorm() < (grid.cell(b).point - aim).squaredNorm();
+  });
+  cells.resize(kept);
+  return cells;
+}
+
+FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options,
+                                   const Eigen::VectorXd& q_start, int start_cell, bool keep_chains,
+                                   const ProgressCallback& progress, const std::atomic<bool>* cancel) {
+  return ContinuationRun(constraints, options, q_start, keep_chains, progress, cancel).run(start_cell);
+}
+
+}  // namespace freecover::detail

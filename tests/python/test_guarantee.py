@@ -1,0 +1,51 @@
+"""Stage B's verdict is a guarantee: feasible means Stage D plans along G, infeasible says why (issue 13)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import freecover_cpp as fc
+from freecover_cpp.examples import ARRANGEMENTS, EXAMPLES
+from freecover_cpp.job import load_job
+
+KINDS = {"no_configuration_within_alpha", "not_connected", "collision"}
+JOBS = [(e.name, a) for e in EXAMPLES for a in sorted(ARRANGEMENTS)]
+
+
+def _plan(name: str, arrangement: int):
+    example = next(e for e in EXAMPLES if e.name == name)
+    job = load_job(example.job(arrangement))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    return job, fc.Planner(job.to_config(mesh)).plan(mesh)
+
+
+@pytest.fixture(scope="module")
+def bundled():
+    return {key: _plan(*key) for key in JOBS}
+
+
+@pytest.mark.parametrize("key", JOBS, ids=lambda k: f"{k[0]}-arr{k[1]}")
+def test_feasible_stage_b_means_stage_d_plans_along_g(bundled, key):
+    job, result = bundled[key]
+    if result.failed_stage == "feasibility":
+        regions = result.infeasible_regions
+        assert regions, result.reason
+        for region in regions:
+            assert region["kind"] in KINDS
+            assert region["evidence"], region
+        return
+    assert result.failed_stage not in ("path", "timing"), result.reason
+    # Stage D is the walk on G the pattern takes: each waypoint's configuration is its cell's node.
+    cells = np.asarray(result.wp_cell)
+    np.testing.assert_array_equal(np.asarray(result.joints), np.asarray(result.cell_q)[cells])
+    edges = {tuple(sorted(e)) for e in np.asarray(result.edges).tolist()}
+    for a, b in zip(cells[:-1], cells[1:]):
+        assert a == b or tuple(sorted((int(a), int(b)))) in edges
+    # Any waypoint, the first included, may tilt within alpha (never beyond it).
+    assert np.max(np.degrees(result.psi)) <= job.task.max_angle_deg + 1e-9
+
+
+def test_at_most_one_bundled_arrangement_is_infeasible(bundled):
+    failed = {key: r.reason for key, (job, r) in bundled.items() if not r.feasible}
+    assert len(failed) <= 1, failed
