@@ -118,6 +118,22 @@ PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options
   return first;
 }
 
+/// Each waypoint moved to where its cell's node aims: the surface point its tool axis meets (inside the
+/// cell; off the centre where only that point was reachable) and the normal of the face there, the one
+/// alpha is measured against.
+void aim_at_nodes(const TaskConstraintEvaluator& constraints, const std::vector<Eigen::VectorXd>& cell_q,
+                  std::vector<Waypoint>& waypoints) {
+  for (Waypoint& w : waypoints) {
+    if (w.cell < 0 || w.cell >= static_cast<int>(cell_q.size()) || cell_q[w.cell].size() == 0) continue;
+    const ConstraintCheck check = constraints.check(cell_q[w.cell]);
+    if (!check.ok()) continue;
+    w.point = check.hit.point;
+    w.normal = constraints.normal_sign() * constraints.mesh().face_normal(check.hit.face);
+    w.face = check.hit.face;
+    w.uv = check.uv;
+  }
+}
+
 }  // namespace
 
 ToolSide tool_side_from_string(const std::string& name) {
@@ -258,9 +274,10 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   path_options.tool = c.tool;
   // G's edges compose in the Continuation variant: Stage D is the walk on G the pattern takes. The
   // lattice variants and a tool that must keep its roll along the travel run Algorithm 3 instead.
-  if (c.feasibility.variant == SearchVariant::Continuation && c.path.roll == ToolRoll::MinimalChange)
+  if (c.feasibility.variant == SearchVariant::Continuation && c.path.roll == ToolRoll::MinimalChange) {
+    aim_at_nodes(constraints, result.feasibility.cell_q, result.pattern.waypoints);
     result.path = follow_graph(c.robot, result.pattern.waypoints, result.feasibility.cell_q, path_options);
-  else
+  } else
     result.path = plan_coverage_path(c, path_options, result.feasibility.cell_q, result.pattern.waypoints);
   clock.stop("path");
   report("path", 1.0);

@@ -30,8 +30,14 @@ namespace freecover::detail {
 
 namespace {
 
-constexpr double kLimitMargin = 0.01;  // rad: nodes stay inside the position limits (the timed spline overshoots knots)
+// rad: nodes stay this far inside the position limits. The timed trajectory is a spline through the
+// nodes, which swings past a knot where a joint turns back from a limit it held over several cells
+// (0.02 rad past the knot measured on the bundled cone and vase).
+constexpr double kLimitMargin = 0.03;
 constexpr double kConeShare = 0.98;    // of alpha: the tilt a node may take (the aim is on the face whose normal counts)
+// Shares of kConeShare * alpha tried in turn where the tool axis cannot lie on the normal: the IK's pull
+// toward the posture moves the tilt anywhere inside the cone, so the smallest cone that works keeps it low.
+constexpr double kConeSteps[] = {0.25, 0.5, 1.0};
 constexpr double kAimShift = 0.4;      // of a cell: how far from the centre an aim may move (it stays in the cell)
 constexpr double kSeedSpread = 0.6;    // rad: how far the diverse seeds move a joint from the start posture
 constexpr int kSpreadJoints = 5;       // joints 2..6 (after the base joint) get spread seeds
@@ -164,7 +170,7 @@ class ContinuationRun {
   /// The IK aiming at `target` of a cell in `mode` from `seed`, pulled toward `posture`; the node when it
   /// meets the constraints over that cell. Every try is remembered in the cell's Attempts.
   std::optional<Eigen::VectorXd> solve(int cell, const Aim& goal, const Eigen::VectorXd& seed,
-                                       const Eigen::VectorXd& posture, IkMode mode) {
+                                       const Eigen::VectorXd& posture, IkMode mode, double cone_share = 1.0) {
     const Eigen::Isometry3d seed_aim = robot_.fk(seed) * aim_tool_;
     Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
     target.linear() = Eigen::Quaterniond::FromTwoVectors(seed_aim.linear().col(2), -goal.normal).toRotationMatrix() *
@@ -173,7 +179,7 @@ class ContinuationRun {
     IkOptions ik;
     ik.tool = aim_tool_;
     ik.mode = mode;
-    ik.cone_angle = kConeShare * constraints_.task().max_angle;
+    ik.cone_angle = cone_share * kConeShare * constraints_.task().max_angle;
     ik.posture = posture;
     const IkResult solved = solve_ik(robot_, target, seed, ik);
     Attempts& a = attempts_[cell];
@@ -252,14 +258,17 @@ class ContinuationRun {
 
   /// A node for the unreached `cell` from its reached neighbour's node, linked to it: the tool axis on the
   /// normal first, then tilted; pulled toward the start posture first, then toward the neighbour's.
-  /// Near the edge of reach the aim moves toward `from` inside the cell (any point of a cell covers it).
+  /// Near the edge of reach the aim moves inside the cell, toward `from` first (any point of a cell covers it).
   std::optional<Eigen::VectorXd> reach(int cell, int from) {
     const Eigen::VectorXd& q_from = *node_[from];
-    for (const std::optional<Aim>& goal : {aim(cell), aim(cell, direction(cell, from))}) {
+    for (const std::optional<Aim>& goal : {aim(cell), aim(cell, direction(cell, from)), aim(cell, Eigen::Vector2d(1, 0)),
+                                           aim(cell, Eigen::Vector2d(-1, 0)), aim(cell, Eigen::Vector2d(0, 1)),
+                                           aim(cell, Eigen::Vector2d(0, -1))}) {
       if (!goal) continue;
-      for (IkMode mode : {IkMode::FreeToolZ, IkMode::ToolZCone})
+      for (double cone : {0.0, kConeSteps[0], kConeSteps[1], kConeSteps[2]})
         for (const Eigen::VectorXd* posture : std::initializer_list<const Eigen::VectorXd*>{&home_, &q_from}) {
-          std::optional<Eigen::VectorXd> q = solve(cell, *goal, q_from, *posture, mode);
+          const IkMode mode = cone > 0 ? IkMode::ToolZCone : IkMode::FreeToolZ;
+          std::optional<Eigen::VectorXd> q = solve(cell, *goal, q_from, *posture, mode, cone);
           if (q && test_pair(from, cell, q_from, *q).ok) return q;
         }
     }
@@ -604,7 +613,21 @@ std::vector<int> start_candidates(const TaskConstraintEvaluator& constraints, co
 FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options,
                                    const Eigen::VectorXd& q_start, int start_cell, bool keep_chains,
                                    const ProgressCallback& progress, const std::atomic<bool>* cancel) {
-  return ContinuationRun(constraints, options, q_start, keep_chains, progress, cancel).run(start_cell);
+  FeasibilityResult first = ContinuationRun(constraints, options, q_start, keep_chains, progress, cancel).run(start_cell);
+  // Every cell has a configuration but not all in one piece: the growth from the start settled its cells
+  // in a posture that another piece cannot join. Grow again from each other piece, in its posture (the
+  // first configuration found there becomes the posture the IK is pulled toward).
+  const bool all_reachable = std::none_of(first.regions.begin(), first.regions.end(),
+                                          [](const UnreachableRegion& r) { return r.status == CellStatus::NoIk; });
+  if (first.feasible || !all_reachable || first.start_cell < 0 || (cancel && cancel->load())) return first;
+  constexpr std::size_t kRegrowths = 3;
+  for (std::size_t i = 0; i < std::min(kRegrowths, first.regions.size()); ++i) {
+    const int cell = first.regions[i].cells.front();
+    FeasibilityResult again =
+        ContinuationRun(constraints, options, first.cell_q[cell], keep_chains, progress, cancel).run(cell);
+    if (again.feasible) return again;
+  }
+  return first;
 }
 
 }  // namespace freecover::detail

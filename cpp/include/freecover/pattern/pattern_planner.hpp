@@ -27,7 +27,9 @@ struct PatternOptions {
 struct Waypoint {
   int cell = -1;                 ///< uv-cell index
   int pass = 0;                  ///< raster scan line or spiral turn, numbered in the order they are travelled
-  Eigen::Vector2d uv = Eigen::Vector2d::Zero();     ///< cell centre, m
+  /// cell centre, m; in a plan on the Continuation variant, where the cell's node aims (uv, point,
+  /// normal and face of the point its tool axis meets, inside the cell)
+  Eigen::Vector2d uv = Eigen::Vector2d::Zero();
   Eigen::Vector3d point = Eigen::Vector3d::Zero();  ///< h_i on the surface, m, frame of the grid's cells
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();///< b_i, unit, toward the tool
   int face = -1;
