@@ -80,8 +80,15 @@ def fake_result(stop_after: str = "") -> SimpleNamespace:
         traj_time=np.zeros(0), traj_q=np.zeros((0, 7)), traj_dq=np.zeros((0, 7)), waypoint_time=np.zeros(0),
         slowdowns=[], metrics={},
     )
+    result.infeasible_regions = []
     if stop_after == "feasibility":
         result.reason = "the connectivity graph has 2 components"
+        corner = [int(c) for c in np.flatnonzero(component < 0)]
+        result.infeasible_regions = [{
+            "cells": corner, "kind": "no_configuration_within_alpha", "reason": "8 cells unreachable (no IK)",
+            "evidence": {"ik_seeds_per_cell_min": 16.0, "blocking": "joint limits"},
+            "uv_min": np.array([0.16, 0.22]), "uv_max": np.array([0.2, 0.3]),
+        }]
         return result
     # A serpentine raster along v at u = 0.01, 0.05, ...: one pass per scan line.
     order = [(j, k) for p, j in enumerate(range(0, 10, 2)) for k in (range(15) if p % 2 == 0 else range(14, -1, -1))]

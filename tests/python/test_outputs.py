@@ -40,6 +40,11 @@ def test_plan_infeasible_at_feasibility_writes_only_its_stage(tmp_path, plate_jo
     assert data["reason"] == result.reason
     assert data["pattern"] is None and data["path"] is None
     assert data["grid"]["cell_status"] == {"connected": 150 - 8, "unreached": 8}
+    # The regions name their cells by (j, k), with a kind and its evidence (INTERFACES.md).
+    (region,) = data["infeasible_regions"]
+    assert region["kind"] == "no_configuration_within_alpha" and region["evidence"]["ik_seeds_per_cell_min"] == 16
+    jk = result.cell_jk[result.infeasible_regions[0]["cells"]]
+    assert region["cells"] == jk.tolist() and all(j >= 8 and k >= 11 for j, k in region["cells"])
 
 
 def test_existing_directory_is_kept_without_force(tmp_path, plan):

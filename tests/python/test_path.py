@@ -121,11 +121,13 @@ def test_a_raster_that_fails_forwards_is_planned_backwards_and_stays_consistent(
     # The bundled corner/arr3 raster hits a singularity that smoothing cannot remove when run from
     # its first waypoint (from Stage B's configuration and from the job's start); run backwards
     # it is planned. The reversed waypoints, poses and joints must still agree with each other.
+    # (Algorithm 3's Stage D, which the lattice variants use; the continuation variant follows G.)
     from freecover_cpp import examples
 
     job = fc.load_job(examples.example_job("corner/arr3"))
     mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
     config = job.to_config(mesh)
+    config.feasibility.variant = "ik_walk"
     result = fc.Planner(config).plan(mesh)
     assert result.feasible, result.reason
     passes = np.asarray(result.wp_pass)

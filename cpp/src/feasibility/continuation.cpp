@@ -42,6 +42,9 @@ constexpr double kAimShift = 0.4;      // of a cell: how far from the centre an 
 constexpr double kSeedSpread = 0.6;    // rad: how far the diverse seeds move a joint from the start posture
 constexpr int kSpreadJoints = 5;       // joints 2..6 (after the base joint) get spread seeds
 constexpr int kStartCandidates = 16;
+// A step from a neighbour's configuration is local: a descent that needs more iterations, or a restart
+// away from its seed, is no continuation (and a failing one would cost 300 iterations).
+constexpr int kLocalIterations = 40;
 constexpr int kProgressEveryCells = 64;
 constexpr double kPi = 3.14159265358979323846;
 
@@ -170,7 +173,8 @@ class ContinuationRun {
   /// The IK aiming at `target` of a cell in `mode` from `seed`, pulled toward `posture`; the node when it
   /// meets the constraints over that cell. Every try is remembered in the cell's Attempts.
   std::optional<Eigen::VectorXd> solve(int cell, const Aim& goal, const Eigen::VectorXd& seed,
-                                       const Eigen::VectorXd& posture, IkMode mode, double cone_share = 1.0) {
+                                       const Eigen::VectorXd& posture, IkMode mode, double cone_share = 1.0,
+                                       bool local = false) {
     const Eigen::Isometry3d seed_aim = robot_.fk(seed) * aim_tool_;
     Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
     target.linear() = Eigen::Quaterniond::FromTwoVectors(seed_aim.linear().col(2), -goal.normal).toRotationMatrix() *
@@ -181,6 +185,10 @@ class ContinuationRun {
     ik.mode = mode;
     ik.cone_angle = cone_share * kConeShare * constraints_.task().max_angle;
     ik.posture = posture;
+    if (local) {
+      ik.max_iterations = kLocalIterations;
+      ik.restarts = 0;
+    }
     const IkResult solved = solve_ik(robot_, target, seed, ik);
     Attempts& a = attempts_[cell];
     ++a.seeds;
@@ -268,7 +276,7 @@ class ContinuationRun {
       for (double cone : {0.0, kConeSteps[0], kConeSteps[1], kConeSteps[2]})
         for (const Eigen::VectorXd* posture : std::initializer_list<const Eigen::VectorXd*>{&home_, &q_from}) {
           const IkMode mode = cone > 0 ? IkMode::ToolZCone : IkMode::FreeToolZ;
-          std::optional<Eigen::VectorXd> q = solve(cell, *goal, q_from, *posture, mode, cone);
+          std::optional<Eigen::VectorXd> q = solve(cell, *goal, q_from, *posture, mode, cone, /*local=*/true);
           if (q && test_pair(from, cell, q_from, *q).ok) return q;
         }
     }
