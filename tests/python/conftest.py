@@ -11,6 +11,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+# the generated test corpus (tests/corpus) is a plain package next to this folder
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
 PLATE_JOB = """\
 mesh:
   file: plate.obj
