@@ -237,7 +237,7 @@ def reach_cell(point: np.ndarray, normal: np.ndarray, offset: float, alpha: floa
             return cache["rj"][1]
 
         sol = least_squares(fun, np.clip(seed, lo, hi), jac=jac, bounds=(Q_MIN, Q_MAX), method="trf",
-                            xtol=1e-9, ftol=1e-12, gtol=1e-10, max_nfev=100)
+                            xtol=1e-9, ftol=1e-12, gtol=1e-10, max_nfev=80)
         t = fk_single(sol.x, tool)[2]
         err = float(np.linalg.norm(t[:3, 3] - target))
         tilt = float(np.arccos(np.clip(t[:3, 2] @ axis, -1.0, 1.0)))
@@ -266,10 +266,11 @@ def tilted_axes(axis: np.ndarray, tilt: float, count: int, reference: Optional[n
 
 
 def reach_cells(points: np.ndarray, normals: np.ndarray, offset: float, alpha: float,
-                tool: Optional[np.ndarray] = None, n_seeds: int = 8) -> list:
-    """The CellReach of every row of points/normals (base frame). Batched solves from all seeds with
-    the tool exactly on -normal, then on a ring at 0.9 alpha, settle most cells (each verified by fk);
-    reach_cell's bounded least squares (tilt within alpha free) decides the rest."""
+                tool: Optional[np.ndarray] = None, n_seeds: int = 8, lsq_seeds: int = 4) -> list:
+    """The CellReach of every row of points/normals (base frame). Batched solves from `n_seeds`
+    diverse seeds with the tool exactly on -normal, then on a ring at 0.9 alpha, settle most cells
+    (each verified by fk); reach_cell's bounded least squares (tilt within alpha free) from the
+    first `lsq_seeds` of them decides the rest."""
     tool = default_tool() if tool is None else tool
     points, normals = np.asarray(points, float), np.asarray(normals, float)
     normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
@@ -293,5 +294,5 @@ def reach_cells(points: np.ndarray, normals: np.ndarray, offset: float, alpha: f
             tilt_q = float(np.arccos(np.clip(-t[:3, 2] @ normals[i], -1.0, 1.0)))
             if err < 1e-4 and tilt_q <= alpha:
                 found[i] = CellReach(True, err, tilt_q, q[r], int(r % n_seeds) + 1)
-    return [found[i] if i in found else reach_cell(points[i], normals[i], offset, alpha, tool, n_seeds=n_seeds)
+    return [found[i] if i in found else reach_cell(points[i], normals[i], offset, alpha, tool, n_seeds=lsq_seeds)
             for i in range(len(points))]

@@ -1,0 +1,189 @@
+"""The test corpus (tests/corpus) end to end through the planner, against independent checks.
+
+    .venv/bin/python bench/corpus.py [CASE ...] [--out bench/results/corpus.md] [--json FILE]
+
+Per case: the job is written (tests/corpus/cases.py), planned with fc.Planner (the outputs written
+as `run` writes them, for report.json), then
+- every cell of the uv grid is checked by the independent IK (tests/corpus/independent.py: own
+  Panda kinematics, a batched solve and bounded least squares from 8 diverse seeds): the share of
+  cells no configuration reaches within alpha;
+- where the planner says infeasible, the ladder graph (tests/corpus/ladder.py) runs over the
+  planner's pattern waypoints when Stage C ran, or else over a serpentine raster of the uv grid's
+  cells built here (pass spacing as the job's, lines along v, then along u if that fails). A ladder
+  that finds a continuous motion where the planner said no flags a false "infeasible".
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+import freecover_cpp as fc  # noqa: E402
+from freecover_cpp.outputs import write_outputs  # noqa: E402
+
+from corpus import cases, independent, ladder  # noqa: E402
+
+
+def ladder_waypoints(result, job):
+    """(points, normals, source) the ladder runs over: the planner's waypoints if it made a pattern,
+    else rasters over the grid built here (a list of candidates, lines along v first)."""
+    if len(result.wp_points):
+        return [(np.asarray(result.wp_points), np.asarray(result.wp_normals), "pattern")]
+    step = max(1, int(round(job.task.pattern.spacing / min(job.task.cell))))
+    out = []
+    for along_v in (True, False):
+        order = ladder.grid_raster(result.cell_jk, step, along_v)
+        out.append((np.asarray(result.cell_points)[order], np.asarray(result.cell_normals)[order],
+                    "raster_v" if along_v else "raster_u"))
+    return out
+
+
+def run_ladder(result, job):
+    """The first ladder verdict that finds a motion, or the last one that did not."""
+    alpha = np.radians(job.task.max_angle_deg)
+    tool = job.robot.tool.matrix()
+    verdict = None
+    for points, normals, source in ladder_waypoints(result, job):
+        t0 = time.perf_counter()
+        lr = ladder.plan_ladder(points, normals, job.task.offset, alpha, tool)
+        verdict = {"ok": lr.ok, "source": source, "waypoints": len(points), "break": lr.break_index,
+                   "reason": lr.reason, "max_step": lr.max_joint_step, "time_s": time.perf_counter() - t0}
+        if lr.ok:
+            break
+    return verdict
+
+
+def run_case(case: cases.Case, work: Path, with_ladder: bool = True) -> dict:
+    """Plans one case and runs the independent checks; returns the row's figures."""
+    job_path = cases.write_case(case, work / case.name)
+    job = fc.load_job(job_path)
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    t0 = time.perf_counter()
+    result = fc.Planner(config).plan(mesh)
+    plan_s = time.perf_counter() - t0
+    out = write_outputs(job.output, job, mesh, config.robot, result, force=True, figures=False, config=config)
+    report = json.loads((out / "report.json").read_text())
+    row = {
+        "case": case.name, "type": case.surface_type, "cells": len(result.cell_jk), "feasible": bool(result.feasible),
+        "failed_stage": result.failed_stage, "reason": result.reason, "plan_s": plan_s,
+        "timings_s": dict(result.timings_s), "waypoints": len(result.wp_cell),
+        "infeasible_regions": report.get("infeasible_regions"),
+    }
+    t0 = time.perf_counter()
+    alpha = np.radians(job.task.max_angle_deg)
+    reach = independent.reach_cells(result.cell_points, result.cell_normals, job.task.offset, alpha,
+                                    job.robot.tool.matrix(), n_seeds=8)
+    ok = np.array([r.reachable for r in reach], dtype=bool)
+    tilt = np.array([r.tilt for r in reach])
+    row.update(ik_unreachable=float(1 - ok.mean()) if len(ok) else float("nan"),
+               ik_exact=float(np.mean(ok & (tilt < 1e-3))) if len(ok) else float("nan"),
+               ik_s=time.perf_counter() - t0)
+    row["ladder"] = run_ladder(result, job) if with_ladder and not result.feasible and len(result.cell_jk) else None
+    row["false_infeasible"] = bool(row["ladder"] and row["ladder"]["ok"])
+    row["b_feasible_d_failed"] = result.failed_stage in ("path", "timing")
+    return row
+
+
+def outcome(row: dict) -> str:
+    if row["feasible"]:
+        return "planned"
+    reason = " ".join(row["reason"].split())
+    if len(reason) > 90:
+        reason = reason[:87] + "..."
+    return f"infeasible ({row['failed_stage']}): {reason}"
+
+
+def ladder_text(row: dict) -> str:
+    lr = row["ladder"]
+    if lr is None:
+        return "-"
+    where = f"{lr['source']}, {lr['waypoints']} wp"
+    if lr["ok"]:
+        return f"motion ({where}, max step {lr['max_step']:.2f} rad)"
+    return f"break at wp {lr['break']} ({lr['reason']}; {where})"
+
+
+def machine() -> str:
+    cpu = platform.processor() or "?"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{platform.node()}, {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
+
+
+def write_markdown(rows, path: Path, started: str, load_before, load_after) -> None:
+    planned = sum(r["feasible"] for r in rows)
+    false_inf = [r["case"] for r in rows if r["false_infeasible"]]
+    b_not_d = [r["case"] for r in rows if r["b_feasible_d_failed"]]
+    lines = [
+        "# Corpus: the planner against independent checks",
+        "",
+        "`.venv/bin/python bench/corpus.py` (cases: tests/corpus/cases.py; checks: tests/corpus/independent.py,",
+        "tests/corpus/ladder.py; they share no code with the planner's search or IK).",
+        "",
+        f"- machine: {machine()}",
+        f"- started {started} UTC; load average (1, 5, 15 min) before {load_before}, after {load_after}",
+        f"- {planned} of {len(rows)} cases planned end to end; false \"infeasible\" (the ladder finds a "
+        f"motion): {len(false_inf)} ({', '.join(false_inf) or 'none'}); Stage B feasible but Stage D failed: "
+        f"{len(b_not_d)} ({', '.join(b_not_d) or 'none'})",
+        "- IK unreach. = share of grid cells the independent IK (8 seeds) reaches with no configuration within",
+        "  alpha; exact = share reached with the tool exactly on the normal. Time = Planner.plan wall time.",
+        "- ladder: only where the planner says infeasible; over the planner's pattern when Stage C ran, else",
+        "  over a serpentine raster of the grid built by the bench (raster_v: lines of constant u).",
+        "",
+        "| case | type | cells | planner outcome | time (s) | IK unreach. | IK exact | ladder | false infeasible |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        flag = "**yes**" if r["false_infeasible"] else ("no" if r["ladder"] else "-")
+        lines.append(f"| {r['case']} | {r['type']} | {r['cells']} | {outcome(r)} | {r['plan_s']:.2f} | "
+                     f"{100 * r['ik_unreachable']:.0f} % | {100 * r['ik_exact']:.0f} % | {ladder_text(r)} | {flag} |")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("names", nargs="*", help="case names (default: all); see tests/corpus/cases.py")
+    parser.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "corpus.md")
+    parser.add_argument("--json", type=Path, help="also write the rows as JSON")
+    parser.add_argument("--no-ladder", action="store_true")
+    args = parser.parse_args()
+    selected = [cases.CASES_BY_NAME[n] for n in args.names] if args.names else cases.CASES
+    started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M")
+    load_before = tuple(round(x, 1) for x in os.getloadavg())
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="freecover-corpus-") as tmp:
+        for case in selected:
+            row = run_case(case, Path(tmp), with_ladder=not args.no_ladder)
+            rows.append(row)
+            lr = row["ladder"]
+            print(f"{row['case']:42s} cells {row['cells']:4d} {outcome(row)[:60]:60s} {row['plan_s']:6.2f}s "
+                  f"IK-unreach {100 * row['ik_unreachable']:3.0f}% ({row['ik_s']:.0f}s) ladder {ladder_text(row)}"
+                  f"{' (%.0fs)' % lr['time_s'] if lr else ''}", flush=True)
+    load_after = tuple(round(x, 1) for x in os.getloadavg())
+    write_markdown(rows, args.out, started, load_before, load_after)
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=1, default=str) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,229 @@
+"""The generated corpus (tests/corpus) against the planner, judged by checks that share no code with
+its search: per case, the plan either succeeds end to end or is infeasible with a classified reason
+(report.json infeasible_regions), never where the independent ladder graph finds a continuous motion,
+and a feasible Stage B is always followed by a Stage D that plans. Plus tests of the checkers."""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import freecover_cpp as fc
+from freecover_cpp.outputs import write_outputs
+
+from corpus import cases, independent, ladder, placements, shapes
+
+ALPHA = math.radians(10)
+REGION_KINDS = {"no_configuration_within_alpha", "not_connected", "collision"}
+
+# A fast subset: each surface type, upright (tool horizontal), face up, yawed, noisy and irregular, mm;
+# coarse cells and passes so that the whole file runs in about a minute on two cores.
+FAST = [cases.with_cell(cases.CASES_BY_NAME[name], 0.03, 0.06) for name in (
+    "wavy_panel-reg-upright",
+    "bulged_panel-reg-face_up",
+    "half_bell-reg-upright",
+    "half_bell-irr-noise-yawed",
+    "cove_corner-reg-face_up-mm",
+)]
+
+
+@functools.lru_cache(maxsize=None)
+def planned(name: str, root: str):
+    """(job, result, report.json) of a FAST case, planned once per session."""
+    case = next(c for c in FAST if c.name == name)
+    job_path = cases.write_case(case, Path(root) / name)
+    job = fc.load_job(job_path)
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    result = fc.Planner(config).plan(mesh)
+    out = write_outputs(job.output, job, mesh, config.robot, result, figures=False, config=config)
+    return job, result, json.loads((out / "report.json").read_text())
+
+
+@functools.lru_cache(maxsize=None)
+def ladder_verdict(name: str, root: str):
+    """The ladder over the planner's waypoints (when Stage C ran) or over rasters of the grid."""
+    job, result, _ = planned(name, root)
+    if len(result.wp_points):
+        candidates = [(result.wp_points, result.wp_normals)]
+    else:
+        step = max(1, round(job.task.pattern.spacing / min(job.task.cell)))
+        candidates = []
+        for along_v in (True, False):
+            order = ladder.grid_raster(result.cell_jk, step, along_v)
+            candidates.append((np.asarray(result.cell_points)[order], np.asarray(result.cell_normals)[order]))
+    verdict = None
+    for points, normals in candidates:
+        verdict = ladder.plan_ladder(points, normals, job.task.offset, ALPHA, job.robot.tool.matrix())
+        if verdict.ok:
+            break
+    return verdict
+
+
+@pytest.fixture(scope="session")
+def corpus_dir(tmp_path_factory) -> str:
+    return str(tmp_path_factory.mktemp("corpus"))
+
+
+@pytest.mark.parametrize("name", [c.name for c in FAST])
+def test_case_plans_or_is_classified_infeasible(name, corpus_dir):
+    _, result, report = planned(name, corpus_dir)
+    assert report["grid"]["cells"] > 20, "the case's grid is too small to say anything"
+    if result.feasible:
+        assert report["path"] is not None and len(result.traj_time) > 0
+        return
+    regions = report.get("infeasible_regions")
+    assert regions, f"{name}: infeasible ({result.failed_stage}: {result.reason}) without infeasible_regions"
+    for region in regions:
+        assert region["kind"] in REGION_KINDS, region
+        assert region["cells"], region
+        assert isinstance(region["evidence"], dict) and region["evidence"], region
+
+
+@pytest.mark.parametrize("name", [c.name for c in FAST])
+def test_case_never_infeasible_where_the_ladder_moves(name, corpus_dir):
+    _, result, _ = planned(name, corpus_dir)
+    if result.feasible:
+        return
+    verdict = ladder_verdict(name, corpus_dir)
+    assert not verdict.ok, (f"{name}: the planner says infeasible ({result.failed_stage}: {result.reason}) but the "
+                            f"ladder graph finds a continuous motion (max joint step {verdict.max_joint_step:.2f} rad)")
+
+
+@pytest.mark.parametrize("name", [c.name for c in FAST])
+def test_case_stage_b_feasible_means_stage_d_plans(name, corpus_dir):
+    _, result, _ = planned(name, corpus_dir)
+    assert result.failed_stage not in ("path", "timing"), (
+        f"{name}: Stage B found the surface feasible, then Stage D failed: {result.reason}")
+
+
+# --- the checkers themselves -----------------------------------------------------------------------
+
+
+def test_independent_fk_matches_freecover_and_panda_md():
+    robot = fc.RobotModel.builtin("panda")
+    rng = np.random.default_rng(7)
+    for q in rng.uniform(independent.Q_MIN, independent.Q_MAX, (25, 7)):
+        np.testing.assert_allclose(independent.fk(q), robot.fk(q), atol=1e-9)
+    t0 = independent.fk(np.zeros(7))  # panda.md: flange at (0.088, 0, 0.926), z straight down
+    np.testing.assert_allclose(t0[:3, 3], [0.088, 0, 0.926], atol=1e-12)
+    np.testing.assert_allclose(t0[:3, 2], [0, 0, -1], atol=1e-12)
+    np.testing.assert_allclose(robot.limits.lower, independent.Q_MIN)
+    np.testing.assert_allclose(robot.limits.upper, independent.Q_MAX)
+
+
+def test_independent_jacobian_is_the_derivative_of_fk():
+    q = np.array([0.3, -0.4, 0.2, -2.0, 0.5, 1.8, -0.3])
+    tool = independent.default_tool()
+    j, t = independent.jacobian(q[None], tool)
+    h = 1e-6
+    for i in range(7):
+        dq = np.zeros(7)
+        dq[i] = h
+        tp = independent.fk(q + dq, tool)
+        np.testing.assert_allclose((tp[:3, 3] - t[0, :3, 3]) / h, j[0, :3, i], atol=1e-5)
+        omega = (tp[:3, :3] - t[0, :3, :3]) / h @ t[0, :3, :3].T
+        np.testing.assert_allclose([omega[2, 1], omega[0, 2], omega[1, 0]], j[0, 3:, i], atol=1e-5)
+
+
+def test_independent_ik_finds_a_known_reachable_pose():
+    tool = independent.default_tool()
+    q_known = np.array([0.4, 0.1, -0.3, -1.9, 0.2, 2.1, 0.6])
+    target = independent.fk(q_known, tool)
+    seeds = independent.diverse_seeds(target[:3, 3], 6)
+    q, ok = independent.solve_poses(np.repeat(target[None], len(seeds), 0), seeds, tool)
+    assert ok.any()
+    np.testing.assert_allclose(independent.fk(q[np.argmax(ok)], tool), target, atol=2e-4)
+    # the same TCP as a cell: point = TCP - offset * normal, normal = -tool z
+    normal = -target[:3, 2]
+    cell = independent.reach_cell(target[:3, 3] - 0.1 * normal, normal, 0.1, ALPHA, tool)
+    assert cell.reachable and cell.position_error < 1e-4 and cell.tilt <= ALPHA
+    far = independent.reach_cell(np.array([1.6, 0.0, 0.3]), np.array([-1.0, 0, 0]), 0.1, ALPHA, tool, n_seeds=3)
+    assert not far.reachable and far.position_error > 0.3
+
+
+def _face_up_line(x: float, y0: float, y1: float, step: float = 0.01):
+    ys = np.arange(y0, y1 + 1e-9, step)
+    points = np.column_stack([np.full(len(ys), x), ys, np.full(len(ys), 0.12)])
+    return points, np.tile([0.0, 0.0, 1.0], (len(ys), 1))
+
+
+def test_ladder_finds_a_path_on_an_easy_line():
+    points, normals = _face_up_line(0.5, -0.1, 0.1)
+    result = ladder.plan_ladder(points, normals)
+    assert result.ok and result.joints.shape == (len(points), 7)
+    assert result.max_joint_step <= 0.35
+    tcp = independent.fk(result.joints, independent.default_tool())
+    np.testing.assert_allclose(tcp[:, :3, 3], points + 0.1 * normals, atol=1e-4)
+    tilt = np.arccos(np.clip(-np.einsum("ij,ij->i", tcp[:, :3, 2], normals), -1, 1))
+    assert tilt.max() <= ALPHA + 1e-6
+
+
+def test_ladder_reports_where_it_breaks():
+    points, normals = _face_up_line(0.5, -0.05, 0.05)
+    out_of_reach = points.copy()
+    out_of_reach[6:, 0] += 0.9  # x = 1.4 m: no configuration at all from waypoint 6 on
+    result = ladder.plan_ladder(out_of_reach, normals)
+    assert not result.ok and result.break_index == 6 and result.reason == "no_ik"
+    jump = np.vstack([points[:3], points[:3] + [0.0, 0.45, 0.0]])  # each reachable, 0.45 m apart
+    result = ladder.plan_ladder(jump, normals[:6])
+    assert not result.ok and result.break_index == 3 and result.reason == "not_connected"
+
+
+def test_grid_raster_visits_every_scan_line_in_small_steps():
+    jk = np.array([(j, k) for j in range(7) for k in range(5) if (j, k) != (6, 0)])
+    order = ladder.grid_raster(jk, 3)
+    rows = jk[order]
+    assert {0, 3, 6} <= set(rows[:, 0])
+    assert all(np.abs(np.diff(rows, axis=0)).max(axis=1) <= 1)  # neighbouring cells only
+    assert all(set(map(tuple, jk[jk[:, 0] == j])) <= set(map(tuple, rows)) for j in (0, 3, 6))
+
+
+@pytest.mark.parametrize("family", sorted(shapes.FAMILIES))
+@pytest.mark.parametrize("triangulation", [shapes.REGULAR, shapes.IRREGULAR], ids=["reg", "irr"])
+def test_shapes_map_onto_a_uv_grid_covering_them(family, triangulation):
+    # S_f as the shape declares it maps the whole patch: the grid's cells cover its area (a cell
+    # straddling the boundary counts when its centre lies inside, hence the margin either way)
+    shape = shapes.make_shape(family, triangulation, seed=3)
+    mesh = fc.Mesh(shape.vertices, shape.faces)
+    grid = fc.build_uv_grid(mesh, shape.surface_type, frame=shape.frame, cell=(0.02, 0.02))
+    tri = shape.vertices[shape.faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
+    assert 0.85 <= len(grid) * 0.02 * 0.02 / area <= 1.1
+
+
+def test_noise_moves_vertices_along_their_normals_by_sigma():
+    clean = shapes.make_shape("half_bell", shapes.IRREGULAR, seed=5)
+    noisy = shapes.make_shape("half_bell", shapes.IRREGULAR, noise=cases.NOISE, seed=5)
+    delta = noisy.vertices - clean.vertices
+    along = np.einsum("ij,ij->i", delta, shapes.vertex_normals(clean.vertices, clean.faces))
+    np.testing.assert_allclose(np.linalg.norm(delta, axis=1), np.abs(along), atol=1e-12)
+    assert 0.8 * cases.NOISE < along.std() < 1.2 * cases.NOISE
+
+
+def test_write_case_jobs_load_and_mm_matches_m(tmp_path):
+    m_case = cases.CASES_BY_NAME["cove_corner-reg-face_up-mm"]
+    for case in (m_case, cases.Case("cove_corner", placement="face_up")):
+        job = fc.load_job(cases.write_case(case, tmp_path / case.name))
+        mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+        world = np.asarray(mesh.vertices) @ job.mesh.pose.matrix()[:3, :3].T + job.mesh.pose.matrix()[:3, 3]
+        np.testing.assert_allclose(world, cases.world_mesh(case)[0], atol=1e-6)
+        np.testing.assert_allclose(job.surface.frame.matrix(job.mesh.scale)[:3, 3], case.make_shape().frame[:3, 3])
+    assert len(cases.CASES) >= 20 and len({c.name for c in cases.CASES}) == len(cases.CASES)
+
+
+def test_placements_put_the_working_side_as_asked():
+    shape = shapes.make_shape("wavy_panel")
+    for name in ("face_up", "upright"):
+        placement = placements.PLACEMENTS[name]
+        xyz, rpy = placements.pose_of(shape, placement)
+        r = placements.rotation_from_rpy(rpy)
+        facing = r @ shape.facing
+        want = [0, 0, 1] if name == "face_up" else -np.array([*placement.centre[:2], 0]) / np.hypot(*placement.centre[:2])
+        assert facing @ np.asarray(want, float) > 0.99
+        np.testing.assert_allclose(r @ shape.vertices.mean(0) + xyz, placement.centre, atol=1e-9)
