@@ -76,8 +76,11 @@ def run_case(case: cases.Case, work: Path, with_ladder: bool = True) -> dict:
     plan_s = time.perf_counter() - t0
     out = write_outputs(job.output, job, mesh, config.robot, result, force=True, figures=False, config=config)
     report = json.loads((out / "report.json").read_text())
+    tri = np.asarray(mesh.vertices)[np.asarray(mesh.faces)]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1).sum()
     row = {
-        "case": case.name, "type": case.surface_type, "cells": len(result.cell_jk), "feasible": bool(result.feasible),
+        "case": case.name, "type": case.surface_type, "cells": len(result.cell_jk),
+        "area_cells": float(area / (job.task.cell[0] * job.task.cell[1])), "feasible": bool(result.feasible),
         "failed_stage": result.failed_stage, "reason": result.reason, "plan_s": plan_s,
         "timings_s": dict(result.timings_s), "waypoints": len(result.wp_cell),
         "infeasible_regions": report.get("infeasible_regions"),
@@ -95,6 +98,10 @@ def run_case(case: cases.Case, work: Path, with_ladder: bool = True) -> dict:
     row["false_infeasible"] = bool(row["ladder"] and row["ladder"]["ok"])
     row["b_feasible_d_failed"] = result.failed_stage in ("path", "timing")
     return row
+
+
+def _run_case_args(args) -> dict:
+    return run_case(*args)
 
 
 def outcome(row: dict) -> str:
@@ -143,17 +150,18 @@ def write_markdown(rows, path: Path, started: str, load_before, load_after) -> N
         f"- {planned} of {len(rows)} cases planned end to end; false \"infeasible\" (the ladder finds a "
         f"motion): {len(false_inf)} ({', '.join(false_inf) or 'none'}); Stage B feasible but Stage D failed: "
         f"{len(b_not_d)} ({', '.join(b_not_d) or 'none'})",
+        "- cells: in the planner's uv grid (area/cell: the mesh area over du * dv, for comparison).",
         "- IK unreach. = share of grid cells the independent IK (8 seeds) reaches with no configuration within",
         "  alpha; exact = share reached with the tool exactly on the normal. Time = Planner.plan wall time.",
         "- ladder: only where the planner says infeasible; over the planner's pattern when Stage C ran, else",
         "  over a serpentine raster of the grid built by the bench (raster_v: lines of constant u).",
         "",
-        "| case | type | cells | planner outcome | time (s) | IK unreach. | IK exact | ladder | false infeasible |",
+        "| case | type | cells (area/cell) | planner outcome | time (s) | IK unreach. | IK exact | ladder | false infeasible |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         flag = "**yes**" if r["false_infeasible"] else ("no" if r["ladder"] else "-")
-        lines.append(f"| {r['case']} | {r['type']} | {r['cells']} | {outcome(r)} | {r['plan_s']:.2f} | "
+        lines.append(f"| {r['case']} | {r['type']} | {r['cells']} ({r['area_cells']:.0f}) | {outcome(r)} | {r['plan_s']:.2f} | "
                      f"{100 * r['ik_unreachable']:.0f} % | {100 * r['ik_exact']:.0f} % | {ladder_text(r)} | {flag} |")
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
@@ -165,14 +173,22 @@ def main() -> int:
     parser.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "corpus.md")
     parser.add_argument("--json", type=Path, help="also write the rows as JSON")
     parser.add_argument("--no-ladder", action="store_true")
+    parser.add_argument("--jobs", type=int, default=1, help="cases run side by side (processes)")
     args = parser.parse_args()
     selected = [cases.CASES_BY_NAME[n] for n in args.names] if args.names else cases.CASES
     started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M")
     load_before = tuple(round(x, 1) for x in os.getloadavg())
     rows = []
     with tempfile.TemporaryDirectory(prefix="freecover-corpus-") as tmp:
-        for case in selected:
-            row = run_case(case, Path(tmp), with_ladder=not args.no_ladder)
+        work = [(case, Path(tmp), not args.no_ladder) for case in selected]
+        if args.jobs > 1:
+            import multiprocessing
+
+            pool = multiprocessing.get_context("spawn").Pool(args.jobs)
+            results = pool.imap(_run_case_args, work)
+        else:
+            results = map(_run_case_args, work)
+        for row in results:
             rows.append(row)
             lr = row["ladder"]
             print(f"{row['case']:42s} cells {row['cells']:4d} {outcome(row)[:60]:60s} {row['plan_s']:6.2f}s "

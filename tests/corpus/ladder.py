@@ -3,7 +3,7 @@
 Each waypoint i (surface point h_i, unit normal b_i toward the tool, in order) gets a rung of
 joint configurations: the TCP at h_i + offset * b_i, its z axis on -b_i or tilted on rings at
 alpha / 2 and alpha, turned about that axis every `roll_step`. The samples come from diverse seeds
-(all on the first rung, the on-normal ones every few rungs) and from the previous rung's connected configurations (a warm start toward the same
+(every sample, on every rung by default) and from the previous rung's connected configurations (a warm start toward the same
 sample), so the arm's self-motion is followed as well as sampled; the roll changes along an edge
 between neighbouring roll samples. Dynamic
 programming then looks for one configuration per waypoint with every joint moving at most
@@ -45,7 +45,7 @@ class Ladder:
 
     def __init__(self, offset: float = 0.10, alpha: float = np.radians(10), tool: Optional[np.ndarray] = None,
                  roll_step: float = np.radians(15), max_step: float = 0.35, ring: int = 6, seeds: int = 6,
-                 fresh_seeds: int = 3, fresh_every: int = 5, per_sample: int = 2):
+                 fresh_seeds: int = 3, fresh_every: int = 1, per_sample: int = 2):
         self.offset, self.alpha, self.max_step = offset, alpha, max_step
         self.tool = ind.default_tool() if tool is None else tool
         self.rolls = np.arange(0, 2 * np.pi - 1e-9, roll_step)
@@ -87,15 +87,14 @@ class Ladder:
     def _rung(self, poses: np.ndarray, warm_q: np.ndarray, warm_index: np.ndarray, w: int):
         n_samples = len(poses)
         n_rolls = len(self.rolls)
-        qs, idx = [], []
-        # fresh samples from diverse seeds: every sample on the first rung; the on-normal ones every
-        # fresh_every waypoints, or when few configurations came through
+        qs, idx = [], []  # configurations and their sample indices
+        # fresh samples of every (tilt, roll) from diverse seeds: `seeds` of them on the first rung,
+        # `fresh_seeds` on every `fresh_every`-th rung after, or when few configurations came through
         if w == 0 or w % self.fresh_every == 0 or len(warm_q) < n_rolls:
-            fresh_index = np.arange(n_samples) if w == 0 else np.arange(n_rolls)
             count = self.seeds if w == 0 else self.fresh_seeds
             seeds = ind.diverse_seeds(poses[0, :3, 3], count)
-            index = np.repeat(fresh_index, count)
-            q, i = self._solve(poses, index, np.tile(seeds, (len(fresh_index), 1)), 60)
+            index = np.repeat(np.arange(n_samples), count)
+            q, i = self._solve(poses, index, np.tile(seeds, (n_samples, 1)), 40)
             qs.append(q)
             idx.append(i)
         if len(warm_q):  # warm starts from the previous rung toward the same samples
