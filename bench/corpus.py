@@ -72,7 +72,14 @@ def run_case(case: cases.Case, work: Path, with_ladder: bool = True) -> dict:
     mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
     config = job.to_config(mesh)
     t0 = time.perf_counter()
-    result = fc.Planner(config).plan(mesh)
+    try:
+        result = fc.Planner(config).plan(mesh)
+    except fc.InvalidInputError as exc:  # a job the planner refuses: recorded as such, no checks
+        return {"case": case.name, "type": case.surface_type, "cells": 0, "area_cells": float("nan"),
+                "feasible": False, "failed_stage": "input", "reason": f"rejected: {exc}",
+                "plan_s": time.perf_counter() - t0, "timings_s": {}, "waypoints": 0, "infeasible_regions": None,
+                "ik_unreachable": float("nan"), "ik_exact": float("nan"), "ik_s": 0.0, "ladder": None,
+                "false_infeasible": False, "b_feasible_d_failed": False}
     plan_s = time.perf_counter() - t0
     out = write_outputs(job.output, job, mesh, config.robot, result, force=True, figures=False, config=config)
     report = json.loads((out / "report.json").read_text())
@@ -107,6 +114,8 @@ def _run_case_args(args) -> dict:
 def outcome(row: dict) -> str:
     if row["feasible"]:
         return "planned"
+    if row["failed_stage"] == "input":
+        return " ".join(row["reason"].split())[:110]
     reason = " ".join(row["reason"].split())
     if len(reason) > 90:
         reason = reason[:87] + "..."
@@ -194,6 +203,7 @@ def main() -> int:
             print(f"{row['case']:42s} cells {row['cells']:4d} {outcome(row)[:60]:60s} {row['plan_s']:6.2f}s "
                   f"IK-unreach {100 * row['ik_unreachable']:3.0f}% ({row['ik_s']:.0f}s) ladder {ladder_text(row)}"
                   f"{' (%.0fs)' % lr['time_s'] if lr else ''}", flush=True)
+            write_markdown(rows, args.out, started, load_before, "(still running)")
     load_after = tuple(round(x, 1) for x in os.getloadavg())
     write_markdown(rows, args.out, started, load_before, load_after)
     if args.json:

@@ -26,7 +26,7 @@ REGION_KINDS = {"no_configuration_within_alpha", "not_connected", "collision"}
 FAST = [cases.with_cell(cases.CASES_BY_NAME[name], 0.03, 0.06) for name in (
     "wavy_panel-reg-upright",
     "bulged_panel-reg-face_up",
-    "half_bell-reg-upright",
+    "wavy_panel-irr-face_up",
     "half_bell-irr-noise-yawed",
     "cove_corner-reg-face_up-mm",
 )]
