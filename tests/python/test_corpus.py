@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 import freecover_cpp as fc
 from freecover_cpp.outputs import write_outputs
@@ -212,7 +213,8 @@ def test_write_case_jobs_load_and_mm_matches_m(tmp_path):
         job = fc.load_job(cases.write_case(case, tmp_path / case.name))
         mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
         world = np.asarray(mesh.vertices) @ job.mesh.pose.matrix()[:3, :3].T + job.mesh.pose.matrix()[:3, 3]
-        np.testing.assert_allclose(world, cases.world_mesh(case)[0], atol=1e-6)
+        want = cases.world_mesh(case)[0]  # a reader may reorder (STL: merge) the vertices
+        assert cKDTree(want).query(world)[0].max() < 1e-6 and cKDTree(world).query(want)[0].max() < 1e-6
         np.testing.assert_allclose(job.surface.frame.matrix(job.mesh.scale)[:3, 3], case.make_shape().frame[:3, 3])
     assert len(cases.CASES) >= 20 and len({c.name for c in cases.CASES}) == len(cases.CASES)
 
