@@ -65,6 +65,8 @@ std::string repr(const IkResult& r) {
 }  // namespace
 
 void bind_robot(py::module_& m) {
+  m.attr("DEFAULT_ACCELERATION_PER_VELOCITY") = kDefaultAccelerationPerVelocity;
+  m.attr("DEFAULT_JERK_PER_ACCELERATION") = kDefaultJerkPerAcceleration;
   py::class_<JointLimits>(m, "JointLimits",
                           "Per-joint limits (rad or m, rad/s, rad/s^2, rad/s^3); a limit not given is +/-inf.")
       .def(py::init<>())
@@ -104,6 +106,17 @@ void bind_robot(py::module_& m) {
       .def_property(
           "limits", [](const RobotModel& r) { return r.limits(); }, &RobotModel::set_limits,
           "A copy of the limits; assign a JointLimits to replace them.")
+      .def("with_limits", &RobotModel::with_limits, py::arg("limits"),
+           "A copy with these JointLimits (validated: N entries, lower <= upper, rates finite and > 0).")
+      .def("with_scaled_limits", &RobotModel::with_scaled_limits, py::arg("velocity") = 1.0,
+           py::arg("acceleration") = 1.0, py::arg("jerk") = 1.0,
+           "A copy whose velocity, acceleration and jerk limits are multiplied by these factors (> 0).")
+      .def_property_readonly("default_acceleration", &RobotModel::default_acceleration,
+                             "Per joint, True where the acceleration limit is freecover's default (URDF has none).")
+      .def_property_readonly("default_jerk", &RobotModel::default_jerk,
+                             "Per joint, True where the jerk limit is freecover's default (URDF has none).")
+      .def_property_readonly("limit_warnings", &RobotModel::limit_warnings,
+                             "One line per rate whose limits are defaults, naming the joints and the rule.")
       .def(
           "within_limits",
           [](const RobotModel& r, const py::handle& q, double tolerance) {

@@ -7,6 +7,7 @@
 
 #include <freecover/error.hpp>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -41,9 +42,38 @@ void check_limit_vector(const Eigen::VectorXd& v, int dof, const char* what) {
 
 void check_positive(const Eigen::VectorXd& v, const char* what) {
   for (Eigen::Index i = 0; i < v.size(); ++i)
-    if (!(v[i] > 0))
-      throw InvalidInputError(std::string("limits.") + what + "[" + std::to_string(i) + "] must be > 0, got " +
+    if (!(v[i] > 0 && std::isfinite(v[i])))
+      throw InvalidInputError(std::string("limits.") + what + "[" + std::to_string(i) + "] must be finite and > 0, got " +
                               std::to_string(v[i]));
+}
+
+void check_scale(double factor, const char* what) {
+  if (!(factor > 0 && std::isfinite(factor)))
+    throw InvalidInputError(std::string(what) + " must be finite and > 0, got " + std::to_string(factor));
+}
+
+// Where the URDF gives no acceleration or jerk (never, in URDF), the documented defaults.
+std::vector<bool> fill_defaults(Eigen::VectorXd& rate, const Eigen::VectorXd& base, double factor) {
+  std::vector<bool> defaulted(static_cast<size_t>(rate.size()), false);
+  for (Eigen::Index i = 0; i < rate.size(); ++i)
+    if (std::isinf(rate[i])) {
+      rate[i] = factor * base[i];
+      defaulted[static_cast<size_t>(i)] = true;
+    }
+  return defaulted;
+}
+
+// Clears the default flag of each joint whose value changes.
+void clear_changed(std::vector<bool>& defaulted, const Eigen::VectorXd& before, const Eigen::VectorXd& after) {
+  for (size_t i = 0; i < defaulted.size(); ++i)
+    if (before[static_cast<Eigen::Index>(i)] != after[static_cast<Eigen::Index>(i)]) defaulted[i] = false;
+}
+
+std::string defaulted_joints(const std::vector<bool>& defaulted, const std::vector<std::string>& names) {
+  std::string joints;
+  for (size_t i = 0; i < defaulted.size(); ++i)
+    if (defaulted[i]) joints += (joints.empty() ? "" : ", ") + names[i];
+  return joints;
 }
 
 }  // namespace
@@ -59,7 +89,11 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::strin
   auto impl = std::make_shared<const Impl>(Impl{parsed.robot_name, base_link, tip_link, parsed.joint_names,
                                                 detail::ChainKinematics(parsed.chain), xml, ""});
   RobotModel model(std::move(impl));
-  model.set_limits(parsed.limits);
+  JointLimits limits = parsed.limits;
+  model.default_acceleration_ = fill_defaults(limits.acceleration, limits.velocity, kDefaultAccelerationPerVelocity);
+  model.default_jerk_ = fill_defaults(limits.jerk, limits.acceleration, kDefaultJerkPerAcceleration);
+  model.limits_ = limits;  // so that set_limits sees no change and keeps the flags
+  model.set_limits(limits);
   return model;
 }
 
@@ -119,7 +153,50 @@ void RobotModel::set_limits(const JointLimits& limits) {
   check_positive(limits.velocity, "velocity");
   check_positive(limits.acceleration, "acceleration");
   check_positive(limits.jerk, "jerk");
+  if (limits_.acceleration.size() == limits.acceleration.size()) {
+    clear_changed(default_acceleration_, limits_.acceleration, limits.acceleration);
+    clear_changed(default_jerk_, limits_.jerk, limits.jerk);
+  }
   limits_ = limits;
+}
+
+RobotModel RobotModel::with_limits(const JointLimits& limits) const {
+  RobotModel copy = *this;
+  copy.set_limits(limits);
+  return copy;
+}
+
+RobotModel RobotModel::with_scaled_limits(double velocity, double acceleration, double jerk) const {
+  check_scale(velocity, "velocity scale");
+  check_scale(acceleration, "acceleration scale");
+  check_scale(jerk, "jerk scale");
+  RobotModel copy = *this;
+  copy.limits_.velocity *= velocity;
+  copy.limits_.acceleration *= acceleration;
+  copy.limits_.jerk *= jerk;
+  return copy;
+}
+
+const std::vector<bool>& RobotModel::default_acceleration() const { return default_acceleration_; }
+const std::vector<bool>& RobotModel::default_jerk() const { return default_jerk_; }
+
+std::vector<std::string> RobotModel::limit_warnings() const {
+  std::vector<std::string> warnings;
+  const std::string acceleration = defaulted_joints(default_acceleration_, joint_names());
+  const std::string jerk = defaulted_joints(default_jerk_, joint_names());
+  std::ostringstream rule;
+  if (!acceleration.empty()) {
+    rule << "no acceleration limit in the URDF for " << acceleration << ": using " << kDefaultAccelerationPerVelocity
+         << " x the velocity limit (rad/s^2); set robot.limits.acceleration";
+    warnings.push_back(rule.str());
+  }
+  if (!jerk.empty()) {
+    rule.str("");
+    rule << "no jerk limit in the URDF for " << jerk << ": using " << kDefaultJerkPerAcceleration
+         << " x the acceleration limit (rad/s^3); set robot.limits.jerk";
+    warnings.push_back(rule.str());
+  }
+  return warnings;
 }
 
 bool RobotModel::within_limits(const Eigen::VectorXd& q, double tolerance) const {

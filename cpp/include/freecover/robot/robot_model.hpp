@@ -9,8 +9,9 @@
 
 namespace freecover {
 
-/// Per-joint limits of the chain's N movable joints, in joint units (rad or m).
-/// A limit that the description does not give is +infinity (lower: -infinity).
+/// Per-joint limits of the chain's N movable joints, in joint units (rad or m). Position limits of a
+/// continuous joint are -/+infinity; every rate limit is finite and > 0 (a URDF gives no acceleration
+/// or jerk: see kDefaultAccelerationPerVelocity).
 struct JointLimits {
   Eigen::VectorXd lower;         ///< position, rad (m for prismatic)
   Eigen::VectorXd upper;         ///< position, rad (m for prismatic)
@@ -22,6 +23,14 @@ struct JointLimits {
 /// A kinematic chain from base_link to tip_link. Cheap to copy (shares the immutable chain);
 /// every const method is thread-safe. Joint vectors must have N finite entries (else
 /// InvalidInputError); fk and fk_and_jacobian allocate nothing.
+/// Default acceleration limit of a joint whose description gives none (URDF has no such field):
+/// this many times its velocity limit, 1/s. Below every published ratio we know: Franka Panda
+/// 3.4-7.7 (datasheet), Kinova Gen3 3.0-3.2 (user guide), UR 1.6 (ur_moveit_config's "conservative" 5 rad/s^2).
+inline constexpr double kDefaultAccelerationPerVelocity = 1.5;
+/// Default jerk limit of a joint whose description gives none: this many times its acceleration limit,
+/// 1/s (full acceleration built up in 50 ms; the Panda's datasheet ratio is 500).
+inline constexpr double kDefaultJerkPerAcceleration = 20.0;
+
 class RobotModel {
  public:
   /// A model shipped with freecover (data/robots, embedded in the library): "panda" (datasheet
@@ -35,9 +44,13 @@ class RobotModel {
   /// Parses a URDF file (revolute, continuous, prismatic and fixed joints between the two links);
   /// limits as in from_urdf_string. Throws RobotModelError naming the file, link or joint at fault.
   static RobotModel from_urdf_file(const std::string& path, const std::string& base_link, const std::string& tip_link);
-  /// Parses URDF XML text. Position and velocity limits come from the URDF (continuous joints and
-  /// velocity="0" give infinity), acceleration and jerk are infinite until set_limits().
-  /// Throws RobotModelError naming the link or joint at fault.
+  /// Parses URDF XML text. Position and velocity limits come from the URDF (a continuous joint has
+  /// no position limits); acceleration and jerk, which URDF cannot give, get the defaults
+  /// kDefaultAccelerationPerVelocity * velocity and kDefaultJerkPerAcceleration * acceleration (see
+  /// limit_warnings()). Throws RobotModelError, one line naming the link or joint at fault (and
+  /// urdfdom's own message): not XML, truncated XML, a duplicate link, two roots, a joint without
+  /// <limit> or a velocity limit, a revolute or prismatic joint that cannot move (lower = upper), a
+  /// left-over xacro construct (${...}, $(...), <xacro:...>), an unknown base or tip link.
   static RobotModel from_urdf_string(const std::string& xml, const std::string& base_link, const std::string& tip_link);
 
   /// The URDF XML the model was parsed from (for builtins, the embedded file).
@@ -53,8 +66,21 @@ class RobotModel {
   const std::vector<std::string>& joint_names() const;
   const JointLimits& limits() const;
   /// Replaces the limits (e.g. acceleration and jerk from a sidecar) of this copy only. Throws
-  /// InvalidInputError unless every vector has N entries, lower <= upper and the rates are > 0.
+  /// InvalidInputError unless every vector has N entries, lower <= upper and the rates are finite and
+  /// > 0. A default acceleration or jerk limit given another value stops being a default.
   void set_limits(const JointLimits& limits);
+  /// A copy with `limits` in place of these, validated as set_limits().
+  RobotModel with_limits(const JointLimits& limits) const;
+  /// A copy whose velocity, acceleration and jerk limits are these times the factors (each finite
+  /// and > 0; the job file allows (0, 1]). A default stays a default (scaled).
+  RobotModel with_scaled_limits(double velocity, double acceleration, double jerk) const;
+  /// Per joint, true where the acceleration limit is freecover's default, not the description's.
+  const std::vector<bool>& default_acceleration() const;
+  /// Per joint, true where the jerk limit is freecover's default, not the description's.
+  const std::vector<bool>& default_jerk() const;
+  /// One line per rate (acceleration, jerk) that has defaults, naming the joints and the rule;
+  /// empty when every limit comes from the description or from the caller.
+  std::vector<std::string> limit_warnings() const;
   /// True if lower - tolerance <= q <= upper + tolerance for every joint (rad or m).
   bool within_limits(const Eigen::VectorXd& q, double tolerance = 0.0) const;
 
@@ -75,6 +101,8 @@ class RobotModel {
   explicit RobotModel(std::shared_ptr<const Impl> impl);
   std::shared_ptr<const Impl> impl_;
   JointLimits limits_;
+  std::vector<bool> default_acceleration_;
+  std::vector<bool> default_jerk_;
 };
 
 }  // namespace freecover
