@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 namespace freecover {
@@ -116,6 +117,30 @@ PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options
     return retry;
   }
   return first;
+}
+
+/// "the timed trajectory passes J's lower limit by X rad at t = T s (sample S)": the sample and
+/// joint of the deepest position-limit violation (the trajectory has one).
+std::string position_limit_message(const RobotModel& robot, const Trajectory& trajectory) {
+  const JointLimits& limits = robot.limits();
+  double worst = 0;
+  Eigen::Index sample = 0, joint = 0;
+  bool lower = true;
+  for (Eigen::Index i = 0; i < trajectory.q.rows(); ++i)
+    for (Eigen::Index j = 0; j < trajectory.q.cols(); ++j) {
+      const double below = limits.lower[j] - trajectory.q(i, j), above = trajectory.q(i, j) - limits.upper[j];
+      if (std::max(below, above) > worst) {
+        worst = std::max(below, above);
+        sample = i;
+        joint = j;
+        lower = below > above;
+      }
+    }
+  std::ostringstream out;
+  out << "the timed trajectory passes " << robot.joint_names()[static_cast<size_t>(joint)] << "'s "
+      << (lower ? "lower" : "upper") << " limit by " << std::fixed << std::setprecision(4) << worst << " rad at t = "
+      << std::setprecision(2) << trajectory.time[static_cast<size_t>(sample)] << " s (sample " << sample << ")";
+  return out.str();
 }
 
 }  // namespace
@@ -275,8 +300,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   // The path keeps its waypoints inside the position limits; the spline between them must too
   // (a Stage D failure: the timed trajectory is the path's output).
   if (result.metrics.min_joint_limit_margin < 0) {
-    fail(result, "path", "the timed trajectory passes a joint position limit by " +
-                               std::to_string(-result.metrics.min_joint_limit_margin) + " rad");
+    fail(result, "path", position_limit_message(c.robot, result.trajectory));
     return result;
   }
 
