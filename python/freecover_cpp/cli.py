@@ -150,6 +150,8 @@ def _run(args) -> int:
     mesh, config = _prepare(job)
     for warning in mesh.warnings:
         print(f"freecover: warning: {job.mesh.file.name}: {warning}", file=sys.stderr)
+    for warning in config.robot.limit_warnings:
+        print(f"freecover: warning: {job.source}: robot.limits: {warning}", file=sys.stderr)
     planner = _core.Planner(config)
     progress = ProgressBar(sys.stderr, enabled=not args.quiet)
     try:
@@ -230,6 +232,7 @@ def describe(job: Job, mesh, config) -> List[str]:
         f"output: {job.output}" + (" (exists: run needs --force)" if job.output.exists() else ""),
     ]
     lines += [f"warning: {w}" for w in mesh.warnings]
+    lines += [f"warning: robot.limits: {w}" for w in robot.limit_warnings]
     return lines
 
 

@@ -3,6 +3,13 @@
 Lengths are metres and angles radians inside; a job file gives angles in degrees only under
 keys ending in ``_deg``. ``mesh.units`` scales the mesh file and ``surface.frame.xyz`` (both in
 the part's own coordinates); every other length in the file is in metres.
+
+``robot.limits`` (see LimitsSpec) replaces the robot model's velocity, acceleration and jerk limits
+for every stage and the timer: factors ``velocity_scale``, ``acceleration_scale``, ``jerk_scale`` in
+(0, 1], or per-joint lists ``velocity`` (rad/s), ``acceleration`` (rad/s^2), ``jerk`` (rad/s^3), one
+value per joint. A URDF arm's acceleration and jerk limits, which URDF cannot hold, are freecover's
+defaults until the job gives them (RobotModel.limit_warnings says which). ``robot.start`` must lie
+within the position limits; an error names ``robot.start[i]`` and its line.
 """
 
 from __future__ import annotations
@@ -80,6 +87,30 @@ class SurfaceSpec:
     tool_side: str = "auto"
 
 
+RATES = ("velocity", "acceleration", "jerk")
+RATE_UNITS = {"velocity": "rad/s", "acceleration": "rad/s^2", "jerk": "rad/s^3"}
+
+
+@dataclass(frozen=True)
+class LimitsSpec:
+    """robot.limits: per-joint rate limits replacing the model's (rad/s, rad/s^2, rad/s^3; m/... for a
+    prismatic joint), or factors in (0, 1] scaling them; a list and a scale of the same rate exclude
+    each other. A list may lower a limit the URDF or datasheet states, never raise it; it may set any
+    value where the model has only freecover's default (acceleration and jerk of a URDF arm)."""
+
+    velocity_scale: float = 1.0
+    acceleration_scale: float = 1.0
+    jerk_scale: float = 1.0
+    velocity: Optional[Tuple[float, ...]] = None
+    acceleration: Optional[Tuple[float, ...]] = None
+    jerk: Optional[Tuple[float, ...]] = None
+
+    def as_dict(self) -> Dict[str, Any]:
+        data: Dict[str, Any] = {f"{rate}_scale": getattr(self, f"{rate}_scale") for rate in RATES}
+        data.update({rate: list(getattr(self, rate)) for rate in RATES if getattr(self, rate) is not None})
+        return data
+
+
 @dataclass(frozen=True)
 class RobotSpec:
     model: Optional[str] = "panda"  # builtin name, None when urdf is given
@@ -88,6 +119,7 @@ class RobotSpec:
     tip_link: Optional[str] = None
     tool: Pose = Pose(xyz=(0.0, 0.0, 0.10))  # TCP in the tip link frame, metres
     start: Tuple[float, ...] = READY_POSE  # rad
+    limits: LimitsSpec = LimitsSpec()
 
 
 @dataclass(frozen=True)
@@ -150,13 +182,47 @@ class Job:
         return JobError(f"{self.source}:{self.lines.get(key, 1)}: {key}: {message}")
 
     def robot_model(self) -> "_core.RobotModel":
-        """The robot the job names; a bad URDF or model name is a JobError at that key."""
+        """The robot the job names, with robot.limits applied; a bad URDF or model name is a JobError
+        at that key, a bad limit one at robot.limits.RATE[i]. Acceleration and jerk limits that are
+        still freecover's defaults (a URDF arm) are listed in the model's limit_warnings."""
         try:
             if self.robot.urdf is not None:
-                return _core.RobotModel.from_urdf(str(self.robot.urdf), self.robot.base_link, self.robot.tip_link)
-            return _core.RobotModel.builtin(self.robot.model)
+                robot = _core.RobotModel.from_urdf(str(self.robot.urdf), self.robot.base_link, self.robot.tip_link)
+            else:
+                robot = _core.RobotModel.builtin(self.robot.model)
         except _core.RobotModelError as exc:
             raise self.error("robot.urdf" if self.robot.urdf is not None else "robot.model", str(exc)) from None
+        return self._with_job_limits(robot)
+
+    def _with_job_limits(self, robot: "_core.RobotModel") -> "_core.RobotModel":
+        spec, limits = self.robot.limits, robot.limits
+        for rate in RATES:
+            values = getattr(spec, rate)
+            if values is None:
+                continue
+            key = f"robot.limits.{rate}"
+            if len(values) != robot.dof:
+                raise self.error(key, f"expected {robot.dof} values ({RATE_UNITS[rate]}, one per joint of "
+                                      f"{robot.name}: {', '.join(robot.joint_names)}), got {len(values)}")
+            model = np.asarray(getattr(limits, rate))
+            defaulted = getattr(robot, f"default_{rate}") if rate != "velocity" else [False] * robot.dof
+            for i, value in enumerate(values):
+                if value > model[i] and not defaulted[i]:
+                    raise self.error(f"{key}[{i}]", f"{_fmt(value)} {RATE_UNITS[rate]} is above "
+                                     f"{robot.joint_names[i]}'s limit {_fmt(model[i])} {RATE_UNITS[rate]} of the "
+                                     f"robot model; robot.limits may only lower it")
+            setattr(limits, rate, np.asarray(values, dtype=float))
+        robot = robot.with_limits(limits)
+        return robot.with_scaled_limits(spec.velocity_scale, spec.acceleration_scale, spec.jerk_scale)
+
+    def _check_start_within_limits(self, robot: "_core.RobotModel") -> None:
+        limits = robot.limits
+        for i, value in enumerate(self.robot.start):
+            if not limits.lower[i] <= value <= limits.upper[i]:
+                key = f"robot.start[{i}]"
+                raise self.error(key if key in self.lines else "robot.start",
+                                 f"{robot.joint_names[i]} = {_fmt(value)} rad is outside its limits "
+                                 f"[{_fmt(limits.lower[i])}, {_fmt(limits.upper[i])}] rad")
 
     def to_config(self, mesh=None) -> "_core.PlannerConfig":
         """The C++ PlannerConfig, SI units. With `mesh` (an fc.Mesh in metres, mesh frame), the surface
@@ -166,6 +232,7 @@ class Job:
             raise self.error(
                 "robot.start", f"expected {robot.dof} joint values for {robot.name}, got {len(self.robot.start)}"
             )
+        self._check_start_within_limits(robot)
         if mesh is not None:
             self._check_frame_near(np.asarray(mesh.vertices))
         cfg = _core.PlannerConfig()
@@ -230,6 +297,7 @@ class Job:
                 "tip_link": r.tip_link,
                 "tool": r.tool.as_dict(),
                 "start": list(r.start),
+                "limits": r.limits.as_dict(),
             },
             "task": {
                 "offset": t.offset,
@@ -501,7 +569,7 @@ def _parse_surface(node: _Node) -> SurfaceSpec:
 
 
 def _parse_robot(node: _Node, base: Path) -> RobotSpec:
-    keys = node.mapping(("model", "urdf", "base_link", "tip_link", "tool", "start"))
+    keys = node.mapping(("model", "urdf", "base_link", "tip_link", "tool", "start", "limits"))
     urdf = keys["urdf"].file(base, required=False)
     model = keys["model"].string(None)
     if urdf is not None:
@@ -523,7 +591,29 @@ def _parse_robot(node: _Node, base: Path) -> RobotSpec:
         tip_link=keys["tip_link"].string(None),
         tool=_parse_pose(keys["tool"], RobotSpec.tool, "m"),
         start=start,
+        limits=_parse_limits(keys["limits"]),
     )
+
+
+def _parse_limits(node: _Node) -> LimitsSpec:
+    keys = node.mapping(tuple(f"{rate}_scale" for rate in RATES) + RATES)
+    values: Dict[str, Any] = {}
+    for rate in RATES:
+        scale, given = keys[f"{rate}_scale"], keys[rate]
+        if not scale.is_null and not given.is_null:
+            raise scale.fail(f"give either robot.limits.{rate} or robot.limits.{rate}_scale, not both")
+        factor = scale.number(1.0)
+        if not 0 < factor <= 1:
+            raise scale.fail(f"must be in (0, 1] (a fraction of the model's {rate} limits), got {_fmt(factor)}")
+        values[f"{rate}_scale"] = factor
+        if not given.is_null:
+            listed = given.numbers(None, None, RATE_UNITS[rate])
+            for i, value in enumerate(listed):
+                if value <= 0:
+                    raise JobError(f"{given.source}:{given.lines[f'{given.key}[{i}]']}: {given.key}[{i}]: "
+                                   f"must be > 0 {RATE_UNITS[rate]}, got {_fmt(value)}")
+            values[rate] = listed
+    return LimitsSpec(**values)
 
 
 def _parse_task(node: _Node) -> TaskSpec:

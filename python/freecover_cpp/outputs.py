@@ -209,7 +209,10 @@ def build_report(job, mesh, robot, result) -> Dict[str, Any]:
         },
         "pattern": None,
         "path": None,
-        "robot": {"name": robot.name, "dof": robot.dof, "joint_names": list(robot.joint_names)},
+        "robot": {"name": robot.name, "dof": robot.dof, "joint_names": list(robot.joint_names),
+                  "limits": {rate: list(getattr(robot.limits, rate)) for rate in ("lower", "upper", "velocity",
+                                                                                  "acceleration", "jerk")},
+                  "limit_warnings": list(robot.limit_warnings)},
         "versions": versions(),
         "job": job.resolved(),
     }
