@@ -47,7 +47,9 @@ def plate_mesh():
 @pytest.fixture
 def plate_robot():
     names = [f"panda_joint{i}" for i in range(1, 8)]
-    return SimpleNamespace(name="panda", dof=7, joint_names=names)
+    limits = SimpleNamespace(lower=[-2.9] * 7, upper=[2.9] * 7, velocity=[2.175] * 7, acceleration=[10.0] * 7,
+                             jerk=[5000.0] * 7)
+    return SimpleNamespace(name="panda", dof=7, joint_names=names, limits=limits, limit_warnings=[])
 
 
 def fake_result(stop_after: str = "") -> SimpleNamespace:

@@ -138,7 +138,7 @@ MIXED_URDF = """<robot name="mixed">
     <origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="1 0 0"/>
     <limit lower="0" upper="0.5" velocity="0.2" effort="1"/></joint>
   <joint name="spin" type="continuous"><parent link="l1"/><child link="l2"/>
-    <origin xyz="0 0.2 0" rpy="0 0 0"/><axis xyz="0 1 0"/></joint>
+    <origin xyz="0 0.2 0" rpy="0 0 0"/><axis xyz="0 1 0"/><limit effort="1" velocity="1.5"/></joint>
   <joint name="flange" type="fixed"><parent link="l2"/><child link="tool"/>
     <origin xyz="0 0 0.3" rpy="0 0 0"/></joint>
 </robot>"""
@@ -147,7 +147,11 @@ MIXED_URDF = """<robot name="mixed">
 def test_user_urdf_from_string_and_file(tmp_path):
     robot = fc.RobotModel.from_urdf_string(MIXED_URDF, "base", "tool")
     assert robot.joint_names == ["slide", "spin"]
-    assert robot.limits.upper[1] == math.inf and robot.limits.acceleration[0] == math.inf
+    assert robot.limits.upper[1] == math.inf  # continuous
+    # URDF has no acceleration or jerk: the documented defaults, never inf, and a warning.
+    assert robot.limits.acceleration[0] == pytest.approx(fc.DEFAULT_ACCELERATION_PER_VELOCITY * 0.2)
+    assert robot.limits.jerk[1] == pytest.approx(fc.DEFAULT_JERK_PER_ACCELERATION * fc.DEFAULT_ACCELERATION_PER_VELOCITY * 1.5)
+    assert robot.default_acceleration == [True, True] and len(robot.limit_warnings) == 2
     # By hand: slide 0.25 along x, then the 0.3 m flange swung 0.5 rad about y.
     np.testing.assert_allclose(robot.fk([0.25, 0.5])[:3, 3],
                                [0.25 + 0.3 * math.sin(0.5), 0.2, 0.1 + 0.3 * math.cos(0.5)], atol=1e-12)

@@ -163,6 +163,7 @@ const char* kMixedUrdf = R"(<?xml version="1.0"?>
   </joint>
   <joint name="roll" type="continuous">
     <parent link="l1"/><child link="l2"/><origin xyz="0 0.3 0" rpy="1.5707963267948966 0 0"/><axis xyz="1 0 0"/>
+    <limit effort="10" velocity="3"/>
   </joint>
   <joint name="slide" type="prismatic">
     <parent link="l2"/><child link="l3"/><origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 3 4"/>
@@ -170,7 +171,7 @@ const char* kMixedUrdf = R"(<?xml version="1.0"?>
   </joint>
   <joint name="pitch" type="revolute">
     <parent link="l3"/><child link="l4"/><origin xyz="0.2 0 0" rpy="0 0.3 0"/><axis xyz="0 1 0"/>
-    <limit lower="-1" upper="2" velocity="0" effort="10"/>
+    <limit lower="-1" upper="2" velocity="1.5" effort="10"/>
   </joint>
   <joint name="flange" type="fixed">
     <parent link="l4"/><child link="tool"/><origin xyz="0 0 0.05" rpy="0 0 0"/>
@@ -199,13 +200,14 @@ TEST(RobotModel, MixedJointTypesConvertCorrectly) {
   const JointLimits& limits = robot.limits();
   EXPECT_EQ(limits.lower[0], -inf);  // continuous
   EXPECT_EQ(limits.upper[0], inf);
-  EXPECT_EQ(limits.velocity[0], inf);
+  EXPECT_EQ(limits.velocity[0], 3.0);
   EXPECT_DOUBLE_EQ(limits.lower[1], -0.1);
   EXPECT_DOUBLE_EQ(limits.upper[1], 0.5);
   EXPECT_DOUBLE_EQ(limits.velocity[1], 0.25);
-  EXPECT_EQ(limits.velocity[2], inf);  // velocity="0": not given
-  EXPECT_EQ(limits.acceleration[1], inf);
-  EXPECT_EQ(limits.jerk[2], inf);
+  EXPECT_EQ(limits.velocity[2], 1.5);
+  // URDF has no acceleration or jerk: the documented defaults, never inf.
+  EXPECT_DOUBLE_EQ(limits.acceleration[1], kDefaultAccelerationPerVelocity * 0.25);
+  EXPECT_DOUBLE_EQ(limits.jerk[2], kDefaultJerkPerAcceleration * kDefaultAccelerationPerVelocity * 1.5);
 
   // Worked by hand: at q = 0 the l4 origin is at (-0.1, 0.2, 0.2) and the 5 cm flange, pitched by
   // 0.3 rad and turned by the two quarter turns, points along (cos 0.3, sin 0.3, 0).
