@@ -106,9 +106,10 @@ class LimitsSpec:
     jerk: Optional[Tuple[float, ...]] = None
 
     def as_dict(self) -> Dict[str, Any]:
-        data: Dict[str, Any] = {f"{rate}_scale": getattr(self, f"{rate}_scale") for rate in RATES}
-        data.update({rate: list(getattr(self, rate)) for rate in RATES if getattr(self, rate) is not None})
-        return data
+        """job.yaml's layout: for each rate its list when given, else its scale."""
+        return {rate if getattr(self, rate) is not None else f"{rate}_scale":
+                list(getattr(self, rate)) if getattr(self, rate) is not None else getattr(self, f"{rate}_scale")
+                for rate in RATES}
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import freecover_cpp as fc
+from freecover_cpp.examples import example_job
 from freecover_cpp.job import JobError, dump_job, load_job
 
 from conftest import PLATE_JOB
@@ -104,11 +105,14 @@ def test_start_outside_limits_names_the_job_line_and_index(plate_job, tmp_path):
 # --- URDF arms: default rates, warned once, kept by the timed trajectory ---------------------
 
 
-def test_third_party_urdf_gets_default_rates_warned_once_and_kept_on_every_sample(run_cli, plate_job, tmp_path):
+def test_third_party_urdf_gets_default_rates_warned_once_and_kept_on_every_sample(run_cli, tmp_path):
+    example = example_job("cone")
+    shutil.copy(example.parent / "cone.stl", tmp_path / "cone.stl")
     shutil.copy(THIRD_PARTY, tmp_path / "arm.urdf")
-    plate_job.write_text(PLATE_JOB + f"robot:\n  urdf: arm.urdf\n  base_link: panda_link0\n  tip_link: panda_link8\n"
-                         f"  start: {READY}\n")
-    process = run_cli("run", plate_job, "--out", tmp_path / "out", "--quiet", cwd=tmp_path)
+    job = tmp_path / "job.yaml"
+    job.write_text(example.read_text().replace(
+        "  model: panda\n", f"  urdf: arm.urdf\n  base_link: panda_link0\n  tip_link: panda_link8\n  start: {READY}\n"))
+    process = run_cli("run", job, "--out", tmp_path / "out", "--quiet", cwd=tmp_path)
     assert process.returncode == 0, process.stderr
     warnings = [line for line in process.stderr.splitlines() if "warning" in line]
     assert len(warnings) == 2, process.stderr
@@ -123,8 +127,9 @@ def test_third_party_urdf_gets_default_rates_warned_once_and_kept_on_every_sampl
     np.testing.assert_allclose(jerk, fc.DEFAULT_JERK_PER_ACCELERATION * acceleration)
 
     with open(tmp_path / "out" / "trajectory.csv") as f:
-        rows = np.array([[float(x) for x in row] for row in list(csv.reader(f))[1:]])
-    t, dq = rows[:, 0], rows[:, 2 + 7:2 + 14]
+        table = list(csv.reader(f))
+    rows = np.array([[float(x) for x in row] for row in table[1:]])
+    t, dq = rows[:, table[0].index("t")], rows[:, [table[0].index(f"dq{j}") for j in range(1, 8)]]
     period = np.median(np.diff(t))
     inside = np.abs(np.diff(t) - period) < 1e-9  # equal spacing (the last sample may be closer)
     ddq = np.diff(dq, axis=0) / np.diff(t)[:, None]  # a difference quotient never exceeds the peak

@@ -143,7 +143,9 @@ def test_report_json_content(tmp_path, plan):
         assert data["path"][key] == value
     assert (data["path"]["singularities_found"], data["path"]["singularities_fixed"]) == (1, 1)
     assert data["path"]["slowdowns"] == result.slowdowns
-    assert data["robot"] == {"name": "panda", "dof": 7, "joint_names": robot.joint_names}
+    assert {k: data["robot"][k] for k in ("name", "dof", "joint_names")} == {"name": "panda", "dof": 7,
+                                                                           "joint_names": robot.joint_names}
+    assert data["robot"]["limits"]["jerk"] == robot.limits.jerk and data["robot"]["limit_warnings"] == []
     assert set(data["versions"]) == {"freecover", "numpy", "trimesh", "python"}
     assert data["job"] == job.resolved()
     assert data["mesh"]["faces"] == 2
