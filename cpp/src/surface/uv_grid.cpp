@@ -3,6 +3,7 @@
 #include "freecover/surface/uv_grid.hpp"
 
 #include "freecover/error.hpp"
+#include "surface/mesh_topology.hpp"
 #include "surface/uv_faces.hpp"
 
 #include <algorithm>
@@ -197,6 +198,48 @@ std::vector<std::vector<Eigen::Vector2d>> boundary_loops(const Faces& faces, con
   return loops;
 }
 
+/// The cell normal: the area-weighted mean of the face normals over a disc of radius `radius` (m)
+/// about the cell centre (the faces whose centroid lies in it, found by walking out from the cell's
+/// face; the cell's own face always counts). On a scan a face normal jitters by degrees (0.3 mm of
+/// noise on 2.5 mm edges tilts faces by about 10 deg); over a disc of one cell's radius the jitter
+/// averages out (to 3 deg at worst over a few thousand cells, measured in noise_test.cpp) while the normal of a smooth part changes by only (radius / curvature radius)^2. On a mesh
+/// coarser than the cell the disc holds the cell's face alone: the paper's triangle normal.
+class DiscNormals {
+ public:
+  DiscNormals(const Vertices& vertices, const Faces& faces, const std::vector<Eigen::Vector3d>& face_normals)
+      : vertices_(vertices), faces_(faces), normals_(face_normals), topology_(vertices, faces),
+        stamp_(faces.rows(), -1) {}
+
+  Eigen::Vector3d at(int cell, int face, const Eigen::Vector3d& centre, double radius) {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    queue_.assign(1, face);
+    stamp_[face] = cell;
+    for (std::size_t i = 0; i < queue_.size(); ++i) {
+      const int f = queue_[i];
+      sum += topology_.face_area(f) * normals_[f];
+      for (int c = 0; c < 3; ++c) {
+        const int v = faces_(f, c);
+        for (const int* g = topology_.faces_begin(v); g != topology_.faces_end(v); ++g) {
+          if (stamp_[*g] == cell) continue;
+          stamp_[*g] = cell;
+          const Eigen::Vector3d centroid = (vertices_.row(faces_(*g, 0)) + vertices_.row(faces_(*g, 1)) +
+                                            vertices_.row(faces_(*g, 2))).transpose() / 3.0;
+          if ((centroid - centre).norm() <= radius) queue_.push_back(*g);
+        }
+      }
+    }
+    return sum.norm() > 0.0 ? Eigen::Vector3d(sum.normalized()) : normals_[face];
+  }
+
+ private:
+  const Vertices& vertices_;
+  const Faces& faces_;
+  const std::vector<Eigen::Vector3d>& normals_;
+  MeshTopology topology_;
+  std::vector<int> stamp_;  // the last cell that visited each face
+  std::vector<int> queue_;
+};
+
 }  // namespace
 
 /// What copies of a grid share: immutable after construction.
@@ -276,6 +319,8 @@ UvGrid::UvGrid(const MeshIndex& mesh, const UvMap& map, double du, double dv, in
   g.num_u = std::max(1, static_cast<int>(std::ceil((hi.x() - lo.x()) / du)));
   g.num_v = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / dv)));
   g.index.assign(static_cast<std::size_t>(g.num_u) * g.num_v, -1);
+  DiscNormals disc(data->vertices, data->faces, data->face_normals);
+  const double radius = std::max(du, dv);
   for (int j = 0; j < g.num_u; ++j)
     for (int k = 0; k < g.num_v; ++k) {
       const Eigen::Vector2d centre = lo + Eigen::Vector2d((j + 0.5) * du, (k + 0.5) * dv);
@@ -288,7 +333,7 @@ UvGrid::UvGrid(const MeshIndex& mesh, const UvMap& map, double du, double dv, in
       cell.uv = centre;
       cell.face = f;
       for (int c = 0; c < 3; ++c) cell.point += w[c] * Eigen::Vector3d(data->vertices.row(data->faces(f, c)));
-      cell.normal = data->face_normals[f];
+      cell.normal = disc.at(static_cast<int>(g.cells.size()), f, cell.point, radius);
       g.index[static_cast<std::size_t>(j) * g.num_v + k] = static_cast<int>(g.cells.size());
       g.cells.push_back(cell);
     }

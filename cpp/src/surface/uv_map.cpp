@@ -34,6 +34,7 @@
 #include "surface/mesh_topology.hpp"
 #include "surface/section_arc_length.hpp"
 #include "surface/sections.hpp"
+#include "surface/smoothing.hpp"
 #include "surface/uv_faces.hpp"
 
 #include <algorithm>
@@ -67,6 +68,10 @@ constexpr double kMaxAreaMismatch = 0.10;
 // a sector's straight edge into "in the plane" and "just beside it", and the section through an edge
 // vertex then seems to start there (v = 0 in the middle of the edge).
 constexpr double kOnPlaneRelative = 1e-6;
+// The uv map measures a copy of the mesh smoothed at this scale, m (see smoothing.hpp): the job's
+// default cell, well above the vertex-to-vertex zig-zag of a scan (1-3 mm edges). At 5 mm a 0.3 mm
+// noise still left a 0.25 % arc-length excess (2 mm over a 0.85 m section) on generated walls.
+constexpr double kSmoothingScale = 0.01;
 // A vertex on the axis of a SoR this near (relative to the diagonal) to the start of C_0 starts it.
 constexpr double kAxisStartRelative = 1e-6;
 
@@ -89,6 +94,12 @@ Vertices in_frame(const Vertices& vertices, const Eigen::Isometry3d& frame) {
   for (Eigen::Index v = 0; v < vertices.rows(); ++v)
     out.row(v) = (to_sf * Eigen::Vector3d(vertices.row(v))).transpose();
   return out;
+}
+
+/// The vertices the map measures: the mesh smoothed below the cell scale (the same vertices and faces).
+Vertices measured(const MeshIndex& mesh) {
+  return smoothed_for_measuring(mesh.vertices(), mesh.faces(), MeshTopology(mesh.vertices(), mesh.faces()),
+                                kSmoothingScale);
 }
 
 double diagonal(const Vertices& v) { return (v.colwise().maxCoeff() - v.colwise().minCoeff()).norm(); }
@@ -179,14 +190,14 @@ const char* c0_plane_name(SurfaceType type) {
   return "";
 }
 
-/// +1 or -1: the section direction (normal x plane normal) that leaves C_0's front end into the curve.
+/// +1 or -1: the section direction (normal x plane normal) that runs along C_0 from its front end,
+/// summed over the whole curve (length-weighted): one face next to the front end can lean or zig-zag
+/// back on a scan and would flip the orientation of every section.
 int direction_from_front(const Polyline& c0, const MeshTopology& topology, const Eigen::Vector3d& plane_normal) {
-  for (std::size_t i = 0; i + 1 < c0.points.size(); ++i) {
-    const Eigen::Vector3d step = c0.points[i + 1] - c0.points[i];
-    if (step.norm() == 0.0) continue;
-    return topology.face_normal(c0.faces[i]).cross(plane_normal).dot(step) >= 0.0 ? 1 : -1;
-  }
-  return 1;
+  double along = 0.0;
+  for (std::size_t i = 0; i + 1 < c0.points.size(); ++i)
+    along += topology.face_normal(c0.faces[i]).cross(plane_normal).dot(c0.points[i + 1] - c0.points[i]);
+  return along >= 0.0 ? 1 : -1;
 }
 
 struct FrameMesh {
@@ -349,7 +360,7 @@ double Curve::length() const {
 
 Curve curve_c0(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d& frame) {
   check_frame(frame);
-  const std::optional<Polyline> c0 = c0_in_frame(in_frame(mesh.vertices(), frame), mesh.faces(), type);
+  const std::optional<Polyline> c0 = c0_in_frame(in_frame(measured(mesh), frame), mesh.faces(), type);
   Curve curve;
   if (c0)
     for (const Eigen::Vector3d& p : c0->points) curve.points.push_back(frame * p);
@@ -358,7 +369,7 @@ Curve curve_c0(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d&
 
 UvMap build_uv_map(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d& frame) {
   check_frame(frame);
-  const FrameMesh m(in_frame(mesh.vertices(), frame), mesh.faces());
+  const FrameMesh m(in_frame(measured(mesh), frame), mesh.faces());
 
   const std::optional<Polyline> c0 = c0_in_frame(m.vertices, m.faces, type);
   if (!c0)

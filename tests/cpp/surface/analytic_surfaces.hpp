@@ -227,6 +227,23 @@ inline AnalyticSurface plate_with_hole() {
   return out;
 }
 
+/// The same surface with every vertex moved along the surface's true normal (from `point_at` at the
+/// vertex's analytic uv) by a Gaussian of standard deviation `sigma` (m, seeded): the noise of a
+/// structured-light scan. `uv` and `point_at` stay those of the clean surface.
+inline AnalyticSurface with_normal_noise(AnalyticSurface s, double sigma, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  const double h = 1e-5;
+  for (Eigen::Index v = 0; v < s.vertices.rows(); ++v) {
+    const double u = s.uv(v, 0), w = s.uv(v, 1);
+    const Eigen::Vector3d du = s.point_at(u + h, w) - s.point_at(u - h, w);
+    const Eigen::Vector3d dv = s.point_at(u, w + h) - s.point_at(u, w - h);
+    s.vertices.row(v) += noise(rng) * du.cross(dv).normalized().transpose();
+  }
+  s.name += "+noise";
+  return s;
+}
+
 /// The same surface moved rigidly by `motion`: vertices, frame and inverse map together.
 inline AnalyticSurface moved(AnalyticSurface s, const Eigen::Isometry3d& motion) {
   for (Eigen::Index v = 0; v < s.vertices.rows(); ++v)

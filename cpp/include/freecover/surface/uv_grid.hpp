@@ -17,7 +17,7 @@ struct UvCell {
   int k = 0;                  ///< index along v: v = (k + 0.5) * dv + v_min
   Eigen::Vector2d uv = Eigen::Vector2d::Zero();      ///< centre, m
   Eigen::Vector3d point = Eigen::Vector3d::Zero();   ///< centre on the mesh, m, mesh frame
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); ///< unit normal toward the tool side: normal_sign * the normal of `face` (the paper's triangle normal), mesh frame
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); ///< unit normal toward the tool side, mesh frame: normal_sign * the area-weighted mean face normal over a disc of radius max(du, dv) about `point` (the paper's triangle normal on a mesh coarser than the cell)
   int face = -1;              ///< face containing the centre
 };
 
