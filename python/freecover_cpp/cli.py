@@ -1,4 +1,4 @@
-"""The command line: ``python -m freecover_cpp run|check|gui|examples``.
+"""The command line: ``python -m freecover_cpp run|check|gui|examples|suggest``.
 
 Exit status: 0 planned; 3 planned but infeasible; 2 bad input (one line on stderr naming the file,
 key or face at fault); 1 internal error (with a traceback); 130 interrupted.
@@ -110,6 +110,12 @@ def _parser() -> argparse.ArgumentParser:
 
     examples = commands.add_parser("examples", help="list the bundled example jobs")
     examples.set_defaults(handler=_examples)
+
+    suggest = commands.add_parser("suggest", help="fit SoT, SoR and SoTR to a mesh and propose S_f")
+    suggest.add_argument("mesh", type=Path, help="the mesh file")
+    suggest.add_argument("--units", default="m", help="the mesh's units: m | cm | mm | in (default m)")
+    suggest.add_argument("--write-job", type=Path, metavar="JOB.yaml", help="write a job.yaml with the best fit")
+    suggest.set_defaults(handler=_suggest)
     return parser
 
 
@@ -242,6 +248,29 @@ def _gui(args) -> int:
 
     job_path = example_job(args.example) if args.example else args.job
     gui.serve(str(job_path) if job_path is not None else None, args.port)
+    return EXIT_OK
+
+
+def _suggest(args) -> int:
+    import os
+
+    from .mesh_io import UNIT_SCALE, load_mesh
+    from .suggest import describe as describe_fits, job_stub, suggest
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        mesh = load_mesh(args.mesh, units=args.units)
+    for w in caught:
+        print(f"freecover: warning: {w.message}", file=sys.stderr)
+    fits = suggest(mesh)
+    for line in describe_fits(fits, UNIT_SCALE[args.units]):
+        print(line)
+    if args.write_job is not None:
+        if args.write_job.exists():
+            raise _core.InvalidInputError(f"{args.write_job}: exists; not overwritten")
+        relative = os.path.relpath(args.mesh.resolve(), args.write_job.resolve().parent)
+        args.write_job.write_text(job_stub(fits[0], relative, args.units, UNIT_SCALE[args.units]))
+        print(f"job: {args.write_job}")
     return EXIT_OK
 
 

@@ -92,7 +92,8 @@ def load_mesh(path, units: str = "m") -> Mesh:
     except _core.MeshError as e:
         raise _core.MeshError(f"{path}: {e}") from None
     mesh = Mesh(vertices, faces, path, units)
-    for message in _doubts(mesh):
+    mesh, dropped = _drop_islands(mesh)
+    for message in dropped + _doubts(mesh):
         mesh.warnings.append(message)
         _warnings.warn(f"{path}: {message}", MeshWarning, stacklevel=2)
     return mesh
@@ -230,6 +231,7 @@ def _doubts(mesh: Mesh) -> List[str]:
     components = _count_components(faces)
     if components > 1:
         doubts.append(f"{components} separate connected components")
+    doubts += _scan_defects(mesh, faces, edges, unique_edges, uses)
     corners = mesh.vertices[mesh.faces].reshape(-1, 3)  # vertices no face uses do not count
     diagonal = float(np.linalg.norm(np.ptp(corners, axis=0)))
     low, high = PLAUSIBLE_DIAGONAL_M
@@ -239,6 +241,115 @@ def _doubts(mesh: Mesh) -> List[str]:
             f"[{low:g}, {high:g}] m: are the declared units right?"
         )
     return doubts
+
+
+#: A connected piece with less than this fraction of the area, beside a larger one, is scan debris.
+ISLAND_AREA_FRACTION = 0.01
+#: A face whose smallest angle is below this (degrees) is a sliver: its normal means little.
+SLIVER_ANGLE_DEG = 1.0
+
+
+def _face_components(faces: np.ndarray) -> np.ndarray:
+    """Connected component label of every face (faces joined through shared vertices)."""
+    n = int(faces.max()) + 1
+    rows = np.concatenate([faces[:, 0], faces[:, 1]])
+    cols = np.concatenate([faces[:, 1], faces[:, 2]])
+    graph = scipy.sparse.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+    _, label = scipy.sparse.csgraph.connected_components(graph, directed=False)
+    return label[faces[:, 0]]
+
+
+def _areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    tri = vertices[faces]
+    return 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+
+
+def _drop_islands(mesh: Mesh):
+    """The mesh without its small islands (pieces under ISLAND_AREA_FRACTION of the area), and the
+    warning that says how many were dropped and how large they were. Vertices are renumbered; the
+    faces kept keep their order."""
+    _, welded = _weld(mesh.vertices, mesh.faces)
+    label = _face_components(welded)
+    area = _areas(mesh.vertices, mesh.faces)
+    per_piece = np.bincount(label, weights=area)
+    small = per_piece < ISLAND_AREA_FRACTION * per_piece.sum()
+    if not small.any() or small.all():
+        return mesh, []
+    keep = ~small[label]
+    used, faces = np.unique(mesh.faces[keep], return_inverse=True)
+    first = np.flatnonzero(~keep)[0]
+    message = (
+        f"dropped {int(small.sum())} small island(s) of {int((~keep).sum())} faces in all, the largest "
+        f"{1e6 * per_piece[small].max():.1f} mm^2 ({100 * per_piece[small].sum() / per_piece.sum():.2f}% of the area; "
+        f"the first at {np.array2string(mesh.vertices[mesh.faces[first]].mean(axis=0), precision=4)} m)"
+    )
+    kept = Mesh(mesh.vertices[used], faces.reshape(-1, 3), mesh.source, mesh.units, list(mesh.warnings))
+    return kept, [message]
+
+
+def _scan_defects(mesh: Mesh, welded: np.ndarray, edges, unique_edges, uses) -> List[str]:
+    """Duplicate vertices and faces, slivers, inconsistent orientation and holes, each with where."""
+    out = []
+    used = np.unique(mesh.faces)
+    positions = len(np.unique(mesh.vertices[used], axis=0))
+    if positions < len(used):
+        out.append(
+            f"{len(used) - positions} duplicate vertices (equal positions under different indices): the "
+            "faces there are not joined, so the uv map cannot follow a section across them; weld them"
+        )
+    key = np.sort(welded, axis=1)
+    _, first, counts = np.unique(key, axis=0, return_index=True, return_counts=True)
+    if (counts > 1).any():
+        out.append(f"{int((counts - 1).sum())} duplicate face(s) (e.g. face {int(first[counts > 1][0])} repeated)")
+    tri = mesh.vertices[mesh.faces]
+    smallest = np.full(len(tri), 180.0)
+    for c in range(3):
+        a, b = tri[:, (c + 1) % 3] - tri[:, c], tri[:, (c + 2) % 3] - tri[:, c]
+        cos = np.einsum("ij,ij->i", a, b) / np.maximum(np.linalg.norm(a, axis=1) * np.linalg.norm(b, axis=1), 1e-300)
+        smallest = np.minimum(smallest, np.degrees(np.arccos(np.clip(cos, -1, 1))))
+    slivers = np.flatnonzero(smallest < SLIVER_ANGLE_DEG)
+    if len(slivers):
+        out.append(f"{len(slivers)} sliver face(s) with an angle under {SLIVER_ANGLE_DEG:g} deg (e.g. face {slivers[0]})")
+    directed = welded[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    _, inverse, count = np.unique(directed, axis=0, return_inverse=True, return_counts=True)
+    _, undirected = np.unique(edges, axis=0, return_inverse=True)  # edges: the same rows, sorted
+    manifold = uses[undirected.reshape(-1)] == 2  # a non-manifold edge is reported above
+    repeated = np.flatnonzero((count[inverse.reshape(-1)] > 1) & manifold)
+    if len(repeated):
+        face = int(repeated[0] // 3)
+        out.append(
+            f"inconsistently oriented faces: {len(repeated) // 2} edge(s) run the same way in both their faces "
+            f"(first in face {face}, at {np.array2string(tri[face].mean(axis=0), precision=4)} m): the normals flip "
+            "there; orient the mesh consistently"
+        )
+    out += _holes(mesh, welded, unique_edges[uses == 1])
+    return out
+
+
+def _holes(mesh: Mesh, welded: np.ndarray, boundary: np.ndarray) -> List[str]:
+    """The boundary loops of each piece other than its outline (the loop of largest extent)."""
+    if len(boundary) == 0:
+        return []
+    position = np.zeros((int(welded.max()) + 1, 3))
+    position[welded.reshape(-1)] = mesh.vertices[mesh.faces.reshape(-1)]
+    n = len(position)
+    graph = scipy.sparse.coo_matrix((np.ones(len(boundary)), (boundary[:, 0], boundary[:, 1])), shape=(n, n))
+    _, loop = scipy.sparse.csgraph.connected_components(graph, directed=False)
+    ends = np.unique(boundary)
+    piece = np.zeros(n, dtype=int)
+    piece[welded.reshape(-1)] = np.repeat(_face_components(welded), 3)
+    holes = []
+    for p in np.unique(piece[ends]):
+        loops = [ends[(loop[ends] == k) & (piece[ends] == p)] for k in np.unique(loop[ends][piece[ends] == p])]
+        extent = [float(np.linalg.norm(np.ptp(position[v], axis=0))) for v in loops]
+        outline = int(np.argmax(extent))
+        holes += [(extent[i], position[v].mean(axis=0)) for i, v in enumerate(loops) if i != outline]
+    if not holes:
+        return []
+    holes.sort(key=lambda h: -h[0])
+    listed = "; ".join(f"{1e3 * size:.1f} mm across at {np.array2string(at, precision=4)} m" for size, at in holes[:3])
+    more = f" and {len(holes) - 3} more" if len(holes) > 3 else ""
+    return [f"{len(holes)} hole(s) in the surface (the uv grid stops at their edges): {listed}{more}"]
 
 
 def _position(mesh: Mesh, welded_faces: np.ndarray, welded_vertex: int) -> str:

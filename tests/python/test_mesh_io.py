@@ -159,12 +159,14 @@ def test_several_components_warn(tmp_path):
 
 
 def test_seams_do_not_count_as_components(tmp_path, sphere):
-    # The same sphere with every face's corners duplicated (as a seam-split GLB would have it).
+    # The same sphere with every face's corners duplicated (as a seam-split GLB would have it). Not
+    # several components; but the uv map cannot cross unjoined faces, so the duplicates are named.
     soup = trimesh.Trimesh(sphere.vertices[sphere.faces].reshape(-1, 3), np.arange(3 * len(sphere.faces)).reshape(-1, 3), process=False)
     path = tmp_path / "soup.ply"
     soup.export(path)
-    mesh = fc.load_mesh(path)
-    assert mesh.warnings == []
+    with pytest.warns(fc.MeshWarning, match="duplicate vertices"):
+        mesh = fc.load_mesh(path)
+    assert len(mesh.warnings) == 1 and "duplicate vertices" in mesh.warnings[0]
     assert len(mesh.vertices) == 3 * len(sphere.faces)  # the file's own indexing is kept
 
 
