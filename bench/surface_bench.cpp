@@ -86,6 +86,8 @@ int main(int argc, char** argv) {
   rows.push_back({"corner 10k", testing::l_wall(125, 40), true});
   rows.push_back({"corner 100k", testing::l_wall(395, 127), true});
   rows.push_back({"corner 1M", testing::l_wall(1250, 400), true});
+  // The same corner as a scan: 0.3 mm of Gaussian noise along the normals (issue 15: within 1.5x of the clean time).
+  rows.push_back({"noisy corner 1M", testing::with_normal_noise(testing::l_wall(1250, 400), 0.3e-3, 1)});
   std::vector<std::pair<double, double>> scaling;
   for (const Row& row : rows)
     if (row.name.rfind(only, 0) == 0) run(row, scaling);

@@ -20,15 +20,6 @@ constexpr int kMaxPairs = 12;
 // (a 0.5 mm jitter on 2.5 mm edges turns it by about 20 deg).
 constexpr double kCornerDeg = 45.0;
 
-double median_edge(const Vertices& v, const Faces& f) {
-  std::vector<double> length;
-  length.reserve(f.rows());
-  for (Eigen::Index i = 0; i < f.rows(); ++i) length.push_back((v.row(f(i, 0)) - v.row(f(i, 1))).norm());
-  if (length.empty()) return 0.0;
-  std::nth_element(length.begin(), length.begin() + length.size() / 2, length.end());
-  return length[length.size() / 2];
-}
-
 /// Area-weighted unit vertex normals of the current positions.
 void vertex_normals(const Vertices& p, const Faces& f, std::vector<Eigen::Vector3d>& normal) {
   std::fill(normal.begin(), normal.end(), Eigen::Vector3d::Zero());
@@ -111,9 +102,18 @@ void boundary_step(Vertices& p, const std::vector<std::array<int, 2>>& along, do
 
 }  // namespace
 
+double median_edge_length(const Vertices& v, const Faces& f) {
+  std::vector<double> length;
+  length.reserve(f.rows());
+  for (Eigen::Index i = 0; i < f.rows(); ++i) length.push_back((v.row(f(i, 0)) - v.row(f(i, 1))).norm());
+  if (length.empty()) return 0.0;
+  std::nth_element(length.begin(), length.begin() + length.size() / 2, length.end());
+  return length[length.size() / 2];
+}
+
 Vertices smoothed_for_measuring(const Vertices& vertices, const Faces& faces, const MeshTopology& topology,
                                 double scale) {
-  const double h = median_edge(vertices, faces);
+  const double h = median_edge_length(vertices, faces);
   const int pairs = h > 0.0 ? std::min(kMaxPairs, static_cast<int>(std::floor(std::pow(scale / h, 2)))) : 0;
   if (pairs == 0) return vertices;
   Vertices p = vertices, sum(vertices.rows(), 3);

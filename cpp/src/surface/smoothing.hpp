@@ -23,6 +23,9 @@
 
 namespace freecover::surface_detail {
 
+/// Median length of the faces' first edges, m (0 for no faces).
+double median_edge_length(const Vertices& vertices, const Faces& faces);
+
 /// The smoothed copy of `vertices` (same rows), or the vertices themselves when the mesh is coarser
 /// than `scale` (m). Boundary vertices are smoothed as curves, not along the surface normal: a part's
 /// edge often lies in a plane that S_f puts C_0 or U in, and a step along a jittering normal would

@@ -72,6 +72,15 @@ constexpr double kOnPlaneRelative = 1e-6;
 // default cell, well above the vertex-to-vertex zig-zag of a scan (1-3 mm edges). At 5 mm a 0.3 mm
 // noise still left a 0.25 % arc-length excess (2 mm over a 0.85 m section) on generated walls.
 constexpr double kSmoothingScale = 0.01;
+// For the arc-length links a vertex this near (in median edge lengths) to the section plane through
+// its neighbour lies in it. On a scan an edge of the part that lies in a section plane (the start edge
+// on C_0, the end edges) zig-zags across that plane by the noise; with the rounding tolerance above,
+// its vertices then seem to have no section behind them and start sections of their own (v = 0 in
+// the middle of the edge: 55-61 % spacing CV on a noisy SoTR). Taking the section through the vertex
+// instead of through the exact crossing changes the arc length by about (0.1 h)^2 / h = 0.01 h; the
+// cap (the scale of a scan's noise, m) keeps a coarse CAD mesh's arc lengths as exact as before.
+constexpr double kLinkToleranceEdges = 0.1;
+constexpr double kLinkToleranceMax = 0.3e-3;
 // A vertex on the axis of a SoR this near (relative to the diagonal) to the start of C_0 starts it.
 constexpr double kAxisStartRelative = 1e-6;
 
@@ -202,11 +211,16 @@ int direction_from_front(const Polyline& c0, const MeshTopology& topology, const
 
 struct FrameMesh {
   FrameMesh(Vertices local, const Faces& f)
-      : vertices(std::move(local)), faces(f), topology(vertices, faces), tolerance(kOnPlaneRelative * diagonal(vertices)) {}
+      : vertices(std::move(local)),
+        faces(f),
+        topology(vertices, faces),
+        tolerance(kOnPlaneRelative * diagonal(vertices)),
+        link_tolerance(std::max(tolerance, std::min(kLinkToleranceMax, kLinkToleranceEdges * median_edge_length(vertices, faces)))) {}
   Vertices vertices;  // in S_f coordinates
   const Faces& faces;
   MeshTopology topology;
-  double tolerance;  // metres: a vertex this near to a plane lies in it
+  double tolerance;       // metres: a vertex this near to a plane lies in it
+  double link_tolerance;  // metres: the same, for the arc-length links (see kLinkToleranceEdges)
 };
 
 /// SoR: the half-plane through the axis and each vertex; its normal is the sweep direction phi-hat.
@@ -244,7 +258,7 @@ SectionPlanes guide_planes(const FrameMesh& m, const GuideCurve& guide, UvMap& m
 ArcLengths v_from_start(const FrameMesh& m, const SectionPlanes& planes, const Polyline& c0,
                         const Eigen::Vector3d& c0_plane_normal) {
   const int direction = direction_from_front(c0, m.topology, c0_plane_normal);
-  SectionArcLength arc(m.vertices, m.faces, m.topology, planes, m.tolerance);
+  SectionArcLength arc(m.vertices, m.faces, m.topology, planes, m.link_tolerance);
   std::vector<int> axis_starts;  // a SoR whose C_0 starts on the axis (a closed bottom, an apex)
   for (Eigen::Index v = 0; v < m.vertices.rows(); ++v)
     if (planes.normal[v].isZero() && (Eigen::Vector3d(m.vertices.row(v)) - c0.points.front()).norm() <= kAxisStartRelative * diagonal(m.vertices))

@@ -123,13 +123,13 @@ TEST_P(NoisyGrid, MatchesTheCleanGrid) {
 }
 
 // Not yet reached (issue 15, measured by this test and printed): sigma 0.5 mm on the SoT and the
-// SoR (CV under 4 %, but cell centres 2.6-5.6 mm off at the far end of the sections: the smoothing
-// scale is capped at 12 Taubin pairs), and the SoTR at every sigma (CV 55-61 % along u: the
-// vertices of the start edge, which lies in the section plane of C_0, zig-zag across it and are
-// taken for section starts). There only the presence of the clean cells is asserted.
+// SoR (CV under 4 %, but cell centres 2.4-5.6 mm off at the far end of the sections: the smoothing
+// is capped at 12 Taubin pairs), and sigma 0.3-0.5 mm on the SoTR (CV 2.7 % / 7 %, centres 2-11 mm
+// off along u: the guide curve U is the noisy bottom edge, and u = s - rho * Theta takes its turning
+// angle Theta from it). There only the presence of the clean cells is asserted.
 INSTANTIATE_TEST_SUITE_P(Surfaces, NoisyGrid,
                          ::testing::Values(Case{"sine", make_sine, 0.3e-3}, Case{"bell", make_bell, 0.3e-3},
-                                           Case{"l_wall", make_l_wall, 0.0}),
+                                           Case{"l_wall", make_l_wall, 0.1e-3}),
                          [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
