@@ -127,6 +127,20 @@ def test_curve_c0_follows_the_surface_frame(gui):
     gui.set_surface_frame((0.0, -0.2, 0.0), (0.0, 0.0, 0.0))  # the example's own placement
 
 
+def test_suggest_moves_the_surface_frame_sliders_to_the_best_fit(gui):
+    fits = gui.suggest_frame()
+    best = fits[0]
+    assert gui.session.get("surface.type") == best.type
+    assert gui.session.get("mesh.units") == "m"  # the curvy example: slider xyz = metres
+    xyz = [gui._widgets[f"surface.frame.xyz.{i}"].value for i in range(3)]
+    rpy = [gui._widgets[f"surface.frame.rpy_deg.{i}"].value for i in range(3)]
+    assert np.allclose(xyz, best.frame[:3, 3], atol=1e-3)
+    assert np.allclose(rpy, best.rpy_deg(), atol=1e-3)
+    assert len(gui.curve_c0()) > 2  # the suggested S_f cuts the part
+    gui.set_value("surface.type", "SoT")  # back to the example's own job for the other tests
+    gui.set_surface_frame((0.0, -0.2, 0.0), (0.0, 0.0, 0.0))
+
+
 def test_a_bad_value_is_a_message_and_the_server_lives_on(gui):
     gui.set_value("task.offset", -0.1)
     with pytest.raises(fc.InvalidInputError):

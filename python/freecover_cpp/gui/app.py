@@ -114,6 +114,8 @@ class GuiServer:
                              _slider_step(2 * margin), self._update_curve)
             for i, angle in enumerate(ANGLES):
                 self._slider(f"S_f {angle} (deg)", f"surface.frame.rpy_deg.{i}", -180.0, 180.0, 0.5, self._update_curve)
+            suggest = gui.add_button("Suggest")  # fits the three types and moves the sliders to the best S_f
+            suggest.on_click(self._guarded(lambda _: self.suggest_frame()))
             self._curve_text = gui.add_markdown("")
         with gui.add_folder("Mesh pose (robot base frame)", expand_by_default=False):
             for i, axis in enumerate(AXES):
@@ -425,6 +427,20 @@ class GuiServer:
             finally:
                 self._syncing = False
             self._update_curve()
+
+    def suggest_frame(self) -> Any:
+        """Fits SoT, SoR and SoTR to the mesh (freecover_cpp.suggest), sets the surface type and moves the
+        S_f sliders to the best fit; returns the fits, best first."""
+        from ..suggest import suggest
+
+        fits = suggest(self.session.mesh())
+        best = fits[0]
+        scale = UNIT_SCALE[self.session.get("mesh.units")]
+        self.set_value("surface.type", best.type)
+        self.set_surface_frame(tuple(best.frame[:3, 3] / scale), tuple(best.rpy_deg()))
+        self._set_status(f"Suggested {best.type} (score {best.score_deg:.2f} deg; " +
+                         ", ".join(f"{f.type} {f.score_deg:.2f}" for f in fits[1:]) + ")")
+        return fits
 
     def set_value(self, key: str, value: Any) -> None:
         """Sets a job value at a dotted job.yaml key ("task.offset") as its widget does."""
