@@ -204,8 +204,9 @@ def _section(vertices: np.ndarray, faces: np.ndarray, normal: np.ndarray, offset
         ends.append((a, b, (h[a] > 0) != (h[b] > 0)))
     points, keys = [], []
     for a, b, mask in ends:
-        t = h[a] / (h[a] - h[b])
-        points.append(vertices[a] + t[:, None] * (vertices[b] - vertices[a]))
+        with np.errstate(divide="ignore", invalid="ignore"):  # edges not crossed: masked by the key
+            t = h[a] / (h[a] - h[b])
+            points.append(vertices[a] + t[:, None] * (vertices[b] - vertices[a]))
         keys.append(np.where(mask, np.minimum(a, b).astype(np.int64) * len(vertices) + np.maximum(a, b), -1))
     keys, points = np.stack(keys, axis=1), np.stack(points, axis=1)
     segments = [(keys[i][keys[i] >= 0], points[i][keys[i] >= 0]) for i in range(len(cut))]
@@ -264,9 +265,9 @@ def _section_segments(s: _Surface, a: np.ndarray, offset: float):
     ends = []
     for c in range(3):  # the crossing points of each face's edges, NaN where an edge is not crossed
         i, j = s.faces[cut, c], s.faces[cut, (c + 1) % 3]
-        with np.errstate(divide="ignore", invalid="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore"):  # edges not crossed: NaN, masked below
             t = h[i] / (h[i] - h[j])
-        p = s.vertices[i] + t[:, None] * (s.vertices[j] - s.vertices[i])
+            p = s.vertices[i] + t[:, None] * (s.vertices[j] - s.vertices[i])
         ends.append(np.where((hf[cut, c] != hf[cut, (c + 1) % 3])[:, None], p, np.nan))
     ends = np.stack(ends, axis=1)  # (K, 3 edges, 3)
     order = np.argsort(np.isnan(ends[:, :, 0]), axis=1, kind="stable")[:, :2]

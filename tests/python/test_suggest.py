@@ -49,3 +49,16 @@ def test_cli_prints_every_type_and_writes_a_job_that_check_accepts(tmp_path, cap
     assert cli.main(["check", str(job)]) == 0
     assert "surface: SoR" in capsys.readouterr().out
     assert cli.main(["suggest", str(mesh_path), "--write-job", str(job)]) == 2  # never overwritten
+
+
+@pytest.mark.parametrize("name", ["curvy", "cone", "vase", "corner"])
+def test_bundled_examples_get_their_type_and_axis(name):
+    from freecover_cpp.examples import example_job
+    from freecover_cpp.job import load_job
+
+    job = load_job(example_job(name))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    best = suggest(mesh)[0]
+    assert best.type == job.surface.type
+    true_axis = job.surface.frame.matrix()[:3, 2]
+    assert math.degrees(math.acos(min(1.0, abs(best.axis @ true_axis)))) < 2.0
