@@ -112,6 +112,9 @@ void bind_config(py::module_& m) {
       .def_readwrite("feasibility", &PlannerConfig::feasibility)
       .def_readwrite("path", &PlannerConfig::path)
       .def_readwrite("timing", &PlannerConfig::timing)
+      .def_readwrite("allow_uncovered", &PlannerConfig::allow_uncovered,
+                     "plan on when cells lie beyond omega/2 (+ half a cell diagonal) of every pass")
+      .def_readwrite("overshoot", &PlannerConfig::overshoot, "m, each pass's run-out past both ends (0 = none)")
       .def("validate", &PlannerConfig::validate, "every problem with the config, each naming its field")
       .def("to_text", &config_to_text, "the planner-config text file (what a C++ cell controller loads)")
       .def_static("from_text", &config_from_text, py::arg("text"), py::arg("source") = "planner config")
@@ -213,6 +216,13 @@ void bind_result(py::module_& m) {
       .def_property_readonly("pattern_pieces", [](const R& p) { return p.r.pattern.pieces; })
       .def_property_readonly("pattern_detours", [](const R& p) { return p.r.pattern.detours; })
       .def_property_readonly("pattern_uncovered", [](const R& p) { return p.r.pattern.uncovered; })
+      .def_property_readonly("pattern_uncovered_cells", [](const R& p) { return p.r.pattern.uncovered_cells; },
+                             "grid cell indices farther than pattern_coverage_radius from every on-pass segment")
+      .def_property_readonly("pattern_coverage_radius", [](const R& p) { return p.r.pattern.coverage_radius; },
+                             "m, omega/2 + half a cell diagonal")
+      .def_property_readonly("wp_off_part", [](const R& p) {
+        return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.off_part ? 1 : 0; });
+      }, "per waypoint: 1 on a pass's overshoot past the part's edge (cell -1, spray on)")
       .def_property_readonly("wp_cell", [](const R& p) { return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.cell; }); })
       .def_property_readonly("wp_pass", [](const R& p) { return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.pass; }); })
       .def_property_readonly("wp_uv", [](const R& p) { return stack2(p.r.waypoints(), [](const Waypoint& w) { return w.uv; }); })

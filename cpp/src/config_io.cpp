@@ -147,6 +147,8 @@ const std::map<std::string, Setter>& setters() {
       {"path.roll", [](PlannerConfig& c, const Line& l) { c.path.roll = l.parsed(tool_roll_from_string); }},
       {"path.max_joint_step", [](PlannerConfig& c, const Line& l) { c.path.max_joint_step = l.scalar(); }},
       {"timing.sample_period", [](PlannerConfig& c, const Line& l) { c.timing.sample_period = l.scalar(); }},
+      {"task.allow_uncovered", [](PlannerConfig& c, const Line& l) { c.allow_uncovered = l.scalar() != 0.0; }},
+      {"spray.overshoot", [](PlannerConfig& c, const Line& l) { c.overshoot = l.scalar(); }},
   };
   return table;
 }
@@ -233,7 +235,9 @@ std::string config_to_text(const PlannerConfig& c) {
       << "path.smoothing_window " << c.path.smoothing_window << "\n"
       << "path.roll " << to_string(c.path.roll) << "\n"
       << "path.max_joint_step " << number(c.path.max_joint_step) << "\n"
-      << "timing.sample_period " << number(c.timing.sample_period) << "\n";
+      << "timing.sample_period " << number(c.timing.sample_period) << "\n"
+      << "task.allow_uncovered " << (c.allow_uncovered ? 1 : 0) << "\n"
+      << "spray.overshoot " << number(c.overshoot) << "\n";
   return out.str();
 }
 

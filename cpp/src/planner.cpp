@@ -2,6 +2,7 @@
 
 #include "freecover/geometry/mesh_index.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -118,6 +119,23 @@ PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options
   return first;
 }
 
+/// "N cells lie farther than R m from every spray pass<context>: (j, k) at (x, y, z) m, ..." (the first few).
+std::string uncovered_reason(const PatternResult& pattern, const UvGrid& grid, const std::string& context = "") {
+  constexpr std::size_t kListed = 5;
+  std::ostringstream out;
+  out.precision(3);
+  out << pattern.uncovered_cells.size() << " cells lie farther than " << pattern.coverage_radius
+      << " m (omega/2 + half a cell diagonal) from every spray pass" << context << ":";
+  for (std::size_t i = 0; i < std::min(kListed, pattern.uncovered_cells.size()); ++i) {
+    const UvCell& cell = grid.cell(pattern.uncovered_cells[i]);
+    out << (i ? "; " : " ") << "(j, k) = (" << cell.j << ", " << cell.k << ") at (" << cell.point.x() << ", "
+        << cell.point.y() << ", " << cell.point.z() << ") m";
+  }
+  if (pattern.uncovered_cells.size() > kListed) out << "; ...";
+  out << " (set task.allow_uncovered: true to plan anyway)";
+  return out.str();
+}
+
 }  // namespace
 
 ToolSide tool_side_from_string(const std::string& name) {
@@ -185,6 +203,7 @@ std::vector<std::string> PlannerConfig::validate() const {
   if (path.max_smoothing_rounds < 0)
     problems.push_back(field_problem("path.max_smoothing_rounds", ">= 0", path.max_smoothing_rounds));
   require_positive(problems, "timing.sample_period", timing.sample_period);
+  if (!(std::isfinite(overshoot) && overshoot >= 0)) problems.push_back(field_problem("spray.overshoot", ">= 0 m", overshoot));
   return problems;
 }
 
@@ -238,11 +257,17 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   // Stage C.
   clock.start();
   report("pattern", 0.0);
-  result.pattern = PatternPlanner(grid, result.feasibility.edges, c.pattern).plan();
+  PatternOptions pattern_options = c.pattern;
+  pattern_options.run_out = c.overshoot;
+  result.pattern = PatternPlanner(grid, result.feasibility.edges, pattern_options).plan();
   clock.stop("pattern");
   report("pattern", 1.0);
   if (!result.pattern.ok) {
     fail(result, "pattern", result.pattern.reason);
+    return result;
+  }
+  if (!result.pattern.uncovered_cells.empty() && !c.allow_uncovered) {
+    fail(result, "pattern", uncovered_reason(result.pattern, grid));
     return result;
   }
   if (cancelled(cancel, result)) return result;
@@ -260,6 +285,19 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   if (!result.path.feasible) {
     fail(result, "path", result.path.reason);
     return result;
+  }
+  if (c.overshoot > 0) {  // passes run past the part's edge, so the gun is at speed before it reaches the part
+    const OvershootResult overshoot =
+        add_overshoot(c.robot, c.tool, result.pattern.waypoints, result.path, c.overshoot, c.path.max_joint_step);
+    result.pattern.note += overshoot.note;
+    if (overshoot.shortened > 0) {  // Stage C counted on the whole run-out: check again with what was reached
+      result.pattern.uncovered_cells = uncovered_cells(grid, result.pattern.waypoints, result.pattern.coverage_radius);
+      result.pattern.uncovered = static_cast<int>(result.pattern.uncovered_cells.size());
+      if (result.pattern.uncovered > 0 && !c.allow_uncovered) {
+        fail(result, "pattern", uncovered_reason(result.pattern, grid, " once the overshoot was shortened"));
+        return result;
+      }
+    }
   }
   if (cancelled(cancel, result)) return result;
 

@@ -106,6 +106,18 @@ class TaskSpec:
     cell: Tuple[float, float] = (0.01, 0.01)  # du, dv in m
     pattern: PatternSpec = PatternSpec()
     speed: float = 0.10  # m/s
+    allow_uncovered: bool = False  # plan on when cells lie beyond omega/2 (+ half a cell diagonal) of every pass
+
+
+@dataclass(frozen=True)
+class SpraySpec:
+    """The spray gun, as far as the pattern needs it (the pass run-out)."""
+
+    width: float = 0.06  # m, footprint diameter on the surface at the standoff
+    overshoot: Optional[float] = None  # m, pass run-out past the part's edge; None = auto (width / 2)
+
+    def resolved_overshoot(self) -> float:
+        return self.width / 2 if self.overshoot is None else self.overshoot
 
 
 @dataclass(frozen=True)
@@ -143,6 +155,7 @@ class Job:
     path_options: PathSpec
     timing: TimingSpec
     output: Path  # absolute
+    spray: SpraySpec = SpraySpec()
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)  # key path -> line
 
     def error(self, key: str, message: str) -> JobError:
@@ -195,6 +208,8 @@ class Job:
         cfg.path.epsilon = self.path_options.epsilon
         cfg.path.max_smoothing_rounds = self.path_options.max_smoothing_rounds
         cfg.timing.sample_period = self.timing.sample_period
+        cfg.allow_uncovered = self.task.allow_uncovered
+        cfg.overshoot = self.spray.resolved_overshoot()
         return cfg
 
     def _check_frame_near(self, vertices: np.ndarray) -> None:
@@ -243,7 +258,10 @@ class Job:
                     "direction_step_deg": p.direction_step_deg,
                 },
                 "speed": t.speed,
+                "allow_uncovered": t.allow_uncovered,
             },
+            "spray": {"width": self.spray.width,
+                      "overshoot": "auto" if self.spray.overshoot is None else self.spray.overshoot},
             "feasibility": dataclasses.asdict(self.feasibility),
             "path": dataclasses.asdict(self.path_options),
             "timing": dataclasses.asdict(self.timing),
@@ -379,6 +397,14 @@ class _Node:
             raise self.fail(f"must be <= {maximum}, got {value}")
         return value
 
+    def boolean(self, default: bool) -> bool:
+        if self.is_null:
+            return default
+        value = self.value()
+        if not isinstance(value, bool):
+            raise self.fail(f"expected true or false, got {self.describe()}")
+        return value
+
     def string(self, default: Optional[str]) -> Optional[str]:
         if self.is_null:
             return default
@@ -455,7 +481,8 @@ def load_job(path: os.PathLike) -> Job:
         raise JobError(f"{source}:{root.line}: the job file is not a mapping of sections (mesh, surface, ...), "
                        f"it is {root.describe()}")
     sections = root.mapping(
-        ("mesh", "surface", "robot", "task", "feasibility", "path", "timing", "output"), required=("mesh", "surface")
+        ("mesh", "surface", "robot", "task", "feasibility", "path", "timing", "spray", "output"),
+        required=("mesh", "surface"),
     )
     base = job_path.parent
     output = sections["output"].string(None)
@@ -469,6 +496,7 @@ def load_job(path: os.PathLike) -> Job:
         feasibility=_parse_feasibility(sections["feasibility"]),
         path_options=_parse_path(sections["path"]),
         timing=_parse_timing(sections["timing"]),
+        spray=_parse_spray(sections["spray"]),
         output=(base / output).resolve() if output is not None else (base / "out" / job_path.stem).resolve(),
         lines=lines,
     )
@@ -527,7 +555,7 @@ def _parse_robot(node: _Node, base: Path) -> RobotSpec:
 
 
 def _parse_task(node: _Node) -> TaskSpec:
-    keys = node.mapping(("offset", "max_angle_deg", "offset_tolerance", "cell", "pattern", "speed"))
+    keys = node.mapping(("offset", "max_angle_deg", "offset_tolerance", "cell", "pattern", "speed", "allow_uncovered"))
     cell_node = keys["cell"]
     if cell_node.is_null or isinstance(cell_node.node, yaml.SequenceNode):
         cell = cell_node.numbers(TaskSpec.cell, 2, "m")
@@ -545,6 +573,7 @@ def _parse_task(node: _Node) -> TaskSpec:
         cell=cell,
         pattern=_parse_pattern(keys["pattern"]),
         speed=keys["speed"].positive(TaskSpec.speed, "m/s"),
+        allow_uncovered=keys["allow_uncovered"].boolean(TaskSpec.allow_uncovered),
     )
 
 
@@ -593,3 +622,16 @@ def _parse_path(node: _Node) -> PathSpec:
 def _parse_timing(node: _Node) -> TimingSpec:
     keys = node.mapping(("sample_period",))
     return TimingSpec(sample_period=keys["sample_period"].positive(TimingSpec.sample_period, "s"))
+
+
+def _parse_spray(node: _Node) -> SpraySpec:
+    keys = node.mapping(("width", "overshoot"))
+    overshoot = keys["overshoot"]
+    value = None
+    if not overshoot.is_null and overshoot.value() != "auto":
+        if isinstance(overshoot.value(), str):
+            raise overshoot.fail(f"expected 'auto' or a number (m), got {overshoot.describe()}")
+        value = overshoot.number(0.0, "m")
+        if value < 0:
+            raise overshoot.fail(f"must be >= 0 m (0 = no run-out), got {_fmt(value)}")
+    return SpraySpec(width=keys["width"].positive(SpraySpec.width, "m"), overshoot=value)

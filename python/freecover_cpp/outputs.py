@@ -147,7 +147,7 @@ def tcp_quaternions(poses: np.ndarray) -> np.ndarray:
 
 
 def write_waypoints_csv(path: Path, result) -> None:
-    """i,pass,u,v,hx,hy,hz,bx,by,bz,px,py,pz,qw,qx,qy,qz,psi_deg,q1..qN (world frame)."""
+    """i,pass,u,v,hx,hy,hz,bx,by,bz,px,py,pz,qw,qx,qy,qz,psi_deg,off_part,q1..qN (world frame)."""
     poses = np.asarray(result.poses)
     joints = np.asarray(result.joints)
     _write_csv(path, [
@@ -159,6 +159,7 @@ def write_waypoints_csv(path: Path, result) -> None:
         (("px", "py", "pz"), poses[:, :3, 3] if len(poses) else np.zeros((0, 3)), FLOAT_FORMAT),
         (("qw", "qx", "qy", "qz"), tcp_quaternions(poses), FLOAT_FORMAT),
         (("psi_deg",), np.degrees(np.asarray(result.psi, dtype=float)), FLOAT_FORMAT),
+        (("off_part",), result.wp_off_part, "%d"),  # 1: a pass's overshoot past the part's edge (spray on)
         (_joint_names("q", joints.shape[1]), joints, FLOAT_FORMAT),
     ])
 
@@ -227,6 +228,9 @@ def build_report(job, mesh, robot, result) -> Dict[str, Any]:
             "pieces": result.pattern_pieces,
             "detours": result.pattern_detours,
             "uncovered_cells": result.pattern_uncovered,
+            "uncovered_jk": [[int(j), int(k)] for j, k in np.asarray(result.cell_jk).reshape(-1, 2)[
+                np.asarray(result.pattern_uncovered_cells, dtype=int)]],
+            "coverage_radius_m": result.pattern_coverage_radius,
         }
     if stage_ran(result, "path"):
         report["path"] = {

@@ -51,6 +51,7 @@ def plot_uv_grid(job, result) -> Figure:
         ax.plot(wp[:, 0], wp[:, 1], color="red", linewidth=1.2, label=f"pattern ({len(wp)} waypoints)")
         ax.plot(*wp[0], marker="o", color="green", markersize=8, linestyle="none", label="pattern start")
         ax.plot(*wp[-1], marker="s", color="darkred", markersize=7, linestyle="none", label="pattern end")
+    _mark_uncovered(ax, uv, result)
     start = int(result.feasibility_stats.get("start_cell", -1)) if result.feasibility_stats else -1
     if 0 <= start < len(uv):
         ax.plot(*uv[start], marker="*", color="black", markersize=12, linestyle="none", label="search start cell")
@@ -70,6 +71,14 @@ def plot_uv_grid(job, result) -> Figure:
         fontsize=10,
     )
     return fig
+
+
+def _mark_uncovered(ax, uv: np.ndarray, result) -> None:
+    """Cells farther than omega/2 (+ half a cell diagonal) from every spray pass, crossed in magenta."""
+    missed = np.asarray(result.pattern_uncovered_cells, dtype=int)
+    if len(missed):
+        ax.plot(uv[missed, 0], uv[missed, 1], marker="x", color="magenta", markersize=5, linestyle="none",
+                label=f"uncovered: {len(missed)} cells > {result.pattern_coverage_radius * 1000:.1f} mm from a pass")
 
 
 def _cell_colours(component: np.ndarray) -> np.ndarray:

@@ -73,6 +73,7 @@ def fake_result(stop_after: str = "") -> SimpleNamespace:
                            "pairs_budget_reached": 0, "start_cell": 7},
         pattern_ok=False, pattern_reason="", pattern_direction=0.0, pattern_passes=0, pattern_breaks=0,
         pattern_note="", pattern_pieces=1, pattern_detours=0, pattern_uncovered=0,
+        pattern_uncovered_cells=np.zeros(0, dtype=int), pattern_coverage_radius=0.027, wp_off_part=np.zeros(0, dtype=int),
         wp_cell=np.zeros(0, dtype=int), wp_pass=np.zeros(0, dtype=int), wp_uv=np.zeros((0, 2)),
         wp_points=np.zeros((0, 3)), wp_normals=np.zeros((0, 3)), poses=np.zeros((0, 4, 4)),
         joints=np.zeros((0, 7)), psi=np.zeros(0), singularities=[], singularities_found=0,
@@ -93,7 +94,7 @@ def fake_result(stop_after: str = "") -> SimpleNamespace:
     poses[:, :3, 3] = points[cells] - 0.1 * tcp_rotation[:, 2]
     result.__dict__.update(
         pattern_ok=True, pattern_direction=np.pi / 2, pattern_passes=5,
-        wp_cell=cells, wp_pass=passes, wp_uv=uv[cells], wp_points=points[cells], wp_normals=normals[cells],
+        wp_cell=cells, wp_pass=passes, wp_off_part=np.zeros(len(cells), dtype=int), wp_uv=uv[cells], wp_points=points[cells], wp_normals=normals[cells],
         poses=poses, joints=np.linspace(-1, 1, len(cells) * 7).reshape(-1, 7), psi=np.full(len(cells), 0.01),
         singularities=[{"waypoint": 12, "kind": "joint_jump", "fixed": True}], singularities_found=1,
         singularities_fixed=1, traj_time=np.arange(200) * 0.01, traj_q=np.linspace(0, 1, 1400).reshape(200, 7),

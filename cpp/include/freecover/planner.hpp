@@ -6,6 +6,7 @@
 #include <freecover/feasibility/feasibility_checker.hpp>
 #include <freecover/geometry/mesh.hpp>
 #include <freecover/path/metrics.hpp>
+#include <freecover/path/overshoot.hpp>
 #include <freecover/path/path_planner.hpp>
 #include <freecover/path/trajectory_timer.hpp>
 #include <freecover/pattern/pattern_planner.hpp>
@@ -46,6 +47,8 @@ struct PlannerConfig {
   FeasibilityOptions feasibility;
   PathOptions path;     ///< offset, max_angle and tool are taken from task/tool above
   TimingOptions timing; ///< speed and tool are taken from above
+  bool allow_uncovered = false;  ///< plan on when cells lie beyond omega/2 (+ tolerance) of every pass (else fail)
+  double overshoot = 0.03;       ///< m, each pass's run-out past both of its ends after Stage D (>= 0; 0 = none)
 
   /// Every problem with the config, each naming its field ("task.offset must be > 0, got -0.1"); empty if valid.
   std::vector<std::string> validate() const;

@@ -2,4 +2,5 @@ target_sources(freecover PRIVATE
   path_planner.cpp
   trajectory_timer.cpp
   rest_spline.cpp
-  metrics.cpp)
+  metrics.cpp
+  overshoot.cpp)

@@ -71,7 +71,8 @@ double interior_distance(const Eigen::Vector3d& p, const std::vector<Eigen::Vect
 void pass_spacing(const std::vector<Waypoint>& waypoints, PlanMetrics& metrics) {
   std::vector<std::vector<Eigen::Vector3d>> passes;  // consecutive runs of one pass id
   for (size_t i = 0; i < waypoints.size(); ++i) {
-    if (i == 0 || waypoints[i].pass != waypoints[i - 1].pass) passes.emplace_back();
+    if (waypoints[i].off_part) continue;  // an overshoot past the part's edge says nothing about the spacing
+    if (passes.empty() || waypoints[i].pass != waypoints[i - 1].pass) passes.emplace_back();
     passes.back().push_back(waypoints[i].point);
   }
   std::vector<double> spacing;

@@ -2,6 +2,7 @@
 
 #include <freecover/error.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -136,7 +137,7 @@ PathBuilder::PathBuilder(const CellDomain& domain, double reach)
       reach_(reach),
       sample_step_(std::min(domain.du(), domain.dv()) / 3.0),
       visit_stamp_(domain.size(), 0),
-      parent_(domain.size(), -1) {}
+      distance_(domain.size(), 0) {}
 
 void PathBuilder::follow(const std::vector<Eigen::Vector2d>& polyline, int pass, bool connect) {
   if (polyline.empty()) return;
@@ -146,22 +147,6 @@ void PathBuilder::follow(const std::vector<Eigen::Vector2d>& polyline, int pass,
     append_samples(move, pass, true);
   }
   append_samples(resample(polyline, sample_step_), pass, false);
-}
-
-void PathBuilder::connect_to(int cell, int pass) {
-  if (empty()) {
-    push(cell, pass, true);
-    return;
-  }
-  for (int next : shortest_path(last_cell(), cell, nullptr)) push(next, pass, true);
-}
-
-int PathBuilder::entry_cell(const std::vector<Eigen::Vector2d>& polyline) const {
-  for (const Eigen::Vector2d& p : resample(polyline, sample_step_)) {
-    const int cell = resolve(p);
-    if (cell >= 0) return cell;
-  }
-  return -1;
 }
 
 int PathBuilder::resolve(const Eigen::Vector2d& uv) const {
@@ -207,29 +192,89 @@ void PathBuilder::step_to(int cell, int pass, bool connecting) {
 }
 
 std::vector<int> PathBuilder::shortest_path(int a, int b, const std::vector<Eigen::Vector2d>* near) {
+  if (a == b) return {};
   // A diagonal step or a projected sample needs a detour of about a cell; allow a little more than the
   // reach so that the route can follow the domain's boundary around a corner.
   const double near_radius = 2.0 * reach_ + domain_.cell_extent();
+  // Breadth-first from b until a is reached: every cell one step nearer b than a cell on the way is labelled.
   ++stamp_;
-  queue_.assign(1, a);
-  visit_stamp_[a] = stamp_;
-  parent_[a] = -1;
-  for (std::size_t head = 0; head < queue_.size(); ++head) {
+  queue_.assign(1, b);
+  visit_stamp_[b] = stamp_;
+  distance_[b] = 0;
+  bool found = false;
+  for (std::size_t head = 0; head < queue_.size() && !found; ++head) {
     const int x = queue_[head];
     for (int y : domain_.links(x)) {
       if (y < 0 || visit_stamp_[y] == stamp_) continue;
-      if (near && distance_to_polyline(domain_.uv(y), *near) > near_radius) continue;
+      if (y != a && near && distance_to_polyline(domain_.uv(y), *near) > near_radius) continue;
       visit_stamp_[y] = stamp_;
-      parent_[y] = x;
-      if (y == b) {
-        std::vector<int> route;
-        for (int c = b; c != a; c = parent_[c]) route.push_back(c);
-        return {route.rbegin(), route.rend()};
-      }
+      distance_[y] = distance_[x] + 1;
+      if (y == a) found = true;
       queue_.push_back(y);
     }
   }
-  return {};
+  if (!found) return {};
+  // Walk down the distances from a, keeping the last direction where it stays shortest; the first step
+  // goes along the larger component of b - a.
+  const Eigen::Vector2d delta = domain_.uv(b) - domain_.uv(a);
+  int slot = std::abs(delta.x()) >= std::abs(delta.y()) ? (delta.x() >= 0 ? 0 : 1) : (delta.y() >= 0 ? 2 : 3);
+  std::vector<int> route;
+  for (int c = a; c != b;) {
+    const std::array<int, 4>& next = domain_.links(c);
+    auto downhill = [&](int s) {
+      return next[s] >= 0 && visit_stamp_[next[s]] == stamp_ && distance_[next[s]] == distance_[c] - 1;
+    };
+    if (!downhill(slot))
+      for (int s = 0; s < 4; ++s)
+        if (downhill(s)) {
+          slot = s;
+          break;
+        }
+    c = next[slot];
+    route.push_back(c);
+  }
+  return route;
+}
+
+bool PathBuilder::follow_line(const Eigen::Vector2d& from, const Eigen::Vector2d& to, int pass) {
+  // The line's own cells in order, -1 where it is off the domain.
+  std::vector<int> crossed;
+  for (const Eigen::Vector2d& p : resample({from, to}, sample_step_)) {
+    const int cell = domain_.cell_at(p);
+    if (crossed.empty() || cell != crossed.back()) crossed.push_back(cell);
+  }
+  while (!crossed.empty() && crossed.back() < 0) crossed.pop_back();
+  const auto first = std::find_if(crossed.begin(), crossed.end(), [](int c) { return c >= 0; });
+  if (first == crossed.end()) return false;
+  if (!empty()) {
+    const std::vector<int> route = shortest_path(last_cell(), *first, nullptr);
+    for (std::size_t r = 0; r + 1 < route.size(); ++r) push(route[r], pass, true);
+  }
+  if (empty() || last_cell() != *first) push(*first, pass, false);
+  bool gap = false;
+  for (auto it = first + 1; it != crossed.end(); ++it) {
+    if (*it < 0) {
+      gap = true;
+      continue;
+    }
+    if (!gap && domain_.linked(last_cell(), *it)) {
+      push(*it, pass, false);
+      continue;
+    }
+    const Eigen::Vector2i jump = domain_.grid_position(*it) - domain_.grid_position(last_cell());
+    std::vector<int> route = shortest_path(last_cell(), *it, nullptr);
+    // An oblique line crossing a cell corner: the one cell between stays on the pass.
+    const bool corner = !gap && jump.cwiseAbs() == Eigen::Vector2i(1, 1) && route.size() == 2;
+    if (route.empty()) {  // not connected in G: cannot happen within the largest component
+      ++breaks_;
+      continue;
+    }
+    if (!corner) detours_ += static_cast<int>(route.size()) - 1;
+    for (std::size_t r = 0; r + 1 < route.size(); ++r) push(route[r], pass, !corner);
+    push(*it, pass, false);
+    gap = false;
+  }
+  return true;
 }
 
 void PathBuilder::push(int cell, int pass, bool connecting) { steps_.push_back({cell, pass, connecting}); }
@@ -257,25 +302,52 @@ double distance_to_polyline(const Eigen::Vector2d& p, const std::vector<Eigen::V
   return best;
 }
 
-int count_uncovered(const CellDomain& domain, const std::vector<Step>& steps, double radius) {
+std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<Step>& steps, double run_out) {
+  constexpr std::size_t kTangentCells = 2;  // cells back from a run's end over which its direction is taken
+  std::vector<Segment> out;
+  auto extend = [&](int end, int inner) {
+    const Eigen::Vector2d d = domain.uv(end) - domain.uv(inner);
+    if (run_out > 0 && d.norm() > 0) out.emplace_back(domain.uv(end), domain.uv(end) + run_out * d.normalized());
+  };
+  for (std::size_t s = 0; s < steps.size();) {
+    if (steps[s].connecting) {
+      ++s;
+      continue;
+    }
+    std::size_t e = s;
+    while (e + 1 < steps.size() && !steps[e + 1].connecting && steps[e + 1].pass == steps[s].pass) ++e;
+    if (e == s) out.emplace_back(domain.uv(steps[s].cell), domain.uv(steps[s].cell));
+    for (std::size_t i = s; i < e; ++i) out.emplace_back(domain.uv(steps[i].cell), domain.uv(steps[i + 1].cell));
+    if (e > s) {
+      extend(steps[s].cell, steps[s + std::min(e - s, kTangentCells)].cell);
+      extend(steps[e].cell, steps[e - std::min(e - s, kTangentCells)].cell);
+    }
+    s = e + 1;
+  }
+  return out;
+}
+
+std::vector<int> uncovered_cells(const CellDomain& domain, const std::vector<Segment>& segments, double radius) {
   std::vector<char> covered(domain.size(), 0);
-  std::vector<char> seen(domain.size(), 0);
   const double r2 = radius * radius * (1.0 + 1e-9);
-  const int reach_j = static_cast<int>(std::ceil(radius / domain.du()));
-  const int reach_k = static_cast<int>(std::ceil(radius / domain.dv()));
-  for (const Step& s : steps) {
-    if (seen[s.cell]) continue;
-    seen[s.cell] = 1;
-    const Eigen::Vector2i& p = domain.grid_position(s.cell);
-    for (int k = p.y() - reach_k; k <= p.y() + reach_k; ++k)
-      for (int j = p.x() - reach_j; j <= p.x() + reach_j; ++j) {
+  const Eigen::Vector2d reach(radius, radius);
+  for (const auto& [a, b] : segments) {
+    const std::vector<Eigen::Vector2d> segment{a, b};
+    const Eigen::Vector2i lo = domain.position_of(a.cwiseMin(b) - reach);
+    const Eigen::Vector2i hi = domain.position_of(a.cwiseMax(b) + reach);
+    for (int k = lo.y(); k <= hi.y(); ++k)
+      for (int j = lo.x(); j <= hi.x(); ++j) {
         const int cell = domain.at(j, k);
-        if (cell >= 0 && (domain.uv(cell) - domain.uv(s.cell)).squaredNorm() <= r2) covered[cell] = 1;
+        if (cell >= 0 && !covered[cell]) {
+          const double d = distance_to_polyline(domain.uv(cell), segment);
+          covered[cell] = d * d <= r2;
+        }
       }
   }
-  int uncovered = 0;
-  for (int i = 0; i < domain.size(); ++i) uncovered += domain.active(i) && !covered[i];
-  return uncovered;
+  std::vector<int> out;
+  for (int i = 0; i < domain.size(); ++i)
+    if (domain.active(i) && !covered[i]) out.push_back(i);
+  return out;
 }
 
 }  // namespace freecover::pattern_detail

@@ -30,6 +30,8 @@ class CellDomain {
   int num_active() const { return num_active_; }
   /// Active cell at grid position (j, k), or -1.
   int at(int j, int k) const;
+  /// Grid position (j, k) containing uv, possibly off the table.
+  Eigen::Vector2i position_of(const Eigen::Vector2d& uv) const { return position(uv); }
   /// Active cell containing uv, or -1. Ties on a cell border go to the upper cell.
   int cell_at(const Eigen::Vector2d& uv) const;
   /// Active cell whose centre is nearest to uv among those within `radius`, or -1.
@@ -75,10 +77,13 @@ class PathBuilder {
   /// continues (the next turn of a spiral). A gap between consecutive cells is bridged through G near the
   /// polyline, or else anywhere in G (a detour).
   void follow(const std::vector<Eigen::Vector2d>& polyline, int pass, bool connect);
-  /// Joins the path's end to `cell` by the shortest path in G anywhere, marked connecting, as part of `pass`.
-  void connect_to(int cell, int pass);
-  /// The first cell the polyline would start on, or -1 when it never comes within reach of the domain.
-  int entry_cell(const std::vector<Eigen::Vector2d>& polyline) const;
+  /// A raster pass along the straight scan line `from` -> `to` (uv, m): the cells the line itself crosses,
+  /// trimmed at both ends to where it enters and leaves the domain, never projected sideways onto a
+  /// neighbouring row (no stair steps along a ragged boundary). A non-empty path is first joined to the
+  /// pass's first cell by a connecting move along the shortest path in G. Where the line leaves the domain inside the pass, or crosses two
+  /// cells G does not link, the gap is bridged through G by a connecting move (counted as a detour).
+  /// Returns false, adding nothing, when the line crosses no cell.
+  bool follow_line(const Eigen::Vector2d& from, const Eigen::Vector2d& to, int pass);
 
   const std::vector<Step>& steps() const { return steps_; }
   bool empty() const { return steps_.empty(); }
@@ -91,7 +96,8 @@ class PathBuilder {
   void append_samples(const std::vector<Eigen::Vector2d>& samples, int pass, bool connecting);
   void step_to(int cell, int pass, bool connecting);
   // Shortest path in G from a to b (exclusive of a, inclusive of b); `near` limits it to cells close to
-  // that polyline. Empty when there is none.
+  // that polyline. Among the shortest, it keeps its direction as long as it can (fewest turns, greedily).
+  // Empty when there is none (or a == b).
   std::vector<int> shortest_path(int a, int b, const std::vector<Eigen::Vector2d>* near);
   void push(int cell, int pass, bool connecting);
 
@@ -104,7 +110,7 @@ class PathBuilder {
   std::vector<Eigen::Vector2d> stretch_;  // samples since the last cell was pushed
   bool clipped_ = false;                  // a sample of stretch_ lay farther than reach + one cell off the domain
   std::vector<int> visit_stamp_;  // BFS bookkeeping, sized once
-  std::vector<int> parent_;
+  std::vector<int> distance_;  // BFS steps to the target
   std::vector<int> queue_;
   int stamp_ = 0;
 };
@@ -115,7 +121,15 @@ std::vector<Eigen::Vector2d> resample(const std::vector<Eigen::Vector2d>& polyli
 /// Distance from p to the polyline (a single point counts as a polyline).
 double distance_to_polyline(const Eigen::Vector2d& p, const std::vector<Eigen::Vector2d>& polyline);
 
-/// Active cells farther than `radius` from every cell of `steps`.
-int count_uncovered(const CellDomain& domain, const std::vector<Step>& steps, double radius);
+/// A straight stretch sprayed on, uv, m (a point when both ends agree).
+using Segment = std::pair<Eigen::Vector2d, Eigen::Vector2d>;
+
+/// The on-pass segments of `steps`: two consecutive steps of one pass, neither connecting (a lone
+/// on-pass step is a point). With `run_out` > 0, each run of two or more such steps also gets its
+/// lead-in and run-out: `run_out` m on along its end direction (over up to its last three cells) at both ends.
+std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<Step>& steps, double run_out);
+
+/// Active cells farther than `radius` from every segment, ascending.
+std::vector<int> uncovered_cells(const CellDomain& domain, const std::vector<Segment>& segments, double radius);
 
 }  // namespace freecover::pattern_detail

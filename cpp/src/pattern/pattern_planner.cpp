@@ -148,6 +148,8 @@ Waypoint to_waypoint(const UvGrid& grid, const Step& step) {
 
 }  // namespace
 
+double coverage_tolerance(double du, double dv) { return 0.5 * std::hypot(du, dv); }
+
 PatternKind pattern_kind_from_string(const std::string& name) {
   if (name == "raster") return PatternKind::Raster;
   if (name == "spiral") return PatternKind::Spiral;
@@ -171,6 +173,18 @@ DirectionCheck check_direction(const UvGrid& grid, double spacing, double direct
   return pattern_detail::scan_direction(domain, spacing, wrap_direction(direction)).check;
 }
 
+std::vector<int> uncovered_cells(const UvGrid& grid, const std::vector<Waypoint>& waypoints, double radius) {
+  const CellDomain domain = make_domain(grid, all_neighbour_edges(grid));
+  std::vector<pattern_detail::Segment> segments;
+  for (std::size_t i = 0; i < waypoints.size(); ++i) {
+    const Waypoint& w = waypoints[i];
+    if (w.connecting) continue;
+    const bool joined = i + 1 < waypoints.size() && !waypoints[i + 1].connecting && waypoints[i + 1].pass == w.pass;
+    segments.emplace_back(w.uv, joined ? waypoints[i + 1].uv : w.uv);
+  }
+  return pattern_detail::uncovered_cells(domain, segments, radius);
+}
+
 std::vector<std::pair<int, int>> all_neighbour_edges(const UvGrid& grid) {
   std::vector<std::pair<int, int>> edges;
   for (int i = 0; i < grid.size(); ++i)
@@ -183,6 +197,8 @@ PatternPlanner::PatternPlanner(const UvGrid& grid, std::vector<std::pair<int, in
                                const PatternOptions& options)
     : grid_(grid), edges_(std::move(edges)), options_(options) {
   check_spacing(grid_, options_.spacing);
+  if (!std::isfinite(options_.run_out) || options_.run_out < 0)
+    throw InvalidInputError("pattern run_out must be >= 0 m, got " + std::to_string(options_.run_out));
   if (!std::isfinite(options_.direction_step) || options_.direction_step <= 0 || options_.direction_step > kPi)
     throw InvalidInputError("pattern direction_step must be in (0, pi] rad, got " +
                             std::to_string(options_.direction_step));
@@ -201,7 +217,10 @@ PatternResult PatternPlanner::plan() const {
 
   result.waypoints.reserve(steps.size());
   for (const Step& s : steps) result.waypoints.push_back(to_waypoint(grid_, s));
-  result.uncovered = pattern_detail::count_uncovered(domain, steps, 0.5 * options_.spacing);
+  result.coverage_radius = 0.5 * options_.spacing + coverage_tolerance(grid_.du(), grid_.dv());
+  result.uncovered_cells = pattern_detail::uncovered_cells(
+      domain, pattern_detail::pass_segments(domain, steps, options_.run_out), result.coverage_radius);
+  result.uncovered = static_cast<int>(result.uncovered_cells.size());
   result.excluded = domain.size() - domain.num_active();
   if (result.detours > 0)
     result.note += std::to_string(result.detours) +

@@ -135,19 +135,44 @@ void raster_piece(const LineScan& scan, const Piece& piece, const Traversal& how
   for (int step = 0; step < n; ++step) {
     const int i = how.lines_reversed ? n - 1 - step : step;
     const bool backward = how.first_backward != (step % 2 == 1);
-    const std::vector<Eigen::Vector2d> polyline = pass_polyline(scan, piece, i, backward);
-    if (step == 0 && !path.empty()) {
-      const int entry = path.entry_cell(polyline);
-      if (entry >= 0) path.connect_to(entry, pass);  // pieces may be far apart: any route through G
-    }
-    path.follow(polyline, pass, true);
-    ++pass;
+    const std::vector<Eigen::Vector2d> line = pass_polyline(scan, piece, i, backward);
+    if (path.follow_line(line.front(), line.back(), pass)) ++pass;  // a run the line itself misses: no pass
   }
 }
 
 // How many lines cover offsets [s_min, s_max], centred so that every cell is within spacing / 2 of one.
 int lines_for(double s_min, double s_max, double spacing) {
   return std::max(1, static_cast<int>(std::ceil((s_max - s_min) / spacing - kEps)));
+}
+
+// Row pitch across the scan lines when they run along a grid axis (0 otherwise).
+double row_pitch(const CellDomain& domain, double direction) {
+  if (std::abs(std::sin(direction)) < kEps) return domain.dv();
+  if (std::abs(std::cos(direction)) < kEps) return domain.du();
+  return 0.0;
+}
+
+// Sets scan.first_offset and returns the line count. Lines `spacing` apart, the first and last within
+// spacing / 2 of the outermost cell centres (offsets s_min, s_max). Along a grid axis the lines sit on rows
+// of cell centres, so that a pass's cells lie on its line: the spacing is rounded down to whole rows and the
+// outermost lines stand at most spacing / 2 (rounded down to whole rows) inside the outermost rows.
+int place_lines(const CellDomain& domain, double direction, double s_min, double s_max, LineScan& scan) {
+  const double pitch = row_pitch(domain, direction);
+  if (pitch == 0.0) {
+    const int lines = lines_for(s_min, s_max, scan.spacing);
+    scan.first_offset = 0.5 * (s_min + s_max) - 0.5 * (lines - 1) * scan.spacing;
+    return lines;
+  }
+  const int rows = static_cast<int>(std::lround((s_max - s_min) / pitch));  // last row index; the first is 0
+  const int gap = std::max(1, static_cast<int>(std::floor(scan.spacing / pitch + kEps)));
+  const int margin = static_cast<int>(std::floor(0.5 * scan.spacing / pitch + kEps));
+  const int lines = 1 + std::max(0, static_cast<int>(std::ceil(static_cast<double>(rows - 2 * margin) / gap - kEps)));
+  const int span = (lines - 1) * gap;  // <= rows, since gap <= 2 * margin + 1
+  const int first = std::clamp(static_cast<int>(std::lround(0.5 * (rows - span))), std::max(0, rows - margin - span),
+                               std::min(margin, std::max(0, rows - span)));
+  scan.spacing = gap * pitch;
+  scan.first_offset = s_min + first * pitch;
+  return lines;
 }
 
 }  // namespace
@@ -160,7 +185,10 @@ int count_lines(const CellDomain& domain, double spacing, double direction) {
       s_min = std::min(s_min, across.dot(domain.uv(i)));
       s_max = std::max(s_max, across.dot(domain.uv(i)));
     }
-  return s_min <= s_max ? lines_for(s_min, s_max, spacing) : 0;
+  if (s_min > s_max) return 0;
+  LineScan scan;
+  scan.spacing = spacing;
+  return place_lines(domain, direction, s_min, s_max, scan);
 }
 
 LineScan scan_direction(const CellDomain& domain, double spacing, double direction) {
@@ -183,15 +211,14 @@ LineScan scan_direction(const CellDomain& domain, double spacing, double directi
     cells.push_back(i);
   }
   if (cells.empty()) return scan;
-  const int lines = lines_for(s_min, s_max, spacing);
-  scan.first_offset = 0.5 * (s_min + s_max) - 0.5 * (lines - 1) * spacing;
+  const int lines = place_lines(domain, direction, s_min, s_max, scan);
 
-  const LineBuckets buckets = bucket_by_line(cells, offset, scan.first_offset, spacing, lines);
-  const int bucket_reach = static_cast<int>(std::ceil((0.5 * spacing + domain.cell_extent()) / spacing));
+  const LineBuckets buckets = bucket_by_line(cells, offset, scan.first_offset, scan.spacing, lines);
+  const int bucket_reach = static_cast<int>(std::ceil((0.5 * spacing + domain.cell_extent()) / scan.spacing));
   std::vector<int> member(n, -1), seen(n, -1);
   scan.runs.resize(lines);
   for (int line = 0; line < lines; ++line) {
-    scan.runs[line] = line_runs(domain, buckets, offset, along, scan.first_offset + line * spacing, 0.5 * spacing,
+    scan.runs[line] = line_runs(domain, buckets, offset, along, scan.point(line, 0.0).dot(scan.across), 0.5 * spacing,
                                 line, bucket_reach, member, seen);
     const int runs = static_cast<int>(scan.runs[line].size());
     scan.check.passes += runs;

@@ -62,7 +62,10 @@ TEST(ScanDirection, RectangleLinesAlongTheLongSideAreValidAndCoverTheWidth) {
   EXPECT_EQ(along_u.check.lines, 7);  // centres span 0.19 m: ceil(0.19 / 0.03)
   const LineScan along_v = scan_direction(d, kSpacing, 90 * kDeg);
   EXPECT_TRUE(along_v.check.valid());
-  EXPECT_EQ(along_v.check.lines, 13);  // ceil(0.39 / 0.03)
+  // Along a grid axis the lines sit on rows of cell centres, 3 rows apart, the outer ones at most one row
+  // (omega/2 rounded down) inside the outer rows: 40 columns need 14 (13 centred lines 0.03 apart would
+  // run between columns, and their cells would leave the outer column 2 cm from the nearest pass).
+  EXPECT_EQ(along_v.check.lines, 14);
   for (const auto& runs : along_u.runs) {
     ASSERT_EQ(runs.size(), 1u);
     EXPECT_NEAR(runs[0].t_max - runs[0].t_min, 0.39, 1e-9);
@@ -98,7 +101,7 @@ TEST(Raster, RectanglePassesAreSpacingApartAndCoverEveryCellWithinHalfASpacing) 
   EXPECT_EQ(r.detours, 0);
   expect_linked(d, cells_of(r.steps));
   EXPECT_LE(coverage_radius(d, cells_of(r.steps)), 0.5 * kSpacing + 1e-9);
-  EXPECT_EQ(count_uncovered(d, r.steps, 0.5 * kSpacing), 0);
+  EXPECT_TRUE(uncovered_cells(d, pass_segments(d, r.steps, 0.0), 0.5 * kSpacing).empty());
 
   std::map<int, std::vector<double>> v_of_pass;  // v of each pass's own cells (not the connecting moves)
   for (const Step& s : r.steps)
@@ -184,7 +187,7 @@ TEST(Spiral, SeparationOnADiscIsTheSpacing) {
   EXPECT_EQ(s.breaks, 0);
   EXPECT_EQ(s.detours, 0);
   expect_linked(d, cells_of(s.steps));
-  EXPECT_EQ(count_uncovered(d, s.steps, 0.5 * kSpacing), 0);
+  EXPECT_TRUE(uncovered_cells(d, pass_segments(d, s.steps, 0.0), 0.5 * kSpacing).empty());
   std::vector<Eigen::Vector2d> points;
   for (const Step& st : s.steps) points.push_back(d.uv(st.cell));
   const double separation = pattern_test::spiral_separation(points, s.centre, kSpacing, radius - kSpacing);
@@ -198,7 +201,7 @@ TEST(DualSpiral, GoesInAlongOneArmAndOutAlongTheOtherSpacingApart) {
   const SpiralSteps s = spiral_steps(d, kSpacing, true);
   EXPECT_EQ(s.breaks, 0);
   expect_linked(d, cells_of(s.steps));
-  EXPECT_EQ(count_uncovered(d, s.steps, 0.5 * kSpacing), 0);
+  EXPECT_TRUE(uncovered_cells(d, pass_segments(d, s.steps, 0.0), 0.5 * kSpacing).empty());
   std::vector<Eigen::Vector2d> points;
   for (const Step& st : s.steps) points.push_back(d.uv(st.cell));
   const auto nearest = std::min_element(points.begin(), points.end(), [&](const auto& a, const auto& b) {
@@ -221,6 +224,172 @@ TEST(Spiral, DoesNotFitALongRectangle) {
   const SpiralSteps s = spiral_steps(d, kSpacing, false);
   EXPECT_GT(s.breaks, 0);
   expect_linked(d, cells_of(s.steps));  // still one linked path, for display
+}
+
+// A 0.40 x 0.20 m body whose rows end raggedly on both sides (one to four cells in or out, a fixed
+// pseudo-random draw per row), with a 0.04 x 0.03 m hole and a concave notch cut into the top edge.
+CellDomain jagged(unsigned seed) {
+  std::vector<int> left(20), right(20);
+  unsigned state = seed;
+  auto draw = [&] {
+    state = state * 1103515245u + 12345u;
+    return static_cast<int>((state >> 16) % 4);
+  };
+  for (int k = 0; k < 20; ++k) {
+    left[k] = 2 + draw();
+    right[k] = 36 + draw();
+  }
+  return make(cells_where(0.40, 0.20, kCell, [&](double u, double v) {
+    const int j = static_cast<int>(u / kCell), k = static_cast<int>(v / kCell);
+    const bool hole = u > 0.12 && u < 0.16 && v > 0.08 && v < 0.11;
+    const bool notch = u > 0.24 && u < 0.30 && v > 0.14;
+    return j >= left[k] && j <= right[k] && !hole && !notch;
+  }));
+}
+
+// Brute force: cells farther than radius from every segment between consecutive on-pass steps of one pass.
+std::vector<int> brute_uncovered(const CellDomain& d, const std::vector<Step>& steps, double radius) {
+  std::vector<int> out;
+  for (int c = 0; c < d.size(); ++c) {
+    if (!d.active(c)) continue;
+    bool covered = false;
+    for (std::size_t i = 0; i < steps.size() && !covered; ++i) {
+      if (steps[i].connecting) continue;
+      const bool joined = i + 1 < steps.size() && !steps[i + 1].connecting && steps[i + 1].pass == steps[i].pass;
+      const std::vector<Eigen::Vector2d> seg{d.uv(steps[i].cell), d.uv(steps[joined ? i + 1 : i].cell)};
+      covered = distance_to_polyline(d.uv(c), seg) <= radius + 1e-12;
+    }
+    if (!covered) out.push_back(c);
+  }
+  return out;
+}
+
+TEST(Raster, PassesOnJaggedDomainsStayOnTheirOwnRowAndNeverRetraceACell) {
+  for (unsigned seed : {1u, 2u, 3u, 4u, 5u}) {
+    const CellDomain d = jagged(seed);
+    for (double deg : {0.0, 90.0}) {
+      const RasterSteps r = raster_steps(d, scan_direction(d, kSpacing, deg * kDeg));
+      expect_linked(d, cells_of(r.steps));
+      std::map<int, std::vector<int>> cells_of_pass;
+      for (std::size_t i = 0; i < r.steps.size(); ++i) {
+        const Step& s = r.steps[i];
+        if (s.connecting) continue;
+        cells_of_pass[s.pass].push_back(s.cell);
+        if (i == 0 || r.steps[i - 1].connecting || r.steps[i - 1].pass != s.pass) continue;
+        const Eigen::Vector2i step = d.grid_position(s.cell) - d.grid_position(r.steps[i - 1].cell);
+        // Along u for 0 deg, along v for 90 deg: no perpendicular one-cell step on a pass.
+        EXPECT_EQ(deg == 0.0 ? step.y() : step.x(), 0) << "seed " << seed << " deg " << deg << " step " << i;
+      }
+      for (auto& [pass, cells] : cells_of_pass) {
+        std::sort(cells.begin(), cells.end());
+        EXPECT_EQ(std::adjacent_find(cells.begin(), cells.end()), cells.end())
+            << "seed " << seed << " deg " << deg << ": pass " << pass << " visits a cell twice";
+      }
+    }
+  }
+}
+
+// Steps of the shortest path from a to b in G (breadth-first), -1 if none.
+int distance_in_g(const CellDomain& d, int a, int b) {
+  std::vector<int> dist(d.size(), -1);
+  std::vector<int> queue{a};
+  dist[a] = 0;
+  for (std::size_t head = 0; head < queue.size(); ++head)
+    for (int next : d.links(queue[head]))
+      if (next >= 0 && dist[next] < 0) {
+        dist[next] = dist[queue[head]] + 1;
+        queue.push_back(next);
+      }
+  return dist[b];
+}
+
+TEST(Raster, ConnectingMovesOnJaggedDomainsAreShortestInGAndStraightWherePossible) {
+  for (unsigned seed : {7u, 8u, 9u}) {
+    const CellDomain d = jagged(seed);
+    const RasterSteps r = raster_steps(d, scan_direction(d, kSpacing, 0.0));
+    int moves = 0;
+    for (std::size_t i = 1; i < r.steps.size(); ++i) {
+      if (r.steps[i].connecting || !r.steps[i - 1].connecting) continue;
+      std::size_t a = i - 1;
+      while (a > 0 && r.steps[a].connecting) --a;
+      EXPECT_EQ(static_cast<int>(i - a), distance_in_g(d, r.steps[a].cell, r.steps[i].cell)) << seed << " step " << i;
+      // A move between two cells of one column (or one row) free of obstacles is a straight line.
+      const Eigen::Vector2i delta = d.grid_position(r.steps[i].cell) - d.grid_position(r.steps[a].cell);
+      if (delta.x() == 0 && static_cast<int>(i - a) == std::abs(delta.y()))
+        for (std::size_t k = a + 1; k < i; ++k) EXPECT_EQ(d.grid_position(r.steps[k].cell).x(), d.grid_position(r.steps[a].cell).x());
+      ++moves;
+    }
+    EXPECT_GT(moves, 3);
+  }
+}
+
+TEST(Coverage, UncoveredCellsAgreeWithBruteForceOnJaggedDomains) {
+  const double radius = 0.5 * kSpacing + 0.5 * std::hypot(kCell, kCell);
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const CellDomain d = jagged(seed);
+    for (double deg : {0.0, 90.0, 30.0}) {
+      const RasterSteps r = raster_steps(d, scan_direction(d, kSpacing, deg * kDeg));
+      EXPECT_EQ(uncovered_cells(d, pass_segments(d, r.steps, 0.0), radius), brute_uncovered(d, r.steps, radius)) << seed << " " << deg;
+      EXPECT_EQ(uncovered_cells(d, pass_segments(d, r.steps, 0.0), 0.5 * kSpacing), brute_uncovered(d, r.steps, 0.5 * kSpacing));
+    }
+  }
+}
+
+TEST(Coverage, PlateIsCoveredWithinHalfASpacingAndItsEdgeRowsByTheOuterPasses) {
+  // The corner example's flat 0.45 x 0.31 m plate: 31 rows, omega 3 rows; the outer lines must sit
+  // within omega/2 of the first and last rows.
+  const CellDomain d = make(cells_where(0.45, 0.31, kCell, [](double, double) { return true; }));
+  for (double deg : {0.0, 90.0}) {
+    const LineScan scan = scan_direction(d, kSpacing, deg * kDeg);
+    const RasterSteps r = raster_steps(d, scan);
+    EXPECT_TRUE(uncovered_cells(d, pass_segments(d, r.steps, 0.0), 0.5 * kSpacing).empty()) << deg;
+    EXPECT_EQ(r.detours, 0);
+    EXPECT_LE(scan.spacing, kSpacing + 1e-12);
+  }
+}
+
+TEST(Coverage, ANarrowSpurBetweenTwoPassesIsReported) {
+  // A one-cell spur along u at row 8 reaching 0.2 m past the body's end: the passes on rows 7 and 10
+  // end with the body (no stair step onto the spur), so the spur's far cells are reported.
+  const CellDomain d = make(cells_where(0.60, 0.20, kCell, [](double u, double v) {
+    return u < 0.40 || (v > 0.08 && v < 0.09);
+  }));
+  const RasterSteps r = raster_steps(d, scan_direction(d, kSpacing, 0.0));
+  const double radius = 0.5 * kSpacing + 0.5 * std::hypot(kCell, kCell);
+  const std::vector<int> missed = uncovered_cells(d, pass_segments(d, r.steps, 0.0), radius);
+  ASSERT_FALSE(missed.empty());
+  for (int c : missed) {
+    EXPECT_EQ(d.grid_position(c).y(), 8);
+    EXPECT_GT(d.uv(c).x(), 0.40);
+  }
+  EXPECT_EQ(missed, brute_uncovered(d, r.steps, radius));
+}
+
+TEST(Coverage, TheRunOutCoversARowThatJutsPastThePassEnds) {
+  // Row 8 (between the passes on rows 7 and 10) runs three cells past the body's end at u = 0.40 m.
+  const CellDomain d = make(cells_where(0.50, 0.20, kCell, [](double u, double v) {
+    return u < 0.40 || (v > 0.08 && v < 0.09 && u < 0.43);
+  }));
+  const RasterSteps r = raster_steps(d, scan_direction(d, kSpacing, 0.0));
+  const double radius = 0.5 * kSpacing + 0.5 * std::hypot(kCell, kCell);
+  const std::vector<int> without = uncovered_cells(d, pass_segments(d, r.steps, 0.0), radius);
+  ASSERT_FALSE(without.empty());
+  for (int c : without) EXPECT_EQ(d.grid_position(c).y(), 8);
+  EXPECT_TRUE(uncovered_cells(d, pass_segments(d, r.steps, 0.03), radius).empty());
+  // The run-out counts along the pass's own line only: 1 cm does not reach the cells 2-3 cm out.
+  EXPECT_FALSE(uncovered_cells(d, pass_segments(d, r.steps, 0.01), radius).empty());
+}
+
+TEST(Coverage, DiscsAreCoveredWithTheRunOutInEveryAxisDirection) {
+  for (double radius_m : {0.1, 0.15, 0.22}) {
+    const CellDomain d = disc(radius_m);
+    for (double deg : {0.0, 90.0}) {
+      const RasterSteps r = raster_steps(d, scan_direction(d, kSpacing, deg * kDeg));
+      const std::vector<int> missed = uncovered_cells(d, pass_segments(d, r.steps, 0.5 * 0.06),
+                                                      0.5 * kSpacing + 0.5 * std::hypot(kCell, kCell));
+      EXPECT_TRUE(missed.empty()) << radius_m << " m, " << deg << " deg: " << missed.size() << " cells";
+    }
+  }
 }
 
 TEST(CellDomain, RejectsAnEdgeOutsideTheGrid) {

@@ -18,6 +18,8 @@ PlannerConfig unusual_config() {
   c.path.roll = ToolRoll::TravelDirection;
   c.tool_side = ToolSide::Flip;
   c.mesh_pose.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  c.allow_uncovered = true;
+  c.overshoot = 0.0123456789;
   return c;
 }
 
@@ -31,6 +33,8 @@ TEST(ConfigIo, TextRoundTripsExactly) {
   EXPECT_EQ(back.pattern.kind, PatternKind::DualSpiral);
   EXPECT_EQ(back.feasibility.seed, c.feasibility.seed);
   EXPECT_EQ(back.robot.builtin_name(), "panda");
+  EXPECT_TRUE(back.allow_uncovered);
+  EXPECT_EQ(back.overshoot, c.overshoot);
 }
 
 TEST(ConfigIo, AUrdfRobotAndChangedLimitsRoundTrip) {

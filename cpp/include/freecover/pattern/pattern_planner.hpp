@@ -21,6 +21,8 @@ struct PatternOptions {
   double spacing = 0.03;                    ///< omega, m in uv (= on the surface); at least min(du, dv)
   std::optional<double> direction;          ///< raster start direction, rad from the +u axis; nullopt = auto
   double direction_step = 3.14159265358979323846 / 36.0;  ///< rad between tried start directions (5 deg)
+  double run_out = 0.0;  ///< m, the overshoot the path will add past both ends of each pass (add_overshoot),
+                         ///< sprayed and so counted in the coverage check, along the pass's end direction in uv
 };
 
 /// One waypoint of the pattern UV and its Cartesian image H.
@@ -32,7 +34,14 @@ struct Waypoint {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();///< b_i, unit, toward the tool
   int face = -1;
   bool connecting = false;       ///< on a move from one pass to the next (it carries that next pass's number)
+  bool off_part = false;         ///< a pass's overshoot past the part's edge (cell = -1, spray on): spot-speed,
+                                 ///< tilt and coverage checks skip it
 };
+
+/// Added to omega / 2 in the coverage check, m: half a cell diagonal. Waypoints sit at cell centres, and
+/// a scan line (snapped to a row of centres, or oblique) passes up to half a diagonal from the centres of
+/// the cells it crosses, so a cell centre omega / 2 from the line can be that much farther from the pass.
+double coverage_tolerance(double du, double dv);
 
 /// The start-direction test of Section V for one direction: scan lines `spacing` apart, each cut into
 /// runs where it crosses the domain boundary.
@@ -54,7 +63,11 @@ struct PatternResult {
   int breaks = 0;                  ///< raster: DirectionCheck::breaks of the direction used; spiral: times it left the domain by more than omega/2 and came back
   int pieces = 1;                  ///< raster: monotone pieces the domain was split into (1 = one raster)
   int detours = 0;                 ///< steps that had to leave the pattern's neighbourhood to stay in G
-  int uncovered = 0;               ///< domain cells farther than omega/2 from every waypoint
+  int uncovered = 0;               ///< = uncovered_cells.size()
+  std::vector<int> uncovered_cells;///< grid cells farther than coverage_radius from every on-pass segment
+                                   ///< (consecutive waypoints of one pass, neither connecting, and the
+                                   ///< passes' run-out of PatternOptions::run_out), ascending
+  double coverage_radius = 0.0;    ///< m: omega / 2 + coverage_tolerance(du, dv)
   int excluded = 0;                ///< cells outside G's largest connected component, left out of the pattern
   std::vector<DirectionCheck> direction_checks;  ///< raster start directions tested, in order (up to the first valid one)
 };
@@ -62,6 +75,11 @@ struct PatternResult {
 /// Checks one raster start direction (rad from +u) on the grid's cells, ignoring G. Throws
 /// InvalidInputError for an empty grid or a spacing below min(du, dv).
 DirectionCheck check_direction(const UvGrid& grid, double spacing, double direction);
+
+/// Grid cells farther than `radius` (m, in uv) from every on-pass segment of `waypoints`: consecutive
+/// waypoints of one pass, neither connecting (off-part overshoot included, at the uv it was given), ascending.
+/// Cells outside the grid's largest 4-connected component are not checked.
+std::vector<int> uncovered_cells(const UvGrid& grid, const std::vector<Waypoint>& waypoints, double radius);
 
 /// G with every pair of 4-neighbouring cells linked (each pair once, lower index first).
 std::vector<std::pair<int, int>> all_neighbour_edges(const UvGrid& grid);

@@ -1,0 +1,35 @@
+#pragma once
+/// Pass run-out after Stage D: each pass continues past both of its ends along its own line, spray on,
+/// so that the gun is at speed before it reaches the part and after it leaves it.
+
+#include <freecover/path/path_planner.hpp>
+#include <freecover/pattern/pattern_planner.hpp>
+#include <freecover/robot/robot_model.hpp>
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+namespace freecover {
+
+struct OvershootResult {
+  int ends = 0;         ///< pass ends extended (two per pass of two or more waypoints)
+  int shortened = 0;    ///< of those, cut short of the requested length
+  int added = 0;        ///< waypoints inserted
+  std::string note;     ///< which ends were cut short and why; empty when none was
+};
+
+/// Extends every pass (a maximal run of consecutive waypoints of one pass, none connecting) at both
+/// ends by `overshoot` m: the TCP continues along the pass's end tangent (the chord over its last three
+/// waypoints, projected onto the surface's tangent plane there), orientation held, in steps no longer
+/// than the pass's own last step. Each configuration comes from IK seeded with the previous one; an
+/// extension stops where the IK fails, a joint comes within 0.01 rad of a position limit, or a joint
+/// moves more than `max_joint_step` rad in one step (also toward the next waypoint of the path), and the
+/// note says so. Inserted waypoints have cell = -1, connecting = false, off_part = true, the pass's
+/// number, the end's normal and uv extrapolated along the pass; `path` (poses, joints, psi and the
+/// singularities' waypoint indices) is updated to match. Throws InvalidInputError when path and
+/// waypoints differ in size, or for a negative or non-finite overshoot.
+OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
+                              PathResult& path, double overshoot, double max_joint_step = 0.35);
+
+}  // namespace freecover

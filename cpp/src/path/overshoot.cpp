@@ -1,0 +1,169 @@
+#include <freecover/error.hpp>
+#include <freecover/path/overshoot.hpp>
+#include <freecover/robot/ik.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace freecover {
+namespace {
+
+constexpr double kLimitMargin = 0.01;  // rad: as Stage D, so the timed spline stays within the limits
+constexpr int kTangentChord = 2;       // waypoints back from a pass end over which its tangent is taken
+constexpr std::size_t kListedEnds = 5; // shortened ends named in the note
+
+struct Extension {
+  std::vector<Waypoint> waypoints;  // outward from the pass end
+  std::vector<Eigen::Isometry3d> poses;
+  std::vector<Eigen::VectorXd> joints;
+  std::string stopped;  // why it is shorter than requested, empty if it is not
+  double length = 0.0;  // m reached
+};
+
+bool near_limit(const RobotModel& robot, const Eigen::VectorXd& q) {
+  const JointLimits& lim = robot.limits();
+  return ((q - lim.lower).array() < kLimitMargin).any() || ((lim.upper - q).array() < kLimitMargin).any();
+}
+
+double largest_step(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).cwiseAbs().maxCoeff(); }
+
+// The run-out from waypoint `end` of a pass whose inner neighbour (kTangentChord back, or fewer) is `inner`;
+// `beyond` is the path's next waypoint past the end (-1 for none), which the last configuration must reach
+// without a jump.
+Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
+                 const PathResult& path, int end, int inner, int beyond, double overshoot, double max_joint_step) {
+  Extension ext;
+  const Waypoint& w = waypoints[end];
+  const Eigen::Vector3d n = w.normal.normalized();
+  Eigen::Vector3d chord = w.point - waypoints[inner].point;
+  const double chord_length = chord.norm();
+  chord -= chord.dot(n) * n;
+  if (chord.norm() < 1e-9 || chord_length < 1e-9) {
+    ext.stopped = "no pass direction";
+    return ext;
+  }
+  const Eigen::Vector3d along = chord.normalized();
+  const Eigen::Vector2d uv_per_m = (w.uv - waypoints[inner].uv) / chord_length;
+  const double last_step = (w.point - waypoints[end + (inner < end ? -1 : 1)].point).norm();
+  const int steps = std::max(1, static_cast<int>(std::ceil(overshoot / std::max(last_step, 1e-3) - 1e-9)));
+  IkOptions ik;
+  ik.mode = IkMode::Full;
+  ik.tool = tool;
+  Eigen::VectorXd q = path.joints[end];
+  for (int s = 1; s <= steps; ++s) {
+    const double d = overshoot * s / steps;
+    Eigen::Isometry3d pose = path.poses[end];
+    pose.translation() += d * along;
+    const IkResult r = solve_ik(robot, pose, q, ik);
+    if (!r.success) ext.stopped = "IK: " + r.reason;
+    else if (near_limit(robot, r.q)) ext.stopped = "a joint within 0.01 rad of its position limit";
+    else if (largest_step(r.q, q) > max_joint_step) ext.stopped = "a joint jump";
+    if (!ext.stopped.empty()) break;
+    q = r.q;
+    Waypoint x = w;
+    x.cell = -1;
+    x.face = -1;
+    x.connecting = false;
+    x.off_part = true;
+    x.point = w.point + d * along;
+    x.uv = w.uv + d * uv_per_m;
+    ext.waypoints.push_back(x);
+    ext.poses.push_back(pose);
+    ext.joints.push_back(q);
+    ext.length = d;
+  }
+  // The move on to the path's next waypoint must not jump either: give back steps until it does not.
+  while (beyond >= 0 && !ext.joints.empty() && largest_step(ext.joints.back(), path.joints[beyond]) > max_joint_step) {
+    ext.waypoints.pop_back();
+    ext.poses.pop_back();
+    ext.joints.pop_back();
+    ext.length = ext.joints.empty() ? 0.0 : ext.length - overshoot / steps;
+    ext.stopped = "a joint jump to the next waypoint";
+  }
+  return ext;
+}
+
+bool on_pass(const Waypoint& w) { return !w.connecting && !w.off_part; }
+
+}  // namespace
+
+OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
+                              PathResult& path, double overshoot, double max_joint_step) {
+  const int m = static_cast<int>(waypoints.size());
+  if (path.joints.size() != waypoints.size() || path.poses.size() != waypoints.size() ||
+      path.psi.size() != waypoints.size())
+    throw InvalidInputError("add_overshoot: the path has " + std::to_string(path.joints.size()) +
+                            " configurations for " + std::to_string(m) + " waypoints");
+  if (!(std::isfinite(overshoot) && overshoot >= 0))
+    throw InvalidInputError("add_overshoot: overshoot must be >= 0 m, got " + std::to_string(overshoot));
+  OvershootResult out;
+  if (overshoot == 0 || m == 0) return out;
+
+  // Extensions before (lead-in) and after (run-out) each waypoint that starts or ends a pass.
+  std::vector<Extension> before(m), after(m);
+  std::ostringstream note;
+  int listed = 0;
+  auto record = [&](const Extension& e, int pass, const char* which) {
+    ++out.ends;
+    out.added += static_cast<int>(e.joints.size());
+    if (e.stopped.empty()) return;
+    ++out.shortened;
+    if (listed++ < static_cast<int>(kListedEnds))
+      note << "pass " << pass << " " << which << ": overshoot " << e.length << " of " << overshoot << " m ("
+           << e.stopped << "). ";
+  };
+  for (int s = 0; s < m;) {
+    if (!on_pass(waypoints[s])) {
+      ++s;
+      continue;
+    }
+    int e = s;
+    while (e + 1 < m && on_pass(waypoints[e + 1]) && waypoints[e + 1].pass == waypoints[s].pass) ++e;
+    if (e > s) {
+      before[s] = extend(robot, tool, waypoints, path, s, std::min(e, s + kTangentChord), s > 0 ? s - 1 : -1,
+                         overshoot, max_joint_step);
+      after[e] = extend(robot, tool, waypoints, path, e, std::max(s, e - kTangentChord), e + 1 < m ? e + 1 : -1,
+                        overshoot, max_joint_step);
+      record(before[s], waypoints[s].pass, "start");
+      record(after[e], waypoints[e].pass, "end");
+    }
+    s = e + 1;
+  }
+  if (out.added == 0 && out.shortened == 0) return out;
+
+  std::vector<Waypoint> new_waypoints;
+  PathResult new_path = path;
+  new_path.poses.clear();
+  new_path.joints.clear();
+  new_path.psi.clear();
+  std::vector<int> index(m);
+  auto append = [&](const Waypoint& w, const Eigen::Isometry3d& pose, const Eigen::VectorXd& q, double psi) {
+    new_waypoints.push_back(w);
+    new_path.poses.push_back(pose);
+    new_path.joints.push_back(q);
+    new_path.psi.push_back(psi);
+  };
+  for (int i = 0; i < m; ++i) {
+    const Extension& in = before[i];
+    for (int k = static_cast<int>(in.joints.size()) - 1; k >= 0; --k)  // outward from the start: reversed
+      append(in.waypoints[k], in.poses[k], in.joints[k], path.psi[i]);
+    index[i] = static_cast<int>(new_waypoints.size());
+    append(waypoints[i], path.poses[i], path.joints[i], path.psi[i]);
+    const Extension& o = after[i];
+    for (std::size_t k = 0; k < o.joints.size(); ++k) append(o.waypoints[k], o.poses[k], o.joints[k], path.psi[i]);
+  }
+  for (Singularity& s : new_path.singularities)
+    if (s.waypoint >= 0 && s.waypoint < m) s.waypoint = index[s.waypoint];
+  waypoints = std::move(new_waypoints);
+  path = std::move(new_path);
+  if (out.shortened > 0) {
+    std::ostringstream head;
+    head << out.shortened << " of " << out.ends << " pass ends have a shorter overshoot than " << overshoot
+         << " m: ";
+    out.note = head.str() + note.str();
+  }
+  return out;
+}
+
+}  // namespace freecover

@@ -1,0 +1,124 @@
+"""Coverage as a guarantee and the passes' overshoot, end to end on small plates (issue 14)."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import freecover_cpp as fc
+from freecover_cpp import job as jobmod
+from freecover_cpp import report
+
+# A vertical plate at x = 0.5 m facing the robot: u = height z, v = y + 150 mm. Three bands in z
+# (0-80, 80-100, 100-200 mm); the middle one runs on past the plate's edge y = 150 mm to y = 250 mm as
+# a 20 mm tab, one row of 20 mm cells between the scan lines on rows 3 and 5 (lines along v).
+TAB_VERTICES = [(-150, 0), (150, 0), (-150, 80), (150, 80), (250, 80), (-150, 100), (150, 100), (250, 100),
+                (-150, 200), (150, 200)]
+TAB_QUADS = [(1, 2, 4, 3), (3, 4, 7, 6), (4, 5, 8, 7), (6, 7, 10, 9)]
+
+TAB_JOB = """\
+mesh:
+  file: tab.obj
+  units: mm
+  pose: {xyz: [0.5, 0.0, 0.2], rpy_deg: [0, 0, 0]}
+surface:
+  type: SoT
+  frame: {xyz: [0, -150, 0], rpy_deg: [0, 0, 0]}
+task:
+  offset: 0.1
+  max_angle_deg: 10
+  cell: [0.02, 0.02]
+  pattern: {kind: raster, spacing: 0.04, direction_deg: 90}
+"""
+
+
+def write_tab_job(folder: Path, extra: str = "") -> Path:
+    lines = [f"v 0 {y} {z}" for y, z in TAB_VERTICES]
+    lines += [f"f {a} {c} {b}\nf {a} {d} {c}" for a, b, c, d in TAB_QUADS]
+    (folder / "tab.obj").write_text("\n".join(lines) + "\n")
+    job = folder / "job.yaml"
+    job.write_text(TAB_JOB + extra)
+    return job
+
+
+def read_rows(path: Path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_allow_uncovered_defaults_to_false_and_round_trips(plate_job):
+    job = jobmod.load_job(plate_job)
+    assert job.task.allow_uncovered is False
+    assert job.to_config().allow_uncovered is False
+    assert job.resolved()["task"]["allow_uncovered"] is False
+    plate_job.write_text(plate_job.read_text() + "  allow_uncovered: true\n")
+    cfg = jobmod.load_job(plate_job).to_config()
+    assert cfg.allow_uncovered is True
+    assert fc.PlannerConfig.from_text(cfg.to_text()).allow_uncovered is True
+
+
+def test_allow_uncovered_must_be_a_boolean(plate_job):
+    plate_job.write_text(plate_job.read_text() + "  allow_uncovered: maybe\n")
+    with pytest.raises(jobmod.JobError, match=r"task.allow_uncovered: expected true or false"):
+        jobmod.load_job(plate_job)
+
+
+def test_overshoot_is_half_the_spray_width_unless_given(plate_job):
+    assert jobmod.load_job(plate_job).to_config().overshoot == pytest.approx(0.03)
+    plate_job.write_text(plate_job.read_text() + "spray: {width: 0.08}\n")
+    assert jobmod.load_job(plate_job).to_config().overshoot == pytest.approx(0.04)
+    plate_job.write_text(plate_job.read_text().replace("{width: 0.08}", "{overshoot: 0.0}"))
+    cfg = jobmod.load_job(plate_job).to_config()
+    assert cfg.overshoot == 0.0
+    assert fc.PlannerConfig.from_text(cfg.to_text()).overshoot == 0.0
+    plate_job.write_text(plate_job.read_text().replace("{overshoot: 0.0}", "{overshoot: -0.01}"))
+    with pytest.raises(jobmod.JobError, match=r"spray.overshoot: must be >= 0"):
+        jobmod.load_job(plate_job)
+
+
+def test_a_tab_between_two_passes_fails_the_plan_and_names_its_cells(run_cli, tmp_path):
+    job = write_tab_job(tmp_path)
+    done = run_cli("run", job, "--out", tmp_path / "out", cwd=tmp_path)
+    assert done.returncode == 3, done.stderr
+    assert "(pattern)" in done.stderr
+    assert "cells lie farther than" in done.stderr and "(j, k) = (" in done.stderr
+
+
+def test_allow_uncovered_plans_on_and_marks_the_cells(tmp_path):
+    job = jobmod.load_job(write_tab_job(tmp_path, "  allow_uncovered: true\n"))
+    mesh = fc.load_mesh(str(job.mesh.file), units=job.mesh.units)
+    result = fc.Planner(job.to_config(mesh)).plan(mesh)
+    assert result.failed_stage != "pattern", result.reason
+    missed = np.asarray(result.pattern_uncovered_cells)
+    assert len(missed) == result.pattern_uncovered > 0
+    uv = np.asarray(result.cell_uv)[missed]
+    assert np.all(uv[:, 1] > 0.30)  # beyond the plate's edge, on the tab
+    assert np.allclose(uv[:, 0], 0.09)  # the tab's row, between two passes
+    fig = report.plot_uv_grid(job, result)
+    marks = [line for line in fig.axes[0].get_lines() if (line.get_label() or "").startswith("uncovered")]
+    assert len(marks) == 1 and len(marks[0].get_xdata()) == len(missed)
+
+
+def test_plate_is_covered_and_every_pass_runs_out_past_both_ends(run_cli, plate_job, tmp_path):
+    plate_job.write_text(plate_job.read_text() + "spray: {overshoot: 0.02}\n")
+    done = run_cli("run", plate_job, "--out", tmp_path / "out", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    rep = json.loads((tmp_path / "out" / "report.json").read_text())
+    assert rep["pattern"]["uncovered_cells"] == 0 and rep["pattern"]["uncovered_jk"] == []
+    rows = read_rows(tmp_path / "out" / "waypoints.csv")
+    off = [r for r in rows if r["off_part"] == "1"]
+    passes = sorted({int(r["pass"]) for r in rows})
+    assert len(off) > 0
+    for p in passes:
+        mine = [i for i, r in enumerate(rows) if int(r["pass"]) == p and r["off_part"] == "1"]
+        on = [i for i, r in enumerate(rows) if int(r["pass"]) == p and r["off_part"] == "0"]
+        assert mine, f"pass {p} has no overshoot"
+        # Both ends: the run-out after the pass's last row, the lead-in before it (after the move in).
+        assert max(mine) > max(on) and min(mine) < max(on)
+        h = np.array([[float(rows[i][c]) for c in ("hx", "hy", "hz")] for i in mine])
+        assert np.allclose(h[:, 0], 0.5, atol=1e-6)  # on the plate's plane, past its edge
+        assert np.all((np.abs(h[:, 1]) > 0.15 - 1e-6) | (h[:, 2] < 0.2 + 1e-6) | (h[:, 2] > 0.4 - 1e-6))
