@@ -14,10 +14,10 @@ from freecover_cpp import job as jobmod
 from freecover_cpp import report
 
 # A vertical plate at x = 0.5 m facing the robot: u = height z, v = y + 150 mm. Three bands in z
-# (0-80, 80-100, 100-200 mm); the middle one runs on past the plate's edge y = 150 mm to y = 250 mm as
-# a 20 mm tab, one row of 20 mm cells between the scan lines on rows 3 and 5 (lines along v).
+# (0-80, 80-100, 100-220 mm); the middle one runs on past the plate's edge y = 150 mm to y = 250 mm as
+# a 20 mm tab: row 4 of the 20 mm cell rows 0..10, between the scan lines on rows 3 and 5 (along v).
 TAB_VERTICES = [(-150, 0), (150, 0), (-150, 80), (150, 80), (250, 80), (-150, 100), (150, 100), (250, 100),
-                (-150, 200), (150, 200)]
+                (-150, 220), (150, 220)]
 TAB_QUADS = [(1, 2, 4, 3), (3, 4, 7, 6), (4, 5, 8, 7), (6, 7, 10, 9)]
 
 TAB_JOB = """\

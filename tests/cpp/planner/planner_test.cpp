@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
 #include <thread>
 
 namespace freecover::test {
@@ -30,6 +31,63 @@ TEST(Planner, PlansAPlateInFrontOfTheRobotEndToEnd) {
   // The waypoints are in the world frame: on the plate at z = 0.10.
   for (const Waypoint& w : r.waypoints()) EXPECT_NEAR(w.point.z(), 0.10, 1e-9);
   EXPECT_LE(r.metrics.max_psi_deg, 10.0 + 1e-9);
+}
+
+// A 0.22 x 0.30 m plate (x = u, the sweep; y = v from the S_f origin at its corner y = -0.15) with a
+// 2 cm tab, x in [0.08, 0.10], running on 0.10 m past its edge y = 0.15: the tab's row 4 lies between
+// the scan lines (along v, 2 cm cells, 4 cm apart) on rows 3 and 5 of 0..10, which end with the plate.
+PlateJob tab_job() {
+  PlateJob job = plate_job(0.40, 0.10);
+  const double xs[] = {0.0, 0.08, 0.10, 0.22};
+  job.vertices.resize(10, 3);
+  job.vertices << xs[0], -0.15, 0, xs[0], 0.15, 0, xs[1], -0.15, 0, xs[1], 0.15, 0, xs[1], 0.25, 0,  //
+      xs[2], -0.15, 0, xs[2], 0.15, 0, xs[2], 0.25, 0, xs[3], -0.15, 0, xs[3], 0.15, 0;
+  job.faces.resize(8, 3);
+  job.faces << 0, 2, 3, 0, 3, 1, 2, 5, 6, 2, 6, 3, 3, 6, 7, 3, 7, 4, 5, 8, 9, 5, 9, 6;  // normals +z
+  job.config.surface_frame.translation() = Eigen::Vector3d(0, -0.15, 0);
+  job.config.pattern.direction = 3.14159265358979323846 / 2;
+  return job;
+}
+
+TEST(Planner, CellsBeyondOmegaHalfOfEveryPassFailThePatternStageAndNameTheCells) {
+  PlateJob job = tab_job();
+  const PlanResult r = Planner(job.config).plan(job.vertices, job.faces);
+  ASSERT_FALSE(r.feasible);
+  EXPECT_EQ(r.failed_stage, "pattern");
+  ASSERT_FALSE(r.pattern.uncovered_cells.empty());
+  EXPECT_EQ(r.pattern.uncovered, static_cast<int>(r.pattern.uncovered_cells.size()));
+  for (int c : r.pattern.uncovered_cells) {
+    EXPECT_NEAR(r.cells[c].uv.x(), 0.09, 1e-9);  // the tab's row
+    EXPECT_GT(r.cells[c].uv.y(), 0.30 + 0.03);   // past the plate's edge by more than the run-out
+  }
+  EXPECT_NE(r.reason.find(std::to_string(r.pattern.uncovered) + " cells lie farther than"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("(j, k) = ("), std::string::npos) << r.reason;
+  EXPECT_TRUE(r.path.joints.empty());  // Stage D did not run
+
+  job.config.allow_uncovered = true;
+  const PlanResult allowed = Planner(job.config).plan(job.vertices, job.faces);
+  EXPECT_NE(allowed.failed_stage, "pattern") << allowed.reason;
+  EXPECT_EQ(allowed.pattern.uncovered_cells, r.pattern.uncovered_cells);
+}
+
+TEST(Planner, APlateIsCoveredAndEveryPassRunsOutPastBothEnds) {
+  PlateJob job = plate_job(0.40, 0.10);
+  job.config.overshoot = 0.02;
+  const PlanResult r = Planner(job.config).plan(job.vertices, job.faces);
+  ASSERT_TRUE(r.feasible) << r.failed_stage << ": " << r.reason;
+  EXPECT_TRUE(r.pattern.uncovered_cells.empty());
+  std::map<int, int> off_part_of_pass;
+  for (const Waypoint& w : r.waypoints())
+    if (w.off_part) {
+      ++off_part_of_pass[w.pass];
+      EXPECT_EQ(w.cell, -1);
+      EXPECT_FALSE(w.connecting);
+    }
+  EXPECT_EQ(static_cast<int>(off_part_of_pass.size()), r.pattern.passes);
+  for (const auto& [pass, count] : off_part_of_pass) EXPECT_EQ(count, 2) << pass;  // one 2 cm step at each end
+  ASSERT_EQ(r.path.joints.size(), r.waypoints().size());
+  for (std::size_t i = 1; i < r.path.joints.size(); ++i)
+    EXPECT_LE((r.path.joints[i] - r.path.joints[i - 1]).cwiseAbs().maxCoeff(), job.config.path.max_joint_step);
 }
 
 TEST(Planner, APartOutOfReachIsAResultWithAReasonNotAnException) {
