@@ -13,21 +13,22 @@ import freecover_cpp as fc
 from freecover_cpp import job as jobmod
 from freecover_cpp import report
 
-# A vertical plate at x = 0.5 m facing the robot: u = height z, v = y + 150 mm. Three bands in z
-# (0-80, 80-100, 100-220 mm); the middle one runs on past the plate's edge y = 150 mm to y = 250 mm as
-# a 20 mm tab: row 4 of the 20 mm cell rows 0..10, between the scan lines on rows 3 and 5 (along v).
+# A plate on the table in front of the robot, 0.1 m up, tool from above: u = mesh x (the sweep),
+# v = y + 150 mm. Three bands in x (0-80, 80-100, 100-220 mm); the middle one runs on past the
+# plate's edge y = 150 mm to y = 250 mm as a 20 mm tab: row 4 of the 20 mm cell rows 0..10, between
+# the scan lines on rows 3 and 5 (lines along v).
 TAB_VERTICES = [(-150, 0), (150, 0), (-150, 80), (150, 80), (250, 80), (-150, 100), (150, 100), (250, 100),
-                (-150, 220), (150, 220)]
+                (-150, 220), (150, 220)]  # (y, x) mm
 TAB_QUADS = [(1, 2, 4, 3), (3, 4, 7, 6), (4, 5, 8, 7), (6, 7, 10, 9)]
 
 TAB_JOB = """\
 mesh:
   file: tab.obj
   units: mm
-  pose: {xyz: [0.5, 0.0, 0.2], rpy_deg: [0, 0, 0]}
+  pose: {xyz: [0.4, 0.0, 0.1], rpy_deg: [0, 0, 0]}
 surface:
   type: SoT
-  frame: {xyz: [0, -150, 0], rpy_deg: [0, 0, 0]}
+  frame: {xyz: [0, -150, 0], rpy_deg: [0, 90, 0]}
 task:
   offset: 0.1
   max_angle_deg: 10
@@ -36,12 +37,19 @@ task:
 """
 
 
-def write_tab_job(folder: Path, extra: str = "") -> Path:
-    lines = [f"v 0 {y} {z}" for y, z in TAB_VERTICES]
-    lines += [f"f {a} {c} {b}\nf {a} {d} {c}" for a, b, c, d in TAB_QUADS]
+# A smaller plate without a tab, 160 x 120 mm, that Stage D plans end to end.
+PLATE_VERTICES = [(-60, 0), (60, 0), (-60, 160), (60, 160)]
+PLATE_QUADS = [(1, 2, 4, 3)]
+
+
+def write_tab_job(folder: Path, extra: str = "", tab: bool = True) -> Path:
+    vertices, quads = (TAB_VERTICES, TAB_QUADS) if tab else (PLATE_VERTICES, PLATE_QUADS)
+    lines = [f"v {x} {y} 0" for y, x in vertices]
+    lines += [f"f {a} {c} {b}\nf {a} {d} {c}" for a, b, c, d in quads]
     (folder / "tab.obj").write_text("\n".join(lines) + "\n")
     job = folder / "job.yaml"
-    job.write_text(TAB_JOB + extra)
+    text = TAB_JOB if tab else TAB_JOB.replace("[0, -150, 0]", "[0, -60, 0]").replace(", direction_deg: 90", "")
+    job.write_text("path: {roll: minimal_change}  # the roll that Stage D plans these plates with\n" + text + extra)
     return job
 
 
@@ -103,9 +111,9 @@ def test_allow_uncovered_plans_on_and_marks_the_cells(tmp_path):
     assert len(marks) == 1 and len(marks[0].get_xdata()) == len(missed)
 
 
-def test_plate_is_covered_and_every_pass_runs_out_past_both_ends(run_cli, plate_job, tmp_path):
-    plate_job.write_text(plate_job.read_text() + "spray: {overshoot: 0.02}\n")
-    done = run_cli("run", plate_job, "--out", tmp_path / "out", cwd=tmp_path)
+def test_plate_is_covered_and_every_pass_runs_out_past_both_ends(run_cli, tmp_path):
+    job = write_tab_job(tmp_path, "spray: {overshoot: 0.02}\n", tab=False)
+    done = run_cli("run", job, "--out", tmp_path / "out", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     rep = json.loads((tmp_path / "out" / "report.json").read_text())
     assert rep["pattern"]["uncovered_cells"] == 0 and rep["pattern"]["uncovered_jk"] == []
@@ -120,5 +128,7 @@ def test_plate_is_covered_and_every_pass_runs_out_past_both_ends(run_cli, plate_
         # Both ends: the run-out after the pass's last row, the lead-in before it (after the move in).
         assert max(mine) > max(on) and min(mine) < max(on)
         h = np.array([[float(rows[i][c]) for c in ("hx", "hy", "hz")] for i in mine])
-        assert np.allclose(h[:, 0], 0.5, atol=1e-6)  # on the plate's plane, past its edge
-        assert np.all((np.abs(h[:, 1]) > 0.15 - 1e-6) | (h[:, 2] < 0.2 + 1e-6) | (h[:, 2] > 0.4 - 1e-6))
+        assert np.allclose(h[:, 2], 0.1, atol=1e-6)  # in the plate's plane, past one of its edges
+        x, y = h[:, 0] - 0.4, h[:, 1]
+        beyond = np.maximum(np.maximum(-x, x - 0.16), np.abs(y) - 0.06)  # m past the nearest edge
+        assert np.all(beyond > 0) and np.all(beyond <= 0.01 + 1e-6)  # 2 cm on from an end cell's centre
