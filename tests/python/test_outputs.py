@@ -94,7 +94,7 @@ def test_csv_headers(tmp_path, plan):
     assert first_line["uv_grid.csv"] == "j,k,u,v,x,y,z,nx,ny,nz,component"
     joints = ",".join(f"q{i}" for i in range(1, 8))
     assert first_line["waypoints.csv"] == (
-        "i,pass,u,v,hx,hy,hz,bx,by,bz,px,py,pz,qw,qx,qy,qz,psi_deg," + joints)
+        "i,pass,u,v,hx,hy,hz,bx,by,bz,px,py,pz,qw,qx,qy,qz,psi_deg,off_part," + joints)
     assert first_line["trajectory.csv"] == "t," + joints + "," + ",".join(f"dq{i}" for i in range(1, 8))
 
 
@@ -107,7 +107,7 @@ def test_csv_values_round_trip(tmp_path, plan):
     np.testing.assert_allclose(grid[:, 4:7], result.cell_points, rtol=1e-9)
     np.testing.assert_array_equal(grid[:, 10], result.cell_component)
     wp = np.loadtxt(out / "waypoints.csv", delimiter=",", skiprows=1)
-    assert wp.shape == (len(result.wp_cell), 18 + 7)
+    assert wp.shape == (len(result.wp_cell), 19 + 7)
     np.testing.assert_array_equal(wp[:, 0], np.arange(len(result.wp_cell)))
     np.testing.assert_array_equal(wp[:, 1], result.wp_pass)
     np.testing.assert_allclose(wp[:, 10:13], result.poses[:, :3, 3], rtol=1e-9)
@@ -115,6 +115,7 @@ def test_csv_values_round_trip(tmp_path, plan):
     np.testing.assert_allclose(rotations, result.poses[:, :3, :3], atol=1e-8)
     assert np.all(wp[:, 13] >= 0)
     np.testing.assert_allclose(wp[:, 17], np.degrees(result.psi), rtol=1e-9)
+    np.testing.assert_array_equal(wp[:, 18], result.wp_off_part)
     traj = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
     np.testing.assert_allclose(traj[:, 0], result.traj_time, rtol=1e-9, atol=1e-12)
 
