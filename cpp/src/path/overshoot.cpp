@@ -120,12 +120,16 @@ OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& 
     }
     int e = s;
     while (e + 1 < m && on_pass(waypoints[e + 1]) && waypoints[e + 1].pass == waypoints[s].pass) ++e;
-    if (e > s) {
+    // Only where the spray stops: at the path's ends and next to a connecting move (a spiral's turns
+    // run on into each other).
+    if (e > s && (s == 0 || waypoints[s - 1].connecting)) {
       before[s] = extend(robot, tool, waypoints, path, s, std::min(e, s + kTangentChord), s > 0 ? s - 1 : -1,
                          overshoot, max_joint_step);
+      record(before[s], waypoints[s].pass, "start");
+    }
+    if (e > s && (e + 1 == m || waypoints[e + 1].connecting)) {
       after[e] = extend(robot, tool, waypoints, path, e, std::max(s, e - kTangentChord), e + 1 < m ? e + 1 : -1,
                         overshoot, max_joint_step);
-      record(before[s], waypoints[s].pass, "start");
       record(after[e], waypoints[e].pass, "end");
     }
     s = e + 1;

@@ -318,10 +318,9 @@ std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<S
     while (e + 1 < steps.size() && !steps[e + 1].connecting && steps[e + 1].pass == steps[s].pass) ++e;
     if (e == s) out.emplace_back(domain.uv(steps[s].cell), domain.uv(steps[s].cell));
     for (std::size_t i = s; i < e; ++i) out.emplace_back(domain.uv(steps[i].cell), domain.uv(steps[i + 1].cell));
-    if (e > s) {
-      extend(steps[s].cell, steps[s + std::min(e - s, kTangentCells)].cell);
+    if (e > s && (s == 0 || steps[s - 1].connecting)) extend(steps[s].cell, steps[s + std::min(e - s, kTangentCells)].cell);
+    if (e > s && (e + 1 == steps.size() || steps[e + 1].connecting))
       extend(steps[e].cell, steps[e - std::min(e - s, kTangentCells)].cell);
-    }
     s = e + 1;
   }
   return out;

@@ -126,7 +126,8 @@ using Segment = std::pair<Eigen::Vector2d, Eigen::Vector2d>;
 
 /// The on-pass segments of `steps`: two consecutive steps of one pass, neither connecting (a lone
 /// on-pass step is a point). With `run_out` > 0, each run of two or more such steps also gets its
-/// lead-in and run-out: `run_out` m on along its end direction (over up to its last three cells) at both ends.
+/// lead-in and run-out, `run_out` m on along its end direction (over up to its last three cells), at
+/// each end where the spray stops (the sequence's ends, next to a connecting step), as add_overshoot does.
 std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<Step>& steps, double run_out);
 
 /// Active cells farther than `radius` from every segment, ascending.

@@ -138,6 +138,22 @@ TEST(Overshoot, AnExtensionOutOfReachIsShortenedAndSaidSo) {
   for (const Waypoint& w : p.waypoints) EXPECT_LT(std::abs(w.point.y()), 0.10 + 1.5);
 }
 
+TEST(Overshoot, PassesThatRunOnIntoEachOtherAreExtendedOnlyAtThePathsEnds) {
+  // As a spiral's turns: no connecting move between the passes, so the spray never stops in between.
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  Planned p{table_raster(), {}};
+  for (Waypoint& w : p.waypoints) w.connecting = false;
+  p.path = plan_path(robot, p.waypoints, panda_ready(), o);
+  ASSERT_TRUE(p.path.feasible) << p.path.reason;
+  const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step);
+  EXPECT_EQ(r.ends, 2);
+  EXPECT_EQ(r.added, 6);
+  EXPECT_TRUE(p.waypoints.front().off_part);
+  EXPECT_TRUE(p.waypoints.back().off_part);
+  expect_continuous(robot, o, p);
+}
+
 TEST(Overshoot, ZeroIsNoChangeAndBadInputThrows) {
   const RobotModel robot = RobotModel::builtin("panda");
   const PathOptions o = nozzle_options();

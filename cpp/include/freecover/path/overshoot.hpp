@@ -13,14 +13,15 @@
 namespace freecover {
 
 struct OvershootResult {
-  int ends = 0;         ///< pass ends extended (two per pass of two or more waypoints)
+  int ends = 0;         ///< pass ends extended
   int shortened = 0;    ///< of those, cut short of the requested length
   int added = 0;        ///< waypoints inserted
   std::string note;     ///< which ends were cut short and why; empty when none was
 };
 
-/// Extends every pass (a maximal run of consecutive waypoints of one pass, none connecting) at both
-/// ends by `overshoot` m: the TCP continues along the pass's end tangent (the chord over its last three
+/// Extends every pass (a maximal run of two or more consecutive waypoints of one pass, none connecting)
+/// by `overshoot` m at each end where the spray stops (the path's first or last waypoint, or next to a
+/// connecting move; not between a spiral's turns): the TCP continues along the pass's end tangent (the chord over its last three
 /// waypoints, projected onto the surface's tangent plane there), orientation held, in steps no longer
 /// than the pass's own last step. Each configuration comes from IK seeded with the previous one; an
 /// extension stops where the IK fails, a joint comes within 0.01 rad of a position limit, or a joint
