@@ -108,6 +108,9 @@ void plan_raster(const CellDomain& domain, const PatternOptions& options, Patter
     note << "start direction " << format_deg(*options.direction) << " has scan lines crossing the domain boundary "
          << "more than twice (" << result.direction_checks.front().breaks << " breaks); rotated to "
          << format_deg(result.direction) << ". ";
+  if (std::abs(scan.spacing - options.spacing) > 1e-12)
+    note << "scan lines " << scan.spacing << " m apart: the spacing " << options.spacing
+         << " m rounded down to whole rows of cells, so that each pass runs along cell centres. ";
   if (!scan.check.valid())
     note << "no start direction gives scan lines that cross the domain boundary only twice (best "
          << format_deg(result.direction) << " with " << scan.check.breaks << " breaks); the domain was split into "

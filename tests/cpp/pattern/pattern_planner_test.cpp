@@ -106,6 +106,19 @@ TEST(PatternPlanner, RasterOnARectangularDomainMapsCellCentresTo3D) {
   }
 }
 
+TEST(PatternPlanner, ASpacingBetweenWholeRowsIsRoundedDownAndSaidSoAndCoverageUsesItsRadius) {
+  const Scene s = flat_scene(0.4, 0.2, 0.05, [](double, double) { return true; });
+  PatternOptions o;
+  o.spacing = 0.025;  // 2.5 rows of 1 cm cells
+  o.direction = 0.0;
+  const PatternResult r = plan(*s.grid, o);
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_NE(r.note.find("rounded down to whole rows"), std::string::npos) << r.note;
+  EXPECT_EQ(r.passes, 10);  // rows 0..19, lines 2 rows apart, the outer ones on rows 1 and 19
+  EXPECT_NEAR(r.coverage_radius, 0.0125 + 0.5 * std::hypot(s.grid->du(), s.grid->dv()), 1e-12);
+  EXPECT_TRUE(r.uncovered_cells.empty());
+}
+
 TEST(PatternPlanner, ConsecutiveWaypointsFollowGWhereLinksAreMissing) {
   const Scene s = flat_scene(0.4, 0.2, 0.05, [](double, double) { return true; });
   std::vector<std::pair<int, int>> edges;
