@@ -164,7 +164,10 @@ class FeasibilitySpec:
 
 @dataclass(frozen=True)
 class PathSpec:
-    roll: str = "travel_direction"
+    # A spray nozzle is symmetric about its axis: the roll follows the arm (minimal change), and the
+    # path is the walk on G that the feasibility check verified. travel_direction (a tool that must keep
+    # its x axis along the travel) runs Algorithm 3 on its own poses, without that guarantee.
+    roll: str = "minimal_change"
     epsilon: float = 0.05
     max_smoothing_rounds: int = 20
 
