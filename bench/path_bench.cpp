@@ -52,7 +52,7 @@ int main() {
       std::printf("  %s\n", path.reason.c_str());
       continue;
     }
-    const Trajectory trajectory = time_trajectory(robot, path.joints, timing);
+    const Trajectory trajectory = time_trajectory(robot, path.joints, {}, timing);
     const PlanMetrics metrics = compute_metrics(robot, tool, c.waypoints, path, trajectory);
     std::printf("  trajectory %.1f s, %zu samples, %zu slowdowns; avg speed %.1f cm/s, peak |dq|/dq_max %.2f\n",
                 trajectory.duration(), trajectory.time.size(), trajectory.slowdowns.size(), metrics.avg_speed_cm_s,
@@ -63,13 +63,13 @@ int main() {
                   s.limit.c_str());
     }
     report("plan_path", bench::time_per_call([&](int) { plan_path(robot, c.waypoints, c.start, path_options); }, repeats, 1));
-    report("time_trajectory", bench::time_per_call([&](int) { time_trajectory(robot, path.joints, timing); }, repeats, 1));
+    report("time_trajectory", bench::time_per_call([&](int) { time_trajectory(robot, path.joints, {}, timing); }, repeats, 1));
     report("compute_metrics",
            bench::time_per_call([&](int) { compute_metrics(robot, tool, c.waypoints, path, trajectory); }, repeats, 1));
     report("stage D total", bench::time_per_call(
                                 [&](int) {
                                   const PathResult p = plan_path(robot, c.waypoints, c.start, path_options);
-                                  const Trajectory t = time_trajectory(robot, p.joints, timing);
+                                  const Trajectory t = time_trajectory(robot, p.joints, {}, timing);
                                   compute_metrics(robot, tool, c.waypoints, p, t);
                                 },
                                 repeats, 1));

@@ -60,6 +60,10 @@ Eigen::VectorXd as_vector(const std::vector<double>& v) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
+Eigen::VectorXi as_int_vector(const std::vector<int>& v) {
+  return Eigen::Map<const Eigen::VectorXi>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
 py::array_t<double> stack_poses(const std::vector<Eigen::Isometry3d>& poses) {
   py::array_t<double> out({static_cast<py::ssize_t>(poses.size()), py::ssize_t{4}, py::ssize_t{4}});
   auto view = out.mutable_unchecked<3>();
@@ -104,7 +108,10 @@ py::dict metrics_as_dict(const PlanMetrics& m) {
                   py::arg("avg_accel_cm_s2") = m.avg_accel_cm_s2, py::arg("exec_time_min") = m.exec_time_min,
                   py::arg("peak_joint_velocity_fraction") = m.peak_joint_velocity_fraction,
                   py::arg("min_joint_limit_margin") = m.min_joint_limit_margin,
-                  py::arg("pass_spacing_mean") = m.pass_spacing_mean, py::arg("pass_spacing_cv") = m.pass_spacing_cv);
+                  py::arg("pass_spacing_mean") = m.pass_spacing_mean, py::arg("pass_spacing_cv") = m.pass_spacing_cv,
+                  py::arg("max_psi_samples_deg") = m.max_psi_samples_deg,
+                  py::arg("spot_within_5pct_on_pass") = m.spot_within_5pct_on_pass,
+                  py::arg("spot_min_on_pass_m_s") = m.spot_min_on_pass_m_s);
 }
 
 void bind_path(py::module_& m) {
@@ -132,6 +139,20 @@ void bind_path(py::module_& m) {
                              "(M,) s, time at each waypoint")
       .def_property_readonly("slowdowns", [](const Trajectory& t) { return slowdown_dicts(t.slowdowns); },
                              "[{from_waypoint, to_waypoint, speed (m/s), limit}] where the limits slow the tool")
+      .def_property_readonly("jerk", [](const Trajectory& t) { return RowMatrix(t.jerk); }, "(S, N) rad/s^3")
+      .def_property_readonly("spray", [](const Trajectory& t) { return as_int_vector(t.spray); },
+                             "(S,) 1 on a pass, 0 on a connecting move")
+      .def_property_readonly("spot", [](const Trajectory& t) { return RowMatrix(t.spot); },
+                             "(S, 3) m, where the tool axis meets the surface (NaN: missed)")
+      .def_property_readonly("spot_speed", [](const Trajectory& t) { return as_vector(t.spot_speed); },
+                             "(S,) m/s, spot travel from the previous sample / period")
+      .def_property_readonly("psi", [](const Trajectory& t) { return as_vector(t.psi); },
+                             "(S,) rad, tool axis against -normal at the spot")
+      .def_property_readonly("offset", [](const Trajectory& t) { return as_vector(t.offset); },
+                             "(S,) m, TCP to spot along the tool axis")
+      .def_readonly("within_5pct_on_pass", &Trajectory::within_5pct_on_pass,
+                    "share of the spot's pass length within +-5 % of the speed")
+      .def_readonly("min_on_pass", &Trajectory::min_on_pass, "m/s, lowest spot speed on the passes (ramps left out)")
       .def_property_readonly("duration", &Trajectory::duration, "s")
       .def("__repr__", [](const Trajectory& t) { return repr(t); });
 
@@ -180,20 +201,24 @@ void bind_path(py::module_& m) {
   m.def(
       "time_trajectory",
       [](const RobotModel& robot, const RowMatrix& joints, double speed, const std::optional<Eigen::MatrixXd>& tool,
-         double sample_period) {
+         double sample_period, double offset, const std::optional<std::vector<int>>& spray) {
         TimingOptions o;
         o.speed = speed;
         o.sample_period = sample_period;
+        o.offset = offset;
         o.tool = tool_or_identity(tool);
         std::vector<Eigen::VectorXd> path(joints.rows());
         for (Eigen::Index i = 0; i < joints.rows(); ++i) path[i] = joints.row(i).transpose();
         py::gil_scoped_release release;
-        return time_trajectory(robot, path, o);
+        return time_trajectory(robot, path, spray.value_or(std::vector<int>{}), o);
       },
       py::arg("robot"), py::arg("joints"), py::arg("speed"), py::arg("tool") = py::none(),
-      py::arg("sample_period") = TimingOptions{}.sample_period,
-      "Times the joint path (M, N) rad at the tool speed (m/s) within the joint velocity, acceleration and jerk "
-      "limits; at rest at both ends. Where the limits bind, the tool slows down and slowdowns says where.");
+      py::arg("sample_period") = TimingOptions{}.sample_period, py::arg("offset") = TimingOptions{}.offset,
+      py::arg("spray") = py::none(),
+      "Times the joint path (M, N) rad time-optimally (TOPP-RA) within the joint velocity, acceleration and jerk "
+      "limits, at rest at both ends, with the spot (offset m along the tool axis) at most `speed` m/s where "
+      "spray (M,) is 1 at both ends of a segment (default: everywhere). Where the limits bind, the spot slows down "
+      "and slowdowns says where.");
 
   m.def(
       "compute_metrics",

@@ -215,6 +215,7 @@ void bind_result(py::module_& m) {
       .def_property_readonly("pattern_uncovered", [](const R& p) { return p.r.pattern.uncovered; })
       .def_property_readonly("wp_cell", [](const R& p) { return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.cell; }); })
       .def_property_readonly("wp_pass", [](const R& p) { return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.pass; }); })
+      .def_property_readonly("wp_spray", [](const R& p) { return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.connecting ? 0 : 1; }); })
       .def_property_readonly("wp_uv", [](const R& p) { return stack2(p.r.waypoints(), [](const Waypoint& w) { return w.uv; }); })
       .def_property_readonly("wp_points",
                              [](const R& p) { return stack3(p.r.waypoints(), [](const Waypoint& w) { return w.point; }); })
@@ -255,6 +256,27 @@ void bind_result(py::module_& m) {
                              })
       .def_property_readonly("traj_q", [](const R& p) { return RowMatrix(p.r.trajectory.q); })
       .def_property_readonly("traj_dq", [](const R& p) { return RowMatrix(p.r.trajectory.dq); })
+      .def_property_readonly("traj_spray",
+                             [](const R& p) {
+                               const auto& s = p.r.trajectory.spray;
+                               return Eigen::VectorXi(Eigen::Map<const Eigen::VectorXi>(s.data(), s.size()));
+                             })
+      .def_property_readonly("traj_spot", [](const R& p) { return RowMatrix(p.r.trajectory.spot); })
+      .def_property_readonly("traj_spot_speed",
+                             [](const R& p) {
+                               const auto& v = p.r.trajectory.spot_speed;
+                               return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), v.size()));
+                             })
+      .def_property_readonly("traj_psi",
+                             [](const R& p) {
+                               const auto& v = p.r.trajectory.psi;
+                               return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), v.size()));
+                             })
+      .def_property_readonly("traj_offset",
+                             [](const R& p) {
+                               const auto& v = p.r.trajectory.offset;
+                               return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(v.data(), v.size()));
+                             })
       .def_property_readonly("waypoint_time",
                              [](const R& p) {
                                const auto& t = p.r.trajectory.waypoint_time;

@@ -268,15 +268,26 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   TimingOptions timing = c.timing;
   timing.speed = c.speed;
   timing.tool = c.tool;
-  result.trajectory = time_trajectory(c.robot, result.path.joints, timing);
+  timing.offset = c.task.offset;
+  std::vector<int> spray;
+  for (const Waypoint& w : result.pattern.waypoints) spray.push_back(w.connecting ? 0 : 1);
+  // The spot is looked for up to twice the standoff, so a sample off the band is measured, not missed.
+  const SpotFunction spot = mesh_spot(mesh, result.normal_sign, 2 * c.task.offset + constraints.offset_tolerance());
+  result.trajectory = time_trajectory(c.robot, result.path.joints, spray, timing, spot);
   result.metrics = compute_metrics(c.robot, c.tool, result.pattern.waypoints, result.path, result.trajectory);
   clock.stop("timing");
   report("timing", 1.0);
-  // The path keeps its waypoints inside the position limits; the spline between them must too
-  // (a Stage D failure: the timed trajectory is the path's output).
+  // The path keeps its waypoints inside the position limits and within alpha and the standoff; the
+  // curve between them must too (a Stage D failure: the timed trajectory is the path's output).
   if (result.metrics.min_joint_limit_margin < 0) {
     fail(result, "path", "the timed trajectory passes a joint position limit by " +
                                std::to_string(-result.metrics.min_joint_limit_margin) + " rad");
+    return result;
+  }
+  const std::string sample_fault =
+      check_samples(result.trajectory, c.task.offset, constraints.offset_tolerance(), c.task.max_angle);
+  if (!sample_fault.empty()) {
+    fail(result, "path", "timed trajectory: " + sample_fault);
     return result;
   }
 

@@ -70,18 +70,18 @@ void read_mesh(const Arguments& args, freecover::Vertices& vertices, freecover::
   }
 }
 
-/// The trajectory as `t,q1..qN,dq1..dqN`, the format of the Python driver's trajectory.csv.
+/// The trajectory as `t,spray,q1..qN,dq1..dqN`, the format of the Python driver's trajectory.csv.
 void write_trajectory(const std::string& path, const freecover::Trajectory& trajectory) {
   FILE* out = std::fopen(path.c_str(), "w");
   if (!out) throw freecover::InvalidInputError("cannot write '" + path + "'");
   const Eigen::Index n = trajectory.q.cols();
-  std::fprintf(out, "t");
+  std::fprintf(out, "t,spray");
   for (Eigen::Index j = 1; j <= n; ++j) std::fprintf(out, ",q%ld", static_cast<long>(j));
   for (Eigen::Index j = 1; j <= n; ++j) std::fprintf(out, ",dq%ld", static_cast<long>(j));
   std::fprintf(out, "\n");
   for (std::size_t i = 0; i < trajectory.time.size(); ++i) {
     const auto row = static_cast<Eigen::Index>(i);
-    std::fprintf(out, "%.9g", trajectory.time[i]);
+    std::fprintf(out, "%.9g,%d", trajectory.time[i], trajectory.spray[i]);
     for (Eigen::Index j = 0; j < n; ++j) std::fprintf(out, ",%.9g", trajectory.q(row, j));
     for (Eigen::Index j = 0; j < n; ++j) std::fprintf(out, ",%.9g", trajectory.dq(row, j));
     std::fprintf(out, "\n");

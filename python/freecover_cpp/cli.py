@@ -158,7 +158,7 @@ def _run(args) -> int:
         progress.close()
     out = write_outputs(job.output, job, mesh, config.robot, result, force=args.force, config=config)
     if not args.quiet:
-        _print_summary(result, out)
+        _print_summary(result, out, job.task.speed)
     if not result.feasible:
         print(f"freecover: infeasible ({result.failed_stage}): {result.reason}", file=sys.stderr)
         return EXIT_INFEASIBLE
@@ -178,7 +178,7 @@ def _plan(planner, mesh, progress):
     return result
 
 
-def _print_summary(result, out: Path) -> None:
+def _print_summary(result, out: Path, speed: float) -> None:
     m = result.metrics
     print(f"cells: {len(result.cell_jk)} in {result.num_components} component(s)")
     if len(result.wp_cell):
@@ -186,9 +186,19 @@ def _print_summary(result, out: Path) -> None:
               f"direction {math.degrees(result.pattern_direction):.1f} deg")
     if result.feasible:
         print(f"path: {result.singularities_found} singularities found, {result.singularities_fixed} fixed; "
-              f"max psi {m['max_psi_deg']:.2f} deg; {m['exec_time_min']:.2f} min at "
-              f"{m['avg_speed_cm_s']:.1f} cm/s average")
+              f"max psi {m['max_psi_samples_deg']:.2f} deg on the timed samples; {m['exec_time_min']:.2f} min")
+        _print_spot_speed(result, speed)
     print(f"outputs: {out}")
+
+
+def _print_spot_speed(result, speed: float) -> None:
+    """The spray spot's speed on the passes, and each slowdown a joint limit forces."""
+    m = result.metrics
+    print(f"spot speed: {100 * m['spot_within_5pct_on_pass']:.1f} % of the pass length within +-5 % of "
+          f"{100 * speed:.1f} cm/s; lowest {100 * m['spot_min_on_pass_m_s']:.1f} cm/s on a pass")
+    for s in result.slowdowns:
+        print(f"  slowdown: waypoints {s['from_waypoint']}-{s['to_waypoint']} at {100 * s['speed']:.1f} cm/s "
+              f"({s['limit']} limit)")
 
 
 def _check(args) -> int:

@@ -147,12 +147,13 @@ def tcp_quaternions(poses: np.ndarray) -> np.ndarray:
 
 
 def write_waypoints_csv(path: Path, result) -> None:
-    """i,pass,u,v,hx,hy,hz,bx,by,bz,px,py,pz,qw,qx,qy,qz,psi_deg,q1..qN (world frame)."""
+    """i,pass,spray,u,v,hx,hy,hz,bx,by,bz,px,py,pz,qw,qx,qy,qz,psi_deg,q1..qN (world frame)."""
     poses = np.asarray(result.poses)
     joints = np.asarray(result.joints)
     _write_csv(path, [
         (("i",), np.arange(len(poses)), "%d"),
         (("pass",), result.wp_pass, "%d"),
+        (("spray",), result.wp_spray, "%d"),
         (("u", "v"), result.wp_uv, FLOAT_FORMAT),
         (("hx", "hy", "hz"), result.wp_points, FLOAT_FORMAT),
         (("bx", "by", "bz"), result.wp_normals, FLOAT_FORMAT),
@@ -164,10 +165,11 @@ def write_waypoints_csv(path: Path, result) -> None:
 
 
 def write_trajectory_csv(path: Path, result) -> None:
-    """t,q1..qN,dq1..dqN."""
+    """t,spray,q1..qN,dq1..dqN."""
     q = np.asarray(result.traj_q)
     _write_csv(path, [
         (("t",), result.traj_time, FLOAT_FORMAT),
+        (("spray",), result.traj_spray, "%d"),
         (_joint_names("q", q.shape[1]), q, FLOAT_FORMAT),
         (_joint_names("dq", q.shape[1]), result.traj_dq, FLOAT_FORMAT),
     ])
@@ -238,7 +240,20 @@ def build_report(job, mesh, robot, result) -> Dict[str, Any]:
             "slowdowns": [dict(s) for s in result.slowdowns],
             **dict(result.metrics),
         }
+        if len(result.traj_time):
+            report["path"]["spot_speed"] = spot_speed_report(job, result)
     return report
+
+
+def spot_speed_report(job, result) -> Dict[str, Any]:
+    """path.spot_speed: the spray spot's speed measured on the timed samples against task.speed."""
+    metrics = dict(result.metrics)
+    return {
+        "target_m_s": job.task.speed,
+        "within_5pct_on_pass": metrics["spot_within_5pct_on_pass"],
+        "min_on_pass_m_s": metrics["spot_min_on_pass_m_s"],
+        "slowdowns": [dict(s) for s in result.slowdowns],
+    }
 
 
 def versions() -> Dict[str, str]:

@@ -120,6 +120,7 @@ def plot_path(job, mesh, result) -> Figure:
         d = job.task.offset
         ax.quiver(*tcp[pick].T, *(approach[pick] * d).T, color="navy", linewidth=0.8, arrow_length_ratio=0.15,
                   label=f"approach vectors (d = {d:g} m)")
+    _draw_slowdowns(ax, job, result)
     ax.scatter([0], [0], [0], color="black", marker="^", s=60, label="robot base (world origin)")
     for axis, colour in zip(np.eye(3) * 0.1, ("red", "green", "blue")):
         ax.plot(*np.column_stack([np.zeros(3), axis]), color=colour, linewidth=2)
@@ -132,6 +133,24 @@ def plot_path(job, mesh, result) -> Figure:
     verdict = "feasible" if result.feasible else f"infeasible ({result.failed_stage})"
     ax.set_title(f"{job.surface.type}: {len(h)} waypoints, world frame, {verdict}", fontsize=10)
     return fig
+
+
+def _draw_slowdowns(ax, job, result) -> None:
+    """Where a joint limit holds the spray spot below 95 % of task.speed on a pass: the spot there
+    (orange) and, at the slowest sample of each run, its speed and the limit."""
+    spot = np.asarray(getattr(result, "traj_spot", np.zeros((0, 3))), dtype=float).reshape(-1, 3)
+    if not len(spot) or not result.slowdowns:
+        return
+    t, speed = np.asarray(result.traj_time), np.asarray(result.traj_spot_speed)
+    waypoint_time, spray = np.asarray(result.waypoint_time), np.asarray(result.traj_spray)
+    for k, s in enumerate(result.slowdowns):
+        run = np.flatnonzero((t >= waypoint_time[s["from_waypoint"]]) & (t <= waypoint_time[s["to_waypoint"]])
+                             & (spray == 1) & (speed < 0.95 * job.task.speed))
+        if not len(run):
+            continue
+        ax.plot(*spot[run].T, ".", color="darkorange", markersize=3, label="spot slowed by a joint limit" if k == 0 else None)
+        slowest = run[np.nanargmin(speed[run])]
+        ax.text(*spot[slowest], f"{100 * s['speed']:.1f} cm/s: {s['limit']}", fontsize=6, color="darkorange")
 
 
 def _equal_axes(ax, points: np.ndarray) -> None:

@@ -73,11 +73,13 @@ def fake_result(stop_after: str = "") -> SimpleNamespace:
                            "pairs_budget_reached": 0, "start_cell": 7},
         pattern_ok=False, pattern_reason="", pattern_direction=0.0, pattern_passes=0, pattern_breaks=0,
         pattern_note="", pattern_pieces=1, pattern_detours=0, pattern_uncovered=0,
-        wp_cell=np.zeros(0, dtype=int), wp_pass=np.zeros(0, dtype=int), wp_uv=np.zeros((0, 2)),
+        wp_cell=np.zeros(0, dtype=int), wp_pass=np.zeros(0, dtype=int), wp_spray=np.zeros(0, dtype=int), wp_uv=np.zeros((0, 2)),
         wp_points=np.zeros((0, 3)), wp_normals=np.zeros((0, 3)), poses=np.zeros((0, 4, 4)),
         joints=np.zeros((0, 7)), psi=np.zeros(0), singularities=[], singularities_found=0,
         singularities_fixed=0, path_reason="", failed_waypoint=-1,
-        traj_time=np.zeros(0), traj_q=np.zeros((0, 7)), traj_dq=np.zeros((0, 7)), waypoint_time=np.zeros(0),
+        traj_time=np.zeros(0), traj_q=np.zeros((0, 7)), traj_dq=np.zeros((0, 7)), traj_spray=np.zeros(0, dtype=int),
+        traj_spot=np.zeros((0, 3)), traj_spot_speed=np.zeros(0), traj_psi=np.zeros(0), traj_offset=np.zeros(0),
+        waypoint_time=np.zeros(0),
         slowdowns=[], metrics={},
     )
     if stop_after == "feasibility":
@@ -93,15 +95,18 @@ def fake_result(stop_after: str = "") -> SimpleNamespace:
     poses[:, :3, 3] = points[cells] - 0.1 * tcp_rotation[:, 2]
     result.__dict__.update(
         pattern_ok=True, pattern_direction=np.pi / 2, pattern_passes=5,
-        wp_cell=cells, wp_pass=passes, wp_uv=uv[cells], wp_points=points[cells], wp_normals=normals[cells],
+        wp_cell=cells, wp_pass=passes, wp_spray=np.ones(len(cells), dtype=int), wp_uv=uv[cells], wp_points=points[cells], wp_normals=normals[cells],
         poses=poses, joints=np.linspace(-1, 1, len(cells) * 7).reshape(-1, 7), psi=np.full(len(cells), 0.01),
         singularities=[{"waypoint": 12, "kind": "joint_jump", "fixed": True}], singularities_found=1,
         singularities_fixed=1, traj_time=np.arange(200) * 0.01, traj_q=np.linspace(0, 1, 1400).reshape(200, 7),
-        traj_dq=np.full((200, 7), 0.1), waypoint_time=np.linspace(0, 2, len(cells)),
+        traj_dq=np.full((200, 7), 0.1), traj_spray=np.ones(200, dtype=int),
+        traj_spot=np.linspace(0, 0.2, 600).reshape(200, 3), traj_spot_speed=np.full(200, 0.1),
+        traj_psi=np.full(200, 0.01), traj_offset=np.full(200, 0.1), waypoint_time=np.linspace(0, 2, len(cells)),
         slowdowns=[{"from_waypoint": 3, "to_waypoint": 5, "speed": 0.05, "limit": "velocity J4"}],
         metrics={"max_psi_deg": 0.57, "avg_psi_deg": 0.57, "max_speed_cm_s": 10.2, "avg_speed_cm_s": 9.8,
                  "avg_accel_cm_s2": 1.1, "exec_time_min": 0.033, "peak_joint_velocity_fraction": 0.4,
-                 "min_joint_limit_margin": 0.2, "pass_spacing_mean": 0.04, "pass_spacing_cv": 0.0},
+                 "min_joint_limit_margin": 0.2, "pass_spacing_mean": 0.04, "pass_spacing_cv": 0.0,
+                 "max_psi_samples_deg": 0.6, "spot_within_5pct_on_pass": 0.97, "spot_min_on_pass_m_s": 0.05},
     )
     return result
 

@@ -1,5 +1,8 @@
 target_sources(freecover PRIVATE
   path_planner.cpp
   trajectory_timer.cpp
-  rest_spline.cpp
+  spot.cpp
+  joint_curve.cpp
+  toppra.cpp
+  time_law.cpp
   metrics.cpp)

@@ -1,197 +1,432 @@
 #include <freecover/error.hpp>
 #include <freecover/path/trajectory_timer.hpp>
 
-#include "path/rest_spline.hpp"
+#include "path/joint_curve.hpp"
+#include "path/time_law.hpp"
+#include "path/toppra.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <string>
 
 namespace freecover {
 namespace {
 
-constexpr double kMinSegmentTime = 1e-3;   // s: floor for segments where nothing moves
-constexpr double kStretchMargin = 1.01;    // stretch 1% beyond the ratio so the iteration settles quickly
-constexpr int kMaxStretchRounds = 60;      // then one uniform scaling of the whole trajectory finishes the job
-constexpr double kSlowdownThreshold = 0.99;  // a segment below 99% of the requested speed is reported
+constexpr double kGridStep = 0.004;         // m of path parameter between TOPP-RA grid points, at most
+constexpr double kJointWeight = 0.01;       // m/rad: the parameter's growth per radian where the spot stands still
+constexpr double kMinKnotStep = 1e-9;       // m: closer knots are one (a repeated configuration)
+constexpr double kJerkWindowFactor = 1.25;  // filter width over 2 a_max / j_max of the joint that needs the widest
+constexpr int kMaxRescaleRounds = 10;       // local limit lowering; then a uniform slowdown
+constexpr double kRescaleMargin = 1.02;     // lower 2 % beyond the excess so the rounds settle
+constexpr double kLimitSlack = 1e-9;        // relative round-off accepted when the samples are checked
+constexpr double kOnSpeedBand = 0.05;       // +-5 %: the spot is on speed
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-void validate(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints, const TimingOptions& options) {
-  if (joints.empty()) throw InvalidInputError("time_trajectory: the joint path is empty");
+void validate(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints, const std::vector<int>& spray,
+              const TimingOptions& options) {
+  auto fail = [](const std::string& what) { throw InvalidInputError("time_trajectory: " + what); };
+  if (joints.empty()) fail("the joint path is empty");
   for (size_t i = 0; i < joints.size(); ++i) {
     if (joints[i].size() != robot.dof())
-      throw InvalidInputError("time_trajectory: joints[" + std::to_string(i) + "] has " +
-                              std::to_string(joints[i].size()) + " entries, the robot has " +
-                              std::to_string(robot.dof()) + " joints");
-    if (!joints[i].allFinite())
-      throw InvalidInputError("time_trajectory: joints[" + std::to_string(i) + "] has non-finite entries");
+      fail("joints[" + std::to_string(i) + "] has " + std::to_string(joints[i].size()) + " entries, the robot has " +
+           std::to_string(robot.dof()) + " joints");
+    if (!joints[i].allFinite()) fail("joints[" + std::to_string(i) + "] has non-finite entries");
   }
+  if (!spray.empty() && spray.size() != joints.size())
+    fail("spray has " + std::to_string(spray.size()) + " entries for " + std::to_string(joints.size()) + " waypoints");
   if (!(options.speed > 0) || !std::isfinite(options.speed))
-    throw InvalidInputError("time_trajectory: speed must be a positive number of m/s, got " +
-                            std::to_string(options.speed));
+    fail("speed must be a positive number of m/s, got " + std::to_string(options.speed));
   if (!(options.sample_period > 0) || !std::isfinite(options.sample_period))
-    throw InvalidInputError("time_trajectory: sample_period must be a positive number of s, got " +
-                            std::to_string(options.sample_period));
+    fail("sample_period must be a positive number of s, got " + std::to_string(options.sample_period));
+  if (!(options.offset >= 0) || !std::isfinite(options.offset))
+    fail("offset must be >= 0 m, got " + std::to_string(options.offset));
 }
 
-// How far a segment exceeds the limits, as the factor by which its duration must grow: time
-// scaling by s divides velocity by s, acceleration by s^2 and jerk by s^3.
-struct Excess {
-  double ratio = 0.0;
-  std::string limit;  // "velocity J3", ...
+// The path parameter at the waypoints: spot travel, plus a little joint travel so that a move that
+// turns the tool about its spot still advances (repeated configurations share one knot).
+struct Knots {
+  std::vector<double> s;
+  std::vector<int> of_waypoint;    // knot of each waypoint
+  Eigen::MatrixXd values;          // joints at the knots
+  std::vector<int> segment_spray;  // per knot interval: 1 when both of its waypoints spray
+  bool still = false;              // every waypoint at one configuration
 };
 
-Excess segment_excess(const detail::SegmentPeaks& peaks, const JointLimits& limits) {
-  Excess worst;
-  auto consider = [&](double ratio, const char* quantity, int joint) {
-    if (ratio > worst.ratio) worst = {ratio, std::string(quantity) + " J" + std::to_string(joint + 1)};
-  };
-  for (int j = 0; j < peaks.velocity.size(); ++j) {
-    // An unlimited quantity (infinite limit) gives ratio 0.
-    consider(peaks.velocity[j] / limits.velocity[j], "velocity", j);
-    consider(std::sqrt(peaks.acceleration[j] / limits.acceleration[j]), "acceleration", j);
-    consider(std::cbrt(peaks.jerk[j] / limits.jerk[j]), "jerk", j);
+// What the samples are checked against: one excess of a limit.
+struct Excess {
+  Eigen::Index sample;
+  int order;     // 1 velocity, 2 acceleration, 3 jerk: time scaling by k divides it by k^order
+  double ratio;  // value / limit, > 1
+};
+
+class Timer {
+ public:
+  Timer(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints, const std::vector<int>& spray,
+        const TimingOptions& options, const SpotFunction& spot)
+      : robot_(robot), limits_(robot.limits()), options_(options), spot_(spot),
+        standoff_(standoff_spot(options.offset)), knots_(make_knots(joints, spray)),
+        curve_(knots_.s, knots_.values), width_(filter_width()) {
+    make_grid();
   }
-  return worst;
-}
 
-std::vector<double> knot_times(const std::vector<double>& durations) {
-  std::vector<double> t(durations.size() + 1, 0.0);
-  for (size_t k = 0; k < durations.size(); ++k) t[k + 1] = t[k] + durations[k];
-  return t;
-}
-
-Eigen::MatrixXd stacked(const std::vector<Eigen::VectorXd>& joints) {
-  Eigen::MatrixXd values(static_cast<Eigen::Index>(joints.size()), joints.front().size());
-  for (size_t i = 0; i < joints.size(); ++i) values.row(static_cast<Eigen::Index>(i)) = joints[i].transpose();
-  return values;
-}
-
-// Merges consecutive slowed segments into runs. A segment is slowed when a joint limit lengthened
-// it (limit_of names the limit) and its mean tool speed is below the threshold.
-std::vector<Slowdown> find_slowdowns(const std::vector<double>& lengths, const std::vector<double>& durations,
-                                     const std::vector<std::string>& limit_of, double speed) {
-  std::vector<Slowdown> runs;
-  const int segments = static_cast<int>(durations.size());
-  for (int k = 0; k < segments;) {
-    auto slowed = [&](int s) {
-      return !limit_of[s].empty() && lengths[s] < kSlowdownThreshold * speed * durations[s];
-    };
-    if (!slowed(k)) {
-      ++k;
-      continue;
-    }
-    Slowdown run;
-    run.from_waypoint = k;
-    run.speed = lengths[k] / durations[k];
-    run.limit = limit_of[k];
-    for (; k < segments && slowed(k); ++k) {
-      const double segment_speed = lengths[k] / durations[k];
-      if (segment_speed < run.speed) {
-        run.speed = segment_speed;
-        run.limit = limit_of[k];
+  Trajectory run() {
+    if (knots_.still) return still();
+    std::vector<double> scale(grid_.size(), 1.0);  // local time scale: limits / scale^order
+    Trajectory out;
+    for (int round = 0;; ++round) {
+      const detail::TimeLaw law(grid_, detail::toppra(grid_, stages(scale)), width_);
+      out = sample(law, 1.0);
+      const std::vector<Excess> excess = excesses(out);
+      if (excess.empty()) break;
+      if (round + 1 < kMaxRescaleRounds) {
+        lower_limits(law, out, excess, scale);
+        continue;
       }
+      // Uniform time scaling keeps the path and scales every derivative, so the largest excess
+      // sets the factor (the stretched samples fall elsewhere, so they are checked again).
+      double factor = 1.0;
+      for (std::vector<Excess> left = excess; !left.empty(); left = excesses(out)) {
+        for (const Excess& e : left) factor = std::max(factor, std::pow(e.ratio, 1.0 / e.order) * kRescaleMargin);
+        out = sample(law, factor);
+      }
+      break;
     }
-    run.to_waypoint = k;
-    runs.push_back(run);
+    measure_spot(out);
+    return out;
   }
-  return runs;
-}
 
-Trajectory sample(const detail::RestSpline& spline, const std::vector<double>& waypoint_time, double period) {
-  Trajectory out;
-  const double duration = spline.duration();
-  const long count = static_cast<long>(std::floor(duration / period + 1e-9)) + 1;
-  for (long s = 0; s < count; ++s) out.time.push_back(s * period);
-  // The last sample is the end of the motion exactly.
-  if (duration - out.time.back() > 1e-9 * std::max(1.0, duration)) out.time.push_back(duration);
-  else out.time.back() = duration;
-  const Eigen::Index n = static_cast<Eigen::Index>(out.time.size());
-  const int dof = spline.joints();
-  out.q.resize(n, dof);
-  out.dq.resize(n, dof);
-  out.ddq.resize(n, dof);
-  Eigen::VectorXd q(dof), dq(dof), ddq(dof);
-  for (Eigen::Index s = 0; s < n; ++s) {
-    spline.evaluate(out.time[s], q, dq, ddq);
-    out.q.row(s) = q.transpose();
-    out.dq.row(s) = dq.transpose();
-    out.ddq.row(s) = ddq.transpose();
+ private:
+  // Every waypoint at one configuration: one sample at rest.
+  Trajectory still() const {
+    Trajectory out;
+    out.time = {0.0};
+    out.q = knots_.values.topRows(1);
+    out.dq = out.ddq = out.jerk = Eigen::MatrixXd::Zero(1, robot_.dof());
+    out.spray = {0};
+    out.waypoint_time.assign(knots_.of_waypoint.size(), 0.0);
+    measure_spot(out);
+    return out;
   }
-  out.waypoint_time = waypoint_time;
-  return out;
+
+  Spot spot_or_standoff(const Eigen::Isometry3d& tcp) const {
+    if (spot_) {
+      if (const std::optional<Spot> hit = spot_(tcp)) return *hit;
+    }
+    return *standoff_(tcp);
+  }
+  Eigen::Isometry3d tcp(const Eigen::VectorXd& q) const { return robot_.fk(q) * options_.tool; }
+
+  Knots make_knots(const std::vector<Eigen::VectorXd>& joints, const std::vector<int>& spray) const {
+    Knots k;
+    std::vector<Eigen::VectorXd> values;
+    std::vector<int> last_waypoint;  // of each knot
+    Eigen::Vector3d previous = spot_or_standoff(tcp(joints[0])).point;
+    for (size_t i = 0; i < joints.size(); ++i) {
+      const Eigen::Vector3d here = spot_or_standoff(tcp(joints[i])).point;
+      const double step = i == 0 ? 0.0
+                                 : std::hypot((here - previous).norm(), kJointWeight * (joints[i] - values.back()).norm());
+      previous = here;
+      if (i > 0 && step < kMinKnotStep) {
+        last_waypoint.back() = static_cast<int>(i);
+      } else {
+        if (i > 0) {
+          const bool both = spray.empty() || (spray[last_waypoint.back()] != 0 && spray[i] != 0);
+          k.segment_spray.push_back(both ? 1 : 0);
+        }
+        k.s.push_back(i == 0 ? 0.0 : k.s.back() + step);
+        values.push_back(joints[i]);
+        last_waypoint.push_back(static_cast<int>(i));
+      }
+      k.of_waypoint.push_back(static_cast<int>(k.s.size()) - 1);
+    }
+    k.still = k.s.size() == 1;
+    if (k.still) {  // nothing moves, but a curve needs two knots
+      k.s.push_back(kMinKnotStep);
+      values.push_back(values.back());
+      k.segment_spray.push_back(0);
+    }
+    k.values.resize(static_cast<Eigen::Index>(values.size()), robot_.dof());
+    for (size_t i = 0; i < values.size(); ++i) k.values.row(static_cast<Eigen::Index>(i)) = values[i].transpose();
+    return k;
+  }
+
+  // Enough width that a swing of u from the largest acceleration to the largest deceleration of one
+  // joint stays under its jerk limit: |q' du| / w <= 2 a_max / w.
+  double filter_width() const {
+    double width = 0.0;
+    for (int j = 0; j < robot_.dof(); ++j)
+      if (std::isfinite(limits_.acceleration[j]) && std::isfinite(limits_.jerk[j]))
+        width = std::max(width, kJerkWindowFactor * 2.0 * limits_.acceleration[j] / limits_.jerk[j]);
+    return width;
+  }
+
+  // TOPP-RA grid: each knot interval cut into pieces of at most kGridStep; the spot's rate of travel
+  // per unit of parameter from rays cast at the grid points.
+  void make_grid() {
+    const std::vector<double>& s = knots_.s;
+    for (size_t k = 0; k + 1 < s.size(); ++k) {
+      const int pieces = std::max(1, static_cast<int>(std::ceil((s[k + 1] - s[k]) / kGridStep)));
+      for (int p = 0; p < pieces; ++p) grid_.push_back(s[k] + (s[k + 1] - s[k]) * p / pieces);
+    }
+    grid_.push_back(s.back());
+    const size_t n = grid_.size();
+    std::vector<Eigen::Vector3d> spots(n);
+    for (size_t i = 0; i < n; ++i) {
+      points_.push_back(curve_.at(grid_[i]));
+      spots[i] = spot_or_standoff(tcp(points_[i].q)).point;
+    }
+    // The cap holds at a grid point on a spraying interval or at its end; the rate there is the
+    // largest of the half-interval chords' on either side (a ray at each interval's middle too), so
+    // the spot keeps under the cap between grid points as well.
+    capped_.assign(n, 0);
+    spot_rate_.assign(n, 0.0);
+    for (size_t i = 0; i + 1 < n; ++i) {
+      const double middle = 0.5 * (grid_[i] + grid_[i + 1]), half = 0.5 * (grid_[i + 1] - grid_[i]);
+      const Eigen::Vector3d mid = spot_or_standoff(tcp(curve_.at(middle).q)).point;
+      const double rate = std::max((mid - spots[i]).norm(), (spots[i + 1] - mid).norm()) / half;
+      spot_rate_[i] = std::max(spot_rate_[i], rate);
+      spot_rate_[i + 1] = std::max(spot_rate_[i + 1], rate);
+      if (knots_.segment_spray[curve_.segment_at(middle)]) capped_[i] = capped_[i + 1] = 1;
+    }
+    widen_cap();
+  }
+
+  // The filter averages the speed over the window behind each instant, so an uncapped approach
+  // would carry its speed a little into the pass: the cap reaches past each end of a pass by a
+  // couple of grid steps, or the distance the spot covers at the cap in two windows if that is longer.
+  void widen_cap() {
+    const double reach = std::max(2 * kGridStep, 2 * options_.speed * width_);
+    std::vector<char> widened = capped_;
+    const size_t n = grid_.size();
+    for (size_t i = 0; i < n; ++i) {
+      if (!capped_[i]) continue;
+      for (size_t j = i; j-- > 0 && grid_[i] - grid_[j] <= reach && !capped_[j];) widened[j] = 1;
+      for (size_t j = i + 1; j < n && grid_[j] - grid_[i] <= reach && !capped_[j]; ++j) widened[j] = 1;
+    }
+    capped_ = std::move(widened);
+  }
+
+  std::vector<detail::StageConstraints> stages(const std::vector<double>& scale) const {
+    std::vector<detail::StageConstraints> out(grid_.size());
+    for (size_t i = 0; i < grid_.size(); ++i) {
+      const detail::CurvePoint& p = points_[i];
+      detail::StageConstraints& c = out[i];
+      c.a = p.d1;
+      c.b = p.d2;
+      c.hi = limits_.acceleration / (scale[i] * scale[i]);
+      c.lo = -c.hi;
+      double x_max = std::numeric_limits<double>::infinity();
+      for (int j = 0; j < robot_.dof(); ++j) {
+        const double rate = std::abs(p.d1[j]);
+        if (rate > 0) x_max = std::min(x_max, std::pow(limits_.velocity[j] / scale[i] / rate, 2));
+      }
+      if (capped_[i] && spot_rate_[i] > 0) x_max = std::min(x_max, std::pow(options_.speed / scale[i] / spot_rate_[i], 2));
+      c.x_max = x_max;
+    }
+    return out;
+  }
+
+  // The samples of the time law stretched by `stretch` (>= 1).
+  Trajectory sample(const detail::TimeLaw& law, double stretch) {
+    Trajectory out;
+    const double duration = law.duration() * stretch;
+    const long count = static_cast<long>(std::floor(duration / options_.sample_period + 1e-9)) + 1;
+    for (long k = 0; k < count; ++k) out.time.push_back(k * options_.sample_period);
+    if (duration - out.time.back() > 1e-9 * std::max(1.0, duration)) out.time.push_back(duration);
+    else out.time.back() = duration;
+    const Eigen::Index n = static_cast<Eigen::Index>(out.time.size());
+    const int dof = robot_.dof();
+    out.q.resize(n, dof);
+    out.dq.resize(n, dof);
+    out.ddq.resize(n, dof);
+    out.jerk.resize(n, dof);
+    out.spray.resize(n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const detail::PathState st = law.at(out.time[k] / stretch);
+      const double sd = st.sd / stretch, sdd = st.sdd / (stretch * stretch), sddd = st.sddd / std::pow(stretch, 3);
+      const detail::CurvePoint p = curve_.at(st.s);
+      out.q.row(k) = p.q.transpose();
+      out.dq.row(k) = (p.d1 * sd).transpose();
+      out.ddq.row(k) = (p.d2 * sd * sd + p.d1 * sdd).transpose();
+      out.jerk.row(k) = (p.d3 * sd * sd * sd + 3 * p.d2 * sd * sdd + p.d1 * sddd).transpose();
+      out.spray[k] = knots_.segment_spray[curve_.segment_at(st.s)];
+    }
+    out.waypoint_time.resize(knots_.of_waypoint.size());
+    for (size_t i = 0; i < knots_.of_waypoint.size(); ++i) {
+      const int knot = knots_.of_waypoint[i];
+      out.waypoint_time[i] = knot == 0 ? 0.0
+                             : knot + 1 == static_cast<int>(knots_.s.size()) ? duration
+                                                                             : law.time_of(knots_.s[knot]) * stretch;
+    }
+    return out;
+  }
+
+  std::vector<Excess> excesses(const Trajectory& t) const {
+    std::vector<Excess> out;
+    auto consider = [&](Eigen::Index k, int order, double value, double limit) {
+      const double ratio = std::abs(value) / limit;  // an infinite limit gives 0
+      if (ratio > 1.0 + kLimitSlack) out.push_back({k, order, ratio});
+    };
+    for (Eigen::Index k = 0; k < t.q.rows(); ++k)
+      for (int j = 0; j < robot_.dof(); ++j) {
+        consider(k, 1, t.dq(k, j), limits_.velocity[j]);
+        consider(k, 2, t.ddq(k, j), limits_.acceleration[j]);
+        consider(k, 3, t.jerk(k, j), limits_.jerk[j]);
+        if (k > 0) consider(k, 3, (t.ddq(k, j) - t.ddq(k - 1, j)) / (t.time[k] - t.time[k - 1]), limits_.jerk[j]);
+      }
+    return out;
+  }
+
+  // Lowers the limits at the grid points the offending samples depend on: the raw profile over the
+  // filter window before each sample (and the sample before it, for the jerk between samples).
+  void lower_limits(const detail::TimeLaw& law, const Trajectory& t, const std::vector<Excess>& excess,
+                    std::vector<double>& scale) const {
+    std::vector<double> factor(grid_.size(), 1.0);
+    for (const Excess& e : excess) {
+      const double t_hi = t.time[e.sample];
+      const double t_lo = t.time[std::max<Eigen::Index>(e.sample - 1, 0)] - law.width();
+      const auto first = std::lower_bound(grid_.begin(), grid_.end(), law.raw_s(t_lo)) - grid_.begin();
+      const auto last = std::upper_bound(grid_.begin(), grid_.end(), law.raw_s(t_hi)) - grid_.begin();
+      const double f = std::pow(e.ratio, 1.0 / e.order) * kRescaleMargin;
+      for (auto i = std::max<std::ptrdiff_t>(first - 1, 0); i <= std::min<std::ptrdiff_t>(last, grid_.size() - 1); ++i)
+        factor[i] = std::max(factor[i], f);
+    }
+    for (size_t i = 0; i < grid_.size(); ++i) scale[i] *= factor[i];
+  }
+
+  void measure_spot(Trajectory& t) const {
+    const Eigen::Index n = t.q.rows();
+    t.spot = Eigen::MatrixXd::Constant(n, 3, kNaN);
+    t.spot_speed.assign(n, kNaN);
+    t.psi.assign(n, kNaN);
+    t.offset.assign(n, kNaN);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const Eigen::Isometry3d pose = tcp(t.q.row(k).transpose());
+      const std::optional<Spot> hit = spot_ ? spot_(pose) : standoff_(pose);
+      if (!hit) continue;
+      t.spot.row(k) = hit->point.transpose();
+      t.psi[k] = spot_tilt(pose, *hit);
+      t.offset[k] = hit->distance;
+    }
+    if (n > 0) t.spot_speed[0] = std::isnan(t.spot(0, 0)) ? kNaN : 0.0;
+    for (Eigen::Index k = 1; k < n; ++k)
+      t.spot_speed[k] = (t.spot.row(k) - t.spot.row(k - 1)).norm() / (t.time[k] - t.time[k - 1]);
+    summarise(t);
+  }
+
+  // within_5pct_on_pass, min_on_pass and the slowdown runs.
+  void summarise(Trajectory& t) const {
+    const double v = options_.speed;
+    const Eigen::Index n = t.q.rows();
+    auto on_pass = [&](Eigen::Index k) { return k > 0 && t.spray[k] && t.spray[k - 1] && std::isfinite(t.spot_speed[k]); };
+    auto on_speed = [&](Eigen::Index k) { return std::abs(t.spot_speed[k] - v) <= kOnSpeedBand * v; };
+    auto slow = [&](Eigen::Index k) { return t.spot_speed[k] < (1 - kOnSpeedBand) * v; };
+    double length = 0, within = 0;
+    for (Eigen::Index k = 1; k < n; ++k) {
+      if (!on_pass(k)) continue;
+      const double step = t.spot_speed[k] * (t.time[k] - t.time[k - 1]);
+      length += step;
+      if (on_speed(k)) within += step;
+    }
+    t.within_5pct_on_pass = length > 0 ? within / length : 1.0;
+    // The start from rest and the final stop: before the spot first reaches speed, after it last has it.
+    Eigen::Index first = 1, last = n - 1;
+    while (first < n && !(std::isfinite(t.spot_speed[first]) && !slow(first))) ++first;
+    while (last > first && !(std::isfinite(t.spot_speed[last]) && !slow(last))) --last;
+    if (first >= n) first = 1, last = n - 1;  // never at speed: all of it is slowed
+    t.min_on_pass = std::numeric_limits<double>::infinity();
+    for (Eigen::Index k = first; k <= last; ++k) {
+      if (!on_pass(k)) continue;
+      t.min_on_pass = std::min(t.min_on_pass, t.spot_speed[k]);
+      if (!slow(k)) continue;
+      Slowdown run;
+      run.from_waypoint = waypoint_before(t, t.time[k - 1]);
+      run.speed = t.spot_speed[k];
+      const Eigen::Index start = k;
+      for (; k <= last && on_pass(k) && slow(k); ++k) run.speed = std::min(run.speed, t.spot_speed[k]);
+      run.to_waypoint = std::max(run.from_waypoint + 1, waypoint_before(t, t.time[k - 1]) + 1);
+      run.to_waypoint = std::min<int>(run.to_waypoint, static_cast<int>(t.waypoint_time.size()) - 1);
+      run.limit = most_used_limit(t, start - 1, k - 1);
+      t.min_on_pass = std::min(t.min_on_pass, run.speed);
+      t.slowdowns.push_back(run);
+    }
+    if (!std::isfinite(t.min_on_pass)) t.min_on_pass = 0.0;
+  }
+
+  static int waypoint_before(const Trajectory& t, double time) {
+    const auto it = std::upper_bound(t.waypoint_time.begin(), t.waypoint_time.end(), time);
+    return std::clamp(static_cast<int>(it - t.waypoint_time.begin()) - 1, 0,
+                      std::max(0, static_cast<int>(t.waypoint_time.size()) - 2));
+  }
+
+  // The (quantity, joint) nearest its limit over samples [from, to].
+  std::string most_used_limit(const Trajectory& t, Eigen::Index from, Eigen::Index to) const {
+    double best = -1.0;
+    std::string name;
+    auto consider = [&](double use, const char* quantity, int j) {
+      if (use > best) best = use, name = std::string(quantity) + " J" + std::to_string(j + 1);
+    };
+    for (Eigen::Index k = from; k <= to; ++k)
+      for (int j = 0; j < robot_.dof(); ++j) {
+        consider(std::abs(t.dq(k, j)) / limits_.velocity[j], "velocity", j);
+        consider(std::abs(t.ddq(k, j)) / limits_.acceleration[j], "acceleration", j);
+        consider(std::abs(t.jerk(k, j)) / limits_.jerk[j], "jerk", j);
+      }
+    return name;
+  }
+
+  const RobotModel& robot_;
+  const JointLimits& limits_;
+  TimingOptions options_;
+  SpotFunction spot_, standoff_;
+  Knots knots_;
+  detail::JointCurve curve_;
+  double width_;
+  std::vector<double> grid_, spot_rate_;
+  std::vector<detail::CurvePoint> points_;
+  std::vector<char> capped_;
+};
+
+std::string format(const char* pattern, double a, double b = 0, double c = 0) {
+  char buffer[160];
+  std::snprintf(buffer, sizeof buffer, pattern, a, b, c);
+  return buffer;
 }
 
 }  // namespace
 
 Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints,
-                           const TimingOptions& options) {
-  validate(robot, joints, options);
-  const JointLimits& limits = robot.limits();
-  if (joints.size() == 1) {
-    Trajectory still;
-    still.time = {0.0};
-    still.q = joints.front().transpose();
-    still.dq = Eigen::MatrixXd::Zero(1, robot.dof());
-    still.ddq = Eigen::MatrixXd::Zero(1, robot.dof());
-    still.waypoint_time = {0.0};
-    return still;
-  }
+                           const std::vector<int>& spray, const TimingOptions& options, const SpotFunction& spot) {
+  validate(robot, joints, spray, options);
+  return Timer(robot, joints, spray, options, spot).run();
+}
 
-  // Nominal durations: TCP path length over the speed, but never faster than the joint velocity
-  // limits allow even along a straight joint line.
-  const int segments = static_cast<int>(joints.size()) - 1;
-  std::vector<double> lengths(segments), durations(segments);
-  std::vector<std::string> limit_of(segments);
-  Eigen::Vector3d previous = (robot.fk(joints[0]) * options.tool).translation();
-  for (int k = 0; k < segments; ++k) {
-    const Eigen::Vector3d next = (robot.fk(joints[k + 1]) * options.tool).translation();
-    lengths[k] = (next - previous).norm();
-    previous = next;
-    const Eigen::VectorXd joint_time = (joints[k + 1] - joints[k]).cwiseAbs().cwiseQuotient(limits.velocity);
-    Eigen::Index joint = 0;
-    const double slowest_joint = joint_time.maxCoeff(&joint);
-    durations[k] = std::max({lengths[k] / options.speed, slowest_joint, kMinSegmentTime});
-    if (durations[k] == slowest_joint) limit_of[k] = "velocity J" + std::to_string(joint + 1);
+std::string check_samples(const Trajectory& t, double offset, double tolerance, double max_angle) {
+  std::string first;
+  size_t bad = 0;
+  for (size_t k = 0; k < t.time.size(); ++k) {
+    std::string what;
+    if (!std::isfinite(t.offset[k]))
+      what = "the tool axis misses the surface";
+    else if (std::abs(t.offset[k] - offset) > tolerance)
+      what = format("the tool axis meets the surface at %.1f mm, outside the standoff %.1f +- %.1f mm", 1e3 * t.offset[k],
+                    1e3 * offset, 1e3 * tolerance);
+    else if (t.psi[k] > max_angle + 1e-9)
+      what = format("the tool axis tilts %.2f deg from the surface normal, over max_angle %.2f deg", t.psi[k] * kRadToDeg,
+                    max_angle * kRadToDeg);
+    if (what.empty()) continue;
+    if (bad++ > 0) continue;
+    const auto it = std::upper_bound(t.waypoint_time.begin(), t.waypoint_time.end(), t.time[k]);
+    const int before = std::max(0, static_cast<int>(it - t.waypoint_time.begin()) - 1);
+    const int after = std::min(before + 1, static_cast<int>(t.waypoint_time.size()) - 1);
+    first = format("at t = %.3f s", t.time[k]) + " (waypoints " + std::to_string(before) + "-" + std::to_string(after) +
+            ") " + what;
   }
-
-  const Eigen::MatrixXd values = stacked(joints);
-  auto excesses = [&](const detail::RestSpline& spline) {
-    std::vector<Excess> out(segments);
-    for (int k = 0; k < segments; ++k) out[k] = segment_excess(spline.peaks(k), limits);
-    return out;
-  };
-
-  // Stretch the offending segments until every one is within the limits. A stretch also relaxes
-  // its neighbours (the spline is global), so a few rounds settle it.
-  bool within = false;
-  for (int round = 0; round < kMaxStretchRounds && !within; ++round) {
-    const std::vector<Excess> excess = excesses(detail::RestSpline(knot_times(durations), values));
-    within = true;
-    for (int k = 0; k < segments; ++k) {
-      if (excess[k].ratio <= 1.0) continue;
-      within = false;
-      durations[k] *= excess[k].ratio * kStretchMargin;
-      limit_of[k] = excess[k].limit;
-    }
-  }
-  if (!within) {
-    // Uniform time scaling keeps the spline's shape exactly and scales every derivative, so one
-    // factor is enough to bring the worst segment within its limits.
-    const std::vector<Excess> excess = excesses(detail::RestSpline(knot_times(durations), values));
-    const auto worst = std::max_element(excess.begin(), excess.end(),
-                                        [](const Excess& a, const Excess& b) { return a.ratio < b.ratio; });
-    if (worst->ratio > 1.0) {
-      for (int k = 0; k < segments; ++k) {
-        durations[k] *= worst->ratio * (1.0 + 1e-9);
-        limit_of[k] = worst->limit;
-      }
-    }
-  }
-
-  const std::vector<double> waypoint_time = knot_times(durations);
-  Trajectory out = sample(detail::RestSpline(waypoint_time, values), waypoint_time, options.sample_period);
-  out.slowdowns = find_slowdowns(lengths, durations, limit_of, options.speed);
-  return out;
+  if (bad == 0) return {};
+  return first + " (" + std::to_string(bad) + " of " + std::to_string(t.time.size()) + " samples violate)";
 }
 
 }  // namespace freecover

@@ -1,4 +1,3 @@
 freecover_add_test(path path_planner)
-freecover_add_test(path rest_spline)
 freecover_add_test(path trajectory_timer)
 freecover_add_test(path metrics)

@@ -41,7 +41,7 @@ Planned plan_table(int passes, double speed) {
   t.tool = nozzle();
   t.speed = speed;
   t.sample_period = 0.005;
-  p.trajectory = time_trajectory(robot, p.path.joints, t);
+  p.trajectory = time_trajectory(robot, p.path.joints, {}, t);
   return p;
 }
 

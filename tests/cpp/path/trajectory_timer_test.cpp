@@ -12,9 +12,11 @@
 namespace freecover {
 namespace {
 
+using testing::panda_facing_wall;
 using testing::panda_ready;
 using testing::raster;
 using testing::table_at;
+using testing::cylinder_at;
 
 Eigen::Isometry3d nozzle() {
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
@@ -22,17 +24,46 @@ Eigen::Isometry3d nozzle() {
   return tool;
 }
 
-// Joint path of a table raster: four passes of 40 cm, with the turns between them.
-const std::vector<Eigen::VectorXd>& table_joints() {
-  static const std::vector<Eigen::VectorXd> joints = [] {
-    PathOptions o;
-    o.tool = nozzle();
-    const PathResult r =
-        plan_path(RobotModel::builtin("panda"), raster(table_at(0.10), 0.20, 0.0, 0.03, 4, 0.01), panda_ready(), o);
-    EXPECT_TRUE(r.feasible) << r.reason;
-    return r.joints;
+// The plane z = z0 (normal +z) seen along the tool axis from above.
+SpotFunction table_spot(double z0) {
+  return [z0](const Eigen::Isometry3d& tcp) -> std::optional<Spot> {
+    const Eigen::Vector3d a = tcp.linear().col(2);
+    if (a.z() > -1e-9) return std::nullopt;
+    const double t = (z0 - tcp.translation().z()) / a.z();
+    if (t < 0) return std::nullopt;
+    return Spot{tcp.translation() + t * a, Eigen::Vector3d::UnitZ(), t};
+  };
+}
+
+std::vector<Eigen::VectorXd> plan(const std::vector<Waypoint>& waypoints, const Eigen::VectorXd& start) {
+  PathOptions o;
+  o.tool = nozzle();
+  const PathResult r = plan_path(RobotModel::builtin("panda"), waypoints, start, o);
+  EXPECT_TRUE(r.feasible) << r.reason;
+  return r.joints;
+}
+
+// A table raster (the tool 0.10 m above the plane z = 0.10): passes of 40 cm with the climbs between them
+// marked as connecting moves.
+struct TableRaster {
+  std::vector<Waypoint> waypoints;
+  std::vector<Eigen::VectorXd> joints;
+  std::vector<int> spray;
+};
+const TableRaster& table_raster() {
+  static const TableRaster r = [] {
+    TableRaster t;
+    t.waypoints = raster(table_at(0.10), 0.20, 0.0, 0.03, 4, 0.01);
+    for (Waypoint& w : t.waypoints) {
+      // The climbs lie between the pass lines world x = 0.3 + 0.03 k.
+      const double line = (w.point.x() - 0.3) / 0.03;
+      w.connecting = std::abs(line - std::round(line)) > 1e-6;
+    }
+    t.joints = plan(t.waypoints, panda_ready());
+    for (const Waypoint& w : t.waypoints) t.spray.push_back(w.connecting ? 0 : 1);
+    return t;
   }();
-  return joints;
+  return r;
 }
 
 TimingOptions timing(double speed, double period) {
@@ -43,14 +74,17 @@ TimingOptions timing(double speed, double period) {
   return t;
 }
 
-// Every sample (dense) within the velocity and acceleration limits, and the jerk between samples.
+// Every sample within the velocity, acceleration and jerk limits (the jerk both at the samples and
+// between them), and the position limits.
 void expect_within_limits(const RobotModel& robot, const Trajectory& tr) {
   const JointLimits& lim = robot.limits();
+  ASSERT_EQ(tr.jerk.rows(), tr.q.rows());
   for (Eigen::Index s = 0; s < tr.q.rows(); ++s) {
     for (int j = 0; j < robot.dof(); ++j) {
       SCOPED_TRACE("sample " + std::to_string(s) + " joint " + std::to_string(j + 1));
       ASSERT_LE(std::abs(tr.dq(s, j)), lim.velocity[j] * (1 + 1e-9));
       ASSERT_LE(std::abs(tr.ddq(s, j)), lim.acceleration[j] * (1 + 1e-9));
+      ASSERT_LE(std::abs(tr.jerk(s, j)), lim.jerk[j] * (1 + 1e-9));
       ASSERT_GE(tr.q(s, j), lim.lower[j]);
       ASSERT_LE(tr.q(s, j), lim.upper[j]);
       if (s > 0) {
@@ -61,24 +95,37 @@ void expect_within_limits(const RobotModel& robot, const Trajectory& tr) {
   }
 }
 
+// dq and ddq agree with central differences of q (the samples are one motion, not independent values).
+void expect_consistent_derivatives(const Trajectory& tr) {
+  for (Eigen::Index s = 1; s + 1 < tr.q.rows(); s += 7) {
+    const double h = tr.time[s + 1] - tr.time[s];
+    if (std::abs(h - (tr.time[s] - tr.time[s - 1])) > 1e-12) continue;
+    const Eigen::VectorXd dq = (tr.q.row(s + 1) - tr.q.row(s - 1)).transpose() / (2 * h);
+    EXPECT_LT((dq - tr.dq.row(s).transpose()).cwiseAbs().maxCoeff(), 0.02 * tr.dq.cwiseAbs().maxCoeff() + 1e-6) << s;
+  }
+}
+
 TEST(TimeTrajectory, SamplesAreRegularAndEndAtTheLastWaypoint) {
   const RobotModel robot = RobotModel::builtin("panda");
-  const auto& joints = table_joints();
-  const Trajectory tr = time_trajectory(robot, joints, timing(0.10, 0.01));
-  ASSERT_EQ(tr.waypoint_time.size(), joints.size());
+  const auto& r = table_raster();
+  const Trajectory tr = time_trajectory(robot, r.joints, r.spray, timing(0.10, 0.01), table_spot(0.10));
+  ASSERT_EQ(tr.waypoint_time.size(), r.joints.size());
   EXPECT_EQ(tr.waypoint_time.front(), 0.0);
   EXPECT_DOUBLE_EQ(tr.waypoint_time.back(), tr.duration());
   for (size_t k = 1; k < tr.waypoint_time.size(); ++k) EXPECT_GT(tr.waypoint_time[k], tr.waypoint_time[k - 1]);
   for (size_t s = 1; s + 1 < tr.time.size(); ++s) EXPECT_NEAR(tr.time[s] - tr.time[s - 1], 0.01, 1e-12);
   EXPECT_LE(tr.time.back() - tr.time[tr.time.size() - 2], 0.01 + 1e-12);
   EXPECT_EQ(tr.q.rows(), static_cast<Eigen::Index>(tr.time.size()));
-  EXPECT_LT((tr.q.row(0).transpose() - joints.front()).norm(), 1e-12);
-  EXPECT_LT((tr.q.bottomRows(1).transpose() - joints.back()).norm(), 1e-12);
+  EXPECT_EQ(tr.spray.size(), tr.time.size());
+  EXPECT_LT((tr.q.row(0).transpose() - r.joints.front()).norm(), 1e-12);
+  EXPECT_LT((tr.q.bottomRows(1).transpose() - r.joints.back()).norm(), 1e-12);
+  expect_consistent_derivatives(tr);
 }
 
 TEST(TimeTrajectory, StartsAndEndsAtRest) {
   const RobotModel robot = RobotModel::builtin("panda");
-  const Trajectory tr = time_trajectory(robot, table_joints(), timing(0.10, 0.01));
+  const auto& r = table_raster();
+  const Trajectory tr = time_trajectory(robot, r.joints, r.spray, timing(0.10, 0.01), table_spot(0.10));
   EXPECT_LT(tr.dq.row(0).norm(), 1e-12);
   EXPECT_LT(tr.ddq.row(0).norm(), 1e-12);
   EXPECT_LT(tr.dq.bottomRows(1).norm(), 1e-9);
@@ -87,86 +134,187 @@ TEST(TimeTrajectory, StartsAndEndsAtRest) {
 
 TEST(TimeTrajectory, PassesThroughTheWaypoints) {
   const RobotModel robot = RobotModel::builtin("panda");
-  const auto& joints = table_joints();
+  const auto& r = table_raster();
   const double period = 0.001;
-  const Trajectory tr = time_trajectory(robot, joints, timing(0.10, period));
-  for (size_t k = 0; k < joints.size(); ++k) {
+  const Trajectory tr = time_trajectory(robot, r.joints, r.spray, timing(0.10, period), table_spot(0.10));
+  for (size_t k = 0; k < r.joints.size(); ++k) {
     const Eigen::Index s = std::min<Eigen::Index>(std::lround(tr.waypoint_time[k] / period), tr.q.rows() - 1);
     // Within half a sample period of the waypoint time, the joints move by at most |dq| * period / 2.
     const double slack = tr.dq.row(s).cwiseAbs().maxCoeff() * period / 2 + 1e-9;
-    EXPECT_LE((tr.q.row(s).transpose() - joints[k]).cwiseAbs().maxCoeff(), slack) << "waypoint " << k;
+    EXPECT_LE((tr.q.row(s).transpose() - r.joints[k]).cwiseAbs().maxCoeff(), slack) << "waypoint " << k;
   }
 }
 
-TEST(TimeTrajectory, NominalSpeedWhereTheLimitsAllowIt) {
+TEST(TimeTrajectory, LimitsHoldOnEverySampleFromSlowToFast) {
   const RobotModel robot = RobotModel::builtin("panda");
-  const auto& joints = table_joints();
-  const TimingOptions opt = timing(0.05, 0.01);
-  const Trajectory tr = time_trajectory(robot, joints, opt);
-  expect_within_limits(robot, tr);
-  // Slow enough for the arm everywhere: each segment takes its TCP length over the speed.
-  EXPECT_TRUE(tr.slowdowns.empty());
-  for (size_t k = 1; k < joints.size(); ++k) {
-    const double length = ((robot.fk(joints[k]) * opt.tool).translation() -
-                           (robot.fk(joints[k - 1]) * opt.tool).translation()).norm();
-    EXPECT_NEAR(tr.waypoint_time[k] - tr.waypoint_time[k - 1], length / opt.speed, 1e-12) << "segment " << k;
+  const auto& table = table_raster();
+  const auto cylinder = plan(raster(cylinder_at(0.65, 0.25), 0.15, 0.75, 0.03, 3, 0.01), panda_facing_wall());
+  for (double speed : {0.05, 0.3, 2.0}) {
+    SCOPED_TRACE("speed " + std::to_string(speed));
+    expect_within_limits(robot, time_trajectory(robot, table.joints, table.spray, timing(speed, 0.002), table_spot(0.10)));
+    expect_within_limits(robot, time_trajectory(robot, cylinder, {}, timing(speed, 0.002)));
   }
+}
+
+TEST(TimeTrajectory, TighterLimitsAreHeldToo) {
+  RobotModel robot = RobotModel::builtin("panda");
+  JointLimits lim = robot.limits();
+  lim.velocity *= 0.3;
+  lim.acceleration *= 0.1;
+  lim.jerk *= 0.01;  // a jerk-bound arm: the filter window grows to 1.25 * 2 * 0.1 / 0.01 * 2 ms = 50 ms
+  robot.set_limits(lim);
+  const auto& table = table_raster();
+  const Trajectory tr = time_trajectory(robot, table.joints, table.spray, timing(0.5, 0.002), table_spot(0.10));
+  expect_within_limits(robot, tr);
+  expect_consistent_derivatives(tr);
+}
+
+// One joint moving alone from rest to rest under its acceleration limit (velocity unbound): the
+// time-optimal motion is bang-bang, 2 sqrt(D / a); with a velocity limit v it is D / v + v / a.
+// The jerk filter adds its window, 1.25 * 2 a / j.
+TEST(TimeTrajectory, SingleJointMoveMatchesTheAnalyticMinimumTime) {
+  RobotModel robot = RobotModel::builtin("panda");
+  JointLimits lim = robot.limits();
+  const double distance = 1.0, a = lim.acceleration[0], window = 1.25 * 2 * a / lim.jerk[0];
+  Eigen::VectorXd q0 = panda_ready(), q1 = q0;
+  q1[0] += distance;
+  // 2 sqrt(D / a) is reached only if no other joint's acceleration limit binds first: all equal to J1's.
+  lim.acceleration.setConstant(a);
+  lim.jerk.setConstant(lim.jerk[0]);
+  lim.velocity.setConstant(1e3);
+  robot.set_limits(lim);
+  const Trajectory bang = time_trajectory(robot, {q0, q1}, {0, 0}, timing(0.1, 0.001));
+  EXPECT_NEAR(bang.duration(), 2 * std::sqrt(distance / a) + window, 2e-3);
+  expect_within_limits(robot, bang);
+  const double v = 1.0;
+  lim.velocity.setConstant(v);
+  robot.set_limits(lim);
+  const Trajectory trapezoid = time_trajectory(robot, {q0, q1}, {0, 0}, timing(0.1, 0.001));
+  EXPECT_NEAR(trapezoid.duration(), distance / v + v / a + window, 2e-3);
+  expect_within_limits(robot, trapezoid);
+  // Half way the joint is at its peak speed (bang-bang: a * T / 2).
+  const Eigen::Index mid = bang.q.rows() / 2;
+  EXPECT_NEAR(bang.dq(mid, 0), std::sqrt(distance * a), 0.01 * std::sqrt(distance * a));
+}
+
+// A straight 40 cm pass over the table: the spot runs at the requested speed for all but the start
+// from rest and the stop, measured from FK and the plane here, not from the timer's own spot values.
+TEST(TimeTrajectory, SpotSpeedIsHeldOnAStraightPass) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const auto joints = plan(raster(table_at(0.10), 0.20, 0.0, 0.03, 1, 0.01), panda_ready());
+  for (double speed : {0.05, 0.10, 0.20}) {
+    SCOPED_TRACE("speed " + std::to_string(speed));
+    const Trajectory tr = time_trajectory(robot, joints, {}, timing(speed, 0.005), table_spot(0.10));
+    expect_within_limits(robot, tr);
+    const SpotFunction spot = table_spot(0.10);
+    double length = 0, within = 0, fastest = 0;
+    for (Eigen::Index s = 1; s < tr.q.rows(); ++s) {
+      const auto a = spot(robot.fk(tr.q.row(s - 1).transpose()) * nozzle());
+      const auto b = spot(robot.fk(tr.q.row(s).transpose()) * nozzle());
+      ASSERT_TRUE(a && b);
+      const double step = (b->point - a->point).norm(), v = step / (tr.time[s] - tr.time[s - 1]);
+      length += step;
+      if (std::abs(v - speed) <= 0.05 * speed) within += step;
+      fastest = std::max(fastest, v);
+      EXPECT_NEAR(tr.spot_speed[s], v, 1e-9);
+    }
+    EXPECT_NEAR(length, 0.40, 0.002);
+    EXPECT_GE(within / length, 0.95);
+    EXPECT_LE(fastest, 1.01 * speed);
+    EXPECT_NEAR(tr.within_5pct_on_pass, within / length, 1e-9);
+    EXPECT_TRUE(tr.slowdowns.empty());
+    // Time-optimal: the pass takes its length over the speed plus little for the start and the stop.
+    EXPECT_LT(tr.duration(), 0.40 / speed + 0.2);
+  }
+}
+
+TEST(TimeTrajectory, ConnectingMovesAreUncappedAndDoNotSpray) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const auto& r = table_raster();
+  const Trajectory tr = time_trajectory(robot, r.joints, r.spray, timing(0.05, 0.005), table_spot(0.10));
+  double fastest_on = 0, fastest_off = 0;
+  int switches = 0;
+  for (size_t s = 1; s < tr.time.size(); ++s) {
+    (tr.spray[s] && tr.spray[s - 1] ? fastest_on : fastest_off) =
+        std::max(tr.spray[s] && tr.spray[s - 1] ? fastest_on : fastest_off, tr.spot_speed[s]);
+    switches += tr.spray[s] != tr.spray[s - 1];
+  }
+  EXPECT_EQ(switches, 6);  // three climbs between four passes
+  EXPECT_LE(fastest_on, 0.05 * 1.01);
+  EXPECT_GT(fastest_off, 0.05 * 1.2);
+  EXPECT_GE(tr.within_5pct_on_pass, 0.9);
 }
 
 TEST(TimeTrajectory, FastRequestIsSlowedToTheLimitsAndReported) {
   const RobotModel robot = RobotModel::builtin("panda");
-  const auto& joints = table_joints();
-  const TimingOptions opt = timing(1.0, 0.002);
-  const Trajectory tr = time_trajectory(robot, joints, opt);
+  const auto& r = table_raster();
+  const TimingOptions opt = timing(1.5, 0.002);
+  const Trajectory tr = time_trajectory(robot, r.joints, r.spray, opt, table_spot(0.10));
   expect_within_limits(robot, tr);
   ASSERT_FALSE(tr.slowdowns.empty());
   for (const Slowdown& s : tr.slowdowns) {
     EXPECT_GE(s.from_waypoint, 0);
     EXPECT_GT(s.to_waypoint, s.from_waypoint);
-    EXPECT_LT(s.to_waypoint, static_cast<int>(joints.size()));
-    EXPECT_LT(s.speed, 0.99 * opt.speed);
+    EXPECT_LT(s.to_waypoint, static_cast<int>(r.joints.size()));
+    EXPECT_LT(s.speed, 0.95 * opt.speed);
+    EXPECT_GE(s.speed, tr.min_on_pass - 1e-12);
     EXPECT_TRUE(s.limit.rfind("velocity J", 0) == 0 || s.limit.rfind("acceleration J", 0) == 0 ||
                 s.limit.rfind("jerk J", 0) == 0)
         << s.limit;
   }
-  // And where it runs free, the requested speed is reached: some segment has its nominal duration.
-  const Trajectory slow = time_trajectory(robot, joints, timing(0.05, 0.01));
-  EXPECT_LT(tr.duration(), slow.duration());
+  EXPECT_LT(tr.within_5pct_on_pass, 0.95);
+}
+
+TEST(TimeTrajectory, SamplesAreCheckedForTiltAndStandoff) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const auto& r = table_raster();
+  const Trajectory tr = time_trajectory(robot, r.joints, r.spray, timing(0.10, 0.01), table_spot(0.10));
+  EXPECT_EQ(check_samples(tr, 0.10, 1e-3, 0.01), "");
+  const std::string standoff = check_samples(tr, 0.12, 1e-3, 0.01);
+  EXPECT_NE(standoff.find("at t = 0.000 s (waypoints 0-1)"), std::string::npos) << standoff;
+  EXPECT_NE(standoff.find("standoff"), std::string::npos) << standoff;
+  Trajectory tilted = tr;
+  tilted.psi[tr.time.size() / 2] = 0.2;
+  const std::string tilt = check_samples(tilted, 0.10, 1e-3, 0.1);
+  EXPECT_NE(tilt.find("tilts 11.46 deg"), std::string::npos) << tilt;
+  EXPECT_NE(tilt.find("(1 of "), std::string::npos) << tilt;
 }
 
 TEST(TimeTrajectory, SingleWaypointIsOneSampleAtRest) {
   const RobotModel robot = RobotModel::builtin("panda");
-  const Trajectory tr = time_trajectory(robot, {panda_ready()}, timing(0.1, 0.01));
-  ASSERT_EQ(tr.time.size(), 1u);
-  EXPECT_EQ(tr.duration(), 0.0);
+  const Trajectory tr = time_trajectory(robot, {panda_ready()}, {}, timing(0.1, 0.01));
+  EXPECT_LE(tr.duration(), 1e-3);
   EXPECT_EQ(tr.dq.norm(), 0.0);
+  EXPECT_EQ(tr.waypoint_time.size(), 1u);
 }
 
-TEST(TimeTrajectory, RepeatedConfigurationIsHeldBriefly) {
+TEST(TimeTrajectory, RepeatedConfigurationSharesItsTime) {
   const RobotModel robot = RobotModel::builtin("panda");
   Eigen::VectorXd q = panda_ready();
   Eigen::VectorXd q2 = q;
   q2[0] += 0.1;
-  const Trajectory tr = time_trajectory(robot, {q, q, q2}, timing(0.1, 0.001));
+  const Trajectory tr = time_trajectory(robot, {q, q, q2}, {}, timing(0.1, 0.001));
   expect_within_limits(robot, tr);
-  EXPECT_GT(tr.waypoint_time[1], 0.0);
+  EXPECT_EQ(tr.waypoint_time[1], tr.waypoint_time[0]);
+  EXPECT_GT(tr.waypoint_time[2], 0.0);
 }
 
 TEST(TimeTrajectory, BadInputNamesTheFieldAtFault) {
   const RobotModel robot = RobotModel::builtin("panda");
-  auto message = [&](const std::vector<Eigen::VectorXd>& joints, const TimingOptions& o) {
+  auto message = [&](const std::vector<Eigen::VectorXd>& joints, const std::vector<int>& spray, const TimingOptions& o) {
     try {
-      time_trajectory(robot, joints, o);
+      time_trajectory(robot, joints, spray, o);
     } catch (const InvalidInputError& e) {
       return std::string(e.what());
     }
     return std::string("no error");
   };
-  EXPECT_NE(message({}, timing(0.1, 0.01)).find("empty"), std::string::npos);
-  EXPECT_NE(message({panda_ready(), Eigen::VectorXd::Zero(3)}, timing(0.1, 0.01)).find("joints[1]"),
+  EXPECT_NE(message({}, {}, timing(0.1, 0.01)).find("empty"), std::string::npos);
+  EXPECT_NE(message({panda_ready(), Eigen::VectorXd::Zero(3)}, {}, timing(0.1, 0.01)).find("joints[1]"),
             std::string::npos);
-  EXPECT_NE(message({panda_ready()}, timing(0.0, 0.01)).find("speed"), std::string::npos);
-  EXPECT_NE(message({panda_ready()}, timing(0.1, -1.0)).find("sample_period"), std::string::npos);
+  EXPECT_NE(message({panda_ready()}, {1, 1}, timing(0.1, 0.01)).find("spray"), std::string::npos);
+  EXPECT_NE(message({panda_ready()}, {}, timing(0.0, 0.01)).find("speed"), std::string::npos);
+  EXPECT_NE(message({panda_ready()}, {}, timing(0.1, -1.0)).find("sample_period"), std::string::npos);
 }
 
 }  // namespace

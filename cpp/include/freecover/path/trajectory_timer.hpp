@@ -1,7 +1,9 @@
 #pragma once
-/// A timed joint trajectory along the joint path at the requested tool speed, within the arm's
-/// joint velocity, acceleration and jerk limits, at rest at both ends.
+/// The timed joint trajectory: a C2 joint-space curve through the waypoint configurations, timed
+/// time-optimally (TOPP-RA) within the joint velocity, acceleration and jerk limits, with the spray
+/// spot held at the requested speed on the passes; at rest at both ends.
 
+#include <freecover/path/spot.hpp>
 #include <freecover/robot/robot_model.hpp>
 
 #include <Eigen/Core>
@@ -12,17 +14,19 @@
 namespace freecover {
 
 struct TimingOptions {
-  double speed = 0.10;          ///< m/s, tool (TCP) speed along the pattern, > 0
+  double speed = 0.10;          ///< m/s, spray-spot speed on the passes (the cap; connecting moves are uncapped), > 0
   double sample_period = 0.01;  ///< s, period of the output samples, > 0
+  double offset = 0.10;         ///< m, d: the spot is taken this far along the tool axis where the surface is missed
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< TCP in the tip frame
 };
 
-/// A run of consecutive segments where the limits force the tool below 99% of the requested speed.
+/// A run of pass samples where the spot moves below 95% of the requested speed (the start from rest
+/// and the final stop are left out).
 struct Slowdown {
-  int from_waypoint = 0;     ///< first waypoint of the run
-  int to_waypoint = 0;       ///< last waypoint of the run (> from_waypoint)
-  double speed = 0.0;        ///< m/s, lowest mean tool speed of a segment in the run
-  std::string limit;         ///< what binds where the run is slowest: "velocity J4", "acceleration J2", "jerk J7"
+  int from_waypoint = 0;     ///< waypoint where the run starts (it lies between this one and the next)
+  int to_waypoint = 0;       ///< waypoint after the run's end (> from_waypoint)
+  double speed = 0.0;        ///< m/s, lowest spot speed in the run
+  std::string limit;         ///< the limit used most over the run: "velocity J4", "acceleration J2", "jerk J7"
 };
 
 struct Trajectory {
@@ -30,16 +34,35 @@ struct Trajectory {
   Eigen::MatrixXd q;                 ///< samples x N, rad
   Eigen::MatrixXd dq;                ///< samples x N, rad/s
   Eigen::MatrixXd ddq;               ///< samples x N, rad/s^2
+  Eigen::MatrixXd jerk;              ///< samples x N, rad/s^3 (where it jumps, the value just after the sample)
+  std::vector<int> spray;            ///< per sample: 1 on a pass, 0 on a connecting move
+  Eigen::MatrixXd spot;              ///< samples x 3, m, base frame: where the tool axis meets the surface (NaN: missed)
+  std::vector<double> spot_speed;    ///< m/s per sample: spot travel from the previous sample / period (0 at the first, NaN: missed)
+  std::vector<double> psi;           ///< rad per sample: tool axis against -normal at the spot (NaN: missed)
+  std::vector<double> offset;        ///< m per sample: TCP to spot along the tool axis (NaN: missed)
   std::vector<double> waypoint_time; ///< s, time at each waypoint (first 0, last the duration)
   std::vector<Slowdown> slowdowns;
+  double within_5pct_on_pass = 1.0;  ///< share of the spot's pass length travelled within +-5 % of the speed
+  double min_on_pass = 0.0;          ///< m/s, lowest spot speed on the passes, start from rest and final stop left out
   double duration() const { return time.empty() ? 0.0 : time.back(); }
 };
 
-/// Times the joint path `joints` (one configuration per waypoint, rad) with a C2 cubic spline through
-/// every waypoint, starting and ending with zero velocity and acceleration. Segment durations start
-/// from TCP path length / speed and are stretched where a joint limit would be exceeded. Throws
-/// InvalidInputError for an empty path, a configuration of the wrong size, or bad options.
+/// Times the joint path `joints` (one configuration per waypoint, rad). spray[i] (empty: all 1) says
+/// whether waypoint i lies on a pass; a segment sprays when both its ends do, and there the spot
+/// speed is capped at options.speed. The geometric path is a natural cubic spline in a parameter
+/// that grows with the spot's arc length (`spot`, empty: standoff_spot(options.offset), also used
+/// where it misses); TOPP-RA (Pham & Pham 2018) gives the time-optimal profile under the velocity and
+/// acceleration limits and the cap, a moving average over 1.25 * max(2 a_max / j_max) seconds bounds
+/// the jerk, and where samples still exceed a limit the limits are lowered there and the profile
+/// recomputed (a uniform slowdown is the last resort). Every sample is within the limits. Throws
+/// InvalidInputError for an empty path, a configuration of the wrong size, a spray list of the wrong
+/// size, or bad options.
 Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints,
-                           const TimingOptions& options);
+                           const std::vector<int>& spray, const TimingOptions& options, const SpotFunction& spot = {});
+
+/// The first sample where the tool axis misses the surface, meets it farther than tolerance (m)
+/// from offset (m), or tilts more than max_angle (rad) from -normal: names the time and the
+/// waypoints around it. Empty when every sample holds.
+std::string check_samples(const Trajectory& trajectory, double offset, double tolerance, double max_angle);
 
 }  // namespace freecover
