@@ -109,7 +109,7 @@ py::dict metrics_as_dict(const PlanMetrics& m) {
                   py::arg("peak_joint_velocity_fraction") = m.peak_joint_velocity_fraction,
                   py::arg("min_joint_limit_margin") = m.min_joint_limit_margin,
                   py::arg("pass_spacing_mean") = m.pass_spacing_mean, py::arg("pass_spacing_cv") = m.pass_spacing_cv,
-                  py::arg("max_psi_samples_deg") = m.max_psi_samples_deg,
+                  py::arg("max_psi_samples_deg") = m.max_psi_samples_deg, py::arg("samples_off_surface") = m.samples_off_surface,
                   py::arg("spot_within_5pct_on_pass") = m.spot_within_5pct_on_pass,
                   py::arg("spot_min_on_pass_m_s") = m.spot_min_on_pass_m_s);
 }
@@ -153,6 +153,8 @@ void bind_path(py::module_& m) {
       .def_readonly("within_5pct_on_pass", &Trajectory::within_5pct_on_pass,
                     "share of the spot's pass length within +-5 % of the speed")
       .def_readonly("min_on_pass", &Trajectory::min_on_pass, "m/s, lowest spot speed on the passes (ramps left out)")
+      .def_readonly("rescale_rounds", &Trajectory::rescale_rounds, "times the limits were lowered locally")
+      .def_readonly("stretch", &Trajectory::stretch, "uniform slowdown applied at the end (1: none)")
       .def_property_readonly("duration", &Trajectory::duration, "s")
       .def("__repr__", [](const Trajectory& t) { return repr(t); });
 

@@ -94,8 +94,8 @@ def test_csv_headers(tmp_path, plan):
     assert first_line["uv_grid.csv"] == "j,k,u,v,x,y,z,nx,ny,nz,component"
     joints = ",".join(f"q{i}" for i in range(1, 8))
     assert first_line["waypoints.csv"] == (
-        "i,pass,u,v,hx,hy,hz,bx,by,bz,px,py,pz,qw,qx,qy,qz,psi_deg," + joints)
-    assert first_line["trajectory.csv"] == "t," + joints + "," + ",".join(f"dq{i}" for i in range(1, 8))
+        "i,pass,spray,u,v,hx,hy,hz,bx,by,bz,px,py,pz,qw,qx,qy,qz,psi_deg," + joints)
+    assert first_line["trajectory.csv"] == "t,spray," + joints + "," + ",".join(f"dq{i}" for i in range(1, 8))
 
 
 def test_csv_values_round_trip(tmp_path, plan):
@@ -107,16 +107,18 @@ def test_csv_values_round_trip(tmp_path, plan):
     np.testing.assert_allclose(grid[:, 4:7], result.cell_points, rtol=1e-9)
     np.testing.assert_array_equal(grid[:, 10], result.cell_component)
     wp = np.loadtxt(out / "waypoints.csv", delimiter=",", skiprows=1)
-    assert wp.shape == (len(result.wp_cell), 18 + 7)
+    assert wp.shape == (len(result.wp_cell), 19 + 7)
     np.testing.assert_array_equal(wp[:, 0], np.arange(len(result.wp_cell)))
     np.testing.assert_array_equal(wp[:, 1], result.wp_pass)
-    np.testing.assert_allclose(wp[:, 10:13], result.poses[:, :3, 3], rtol=1e-9)
-    rotations = Rotation.from_quat(wp[:, [14, 15, 16, 13]]).as_matrix()  # file has w first
+    np.testing.assert_array_equal(wp[:, 2], result.wp_spray)
+    np.testing.assert_allclose(wp[:, 11:14], result.poses[:, :3, 3], rtol=1e-9)
+    rotations = Rotation.from_quat(wp[:, [15, 16, 17, 14]]).as_matrix()  # file has w first
     np.testing.assert_allclose(rotations, result.poses[:, :3, :3], atol=1e-8)
-    assert np.all(wp[:, 13] >= 0)
-    np.testing.assert_allclose(wp[:, 17], np.degrees(result.psi), rtol=1e-9)
+    assert np.all(wp[:, 14] >= 0)
+    np.testing.assert_allclose(wp[:, 18], np.degrees(result.psi), rtol=1e-9)
     traj = np.loadtxt(out / "trajectory.csv", delimiter=",", skiprows=1)
     np.testing.assert_allclose(traj[:, 0], result.traj_time, rtol=1e-9, atol=1e-12)
+    np.testing.assert_array_equal(traj[:, 1], result.traj_spray)
 
 
 def test_same_data_gives_byte_identical_files(tmp_path, plan):
@@ -143,6 +145,8 @@ def test_report_json_content(tmp_path, plan):
         assert data["path"][key] == value
     assert (data["path"]["singularities_found"], data["path"]["singularities_fixed"]) == (1, 1)
     assert data["path"]["slowdowns"] == result.slowdowns
+    assert data["path"]["spot_speed"] == {"target_m_s": job.task.speed, "within_5pct_on_pass": 0.97,
+                                          "min_on_pass_m_s": 0.05, "slowdowns": result.slowdowns}
     assert data["robot"] == {"name": "panda", "dof": 7, "joint_names": robot.joint_names}
     assert set(data["versions"]) == {"freecover", "numpy", "trimesh", "python"}
     assert data["job"] == job.resolved()

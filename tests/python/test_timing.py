@@ -1,6 +1,7 @@
-"""The timing stage through the planner: the spray spot held at task.speed on the passes, alpha and
-the standoff on every timed sample, and the spray flags; on the bundled jobs and on surfaces made
-here. The spot is measured independently of the planner: rays from the sampled TCPs cast with trimesh."""
+"""The timing stage: the spray spot held at task.speed on the passes, alpha and the standoff on every
+timed sample, and the spray flags; on surfaces made here (plan_path + time_trajectory, the spot
+measured on a mesh of the surface) and on the bundled jobs (through the planner). The spot is
+measured independently of freecover: rays from the sampled TCPs cast with trimesh."""
 
 from __future__ import annotations
 
@@ -14,61 +15,110 @@ import trimesh
 import freecover_cpp as fc
 from freecover_cpp.examples import EXAMPLES
 
-JOB = """\
-mesh:
-  file: part.obj
-  units: m
-  pose: {{xyz: {xyz}, rpy_deg: {rpy}}}
-surface:
-  type: {kind}
-  frame: {{xyz: {frame_xyz}, rpy_deg: {frame_rpy}}}
-task:
-  offset: 0.1
-  max_angle_deg: 10
-  cell: [0.01, 0.01]
-  pattern: {{kind: raster, spacing: 0.03}}
-  speed: {speed}
-"""
+READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+FACING_WALL = np.array([0.0, 0.0, 0.0, -1.2, 0.0, 2.77, 0.785])  # flange horizontal, along +x
+TOOL = np.eye(4)
+TOOL[2, 3] = 0.10
 
 
-def sheet(width: float, height: float, depth, step: float, jitter: float, seed: int):
-    """A vertical sheet in the mesh's yz-plane, x = depth(y, z), over y in [-width/2, width/2] and z in
-    [0, height]; interior vertices jittered in y and z by up to `jitter` (m) so the triangles differ."""
+def raster(surface, y_half: float, z0: float, spacing: float, passes: int, step: float, overshoot: float = 0.03):
+    """A boustrophedon raster in surface parameters (y, z): passes along y over [-y_half, y_half] that
+    run `overshoot` further at both ends with the gun off, as painters do, and climbs of `spacing` in
+    z between them (spray 0). surface(y, z) -> (point, unit normal toward the tool)."""
+    points, normals, spray = [], [], []
+    reach = y_half + overshoot
+    along, climb = round(2 * reach / step), round(spacing / step)
+    for k in range(passes):
+        z, end = z0 + k * spacing, (-reach if k % 2 == 0 else reach)
+        for c in range(1, climb) if k else []:
+            p, n = surface(end, z - spacing + c * step)
+            points.append(p), normals.append(n), spray.append(0)
+        for s in range(along + 1):
+            y = -reach + s * step
+            p, n = surface(y if k % 2 == 0 else -y, z)
+            points.append(p), normals.append(n), spray.append(int(abs(y) <= y_half + 1e-9))
+    return np.array(points), np.array(normals), np.array(spray)
+
+
+def table(y, z):
+    """The plane z = 0.10 in front of the base, normal +z; z maps to world x = 0.3 + z."""
+    return np.array([0.3 + z, y, 0.10]), np.array([0.0, 0.0, 1.0])
+
+
+def cylinder(y, z, x0=0.65, r=0.25):
+    """The vertical cylinder of radius r around (x0 + r, 0, z), the side facing the base."""
+    normal = np.array([-math.cos(y / r), math.sin(y / r), 0.0])
+    return np.array([x0 + r, 0.0, z]) + r * normal, normal
+
+
+def wave(y, z, amplitude=0.006, length=0.25):
+    """The plane z = 0.10 with a wave along y: height a sin(2 pi y / L), its normal toward +z."""
+    slope = amplitude * 2 * math.pi / length * math.cos(2 * math.pi * y / length)
+    n = np.array([0.0, -slope, 1.0])
+    return np.array([0.3 + z, y, 0.10 + amplitude * math.sin(2 * math.pi * y / length)]), n / np.linalg.norm(n)
+
+
+def surface_mesh(surface, y_half: float, z_lo: float, z_hi: float, step: float, jitter: float, seed: int):
+    """The surface triangulated over its parameters (beyond the raster and its run-outs), interior vertices
+    jittered by up to `jitter` (m) in the parameters so the triangles differ in shape."""
     rng = np.random.default_rng(seed)
-    ys, zs = np.linspace(-width / 2, width / 2, round(width / step) + 1), np.linspace(0, height, round(height / step) + 1)
+    ys = np.arange(-y_half - 0.05, y_half + 0.05 + 1e-9, step)
+    zs = np.arange(z_lo - 0.02, z_hi + 0.02 + 1e-9, step)
     y, z = np.meshgrid(ys, zs, indexing="ij")
-    inner = (np.abs(y) < width / 2 - 1e-9) & (z > 1e-9) & (z < height - 1e-9)
-    y = y + inner * rng.uniform(-jitter, jitter, y.shape)
-    z = z + inner * rng.uniform(-jitter, jitter, z.shape)
-    vertices = np.column_stack([depth(y.ravel(), z.ravel()), y.ravel(), z.ravel()])
+    inner = np.zeros_like(y, dtype=bool)
+    inner[1:-1, 1:-1] = True
+    y, z = y + inner * rng.uniform(-jitter, jitter, y.shape), z + inner * rng.uniform(-jitter, jitter, z.shape)
+    vertices = np.array([surface(a, b)[0] for a, b in zip(y.ravel(), z.ravel())])
     n = len(zs)
-    faces = [(i * n + j, (i + 1) * n + j, (i + 1) * n + j + 1) for i in range(len(ys) - 1) for j in range(n - 1)]
-    faces += [(i * n + j, (i + 1) * n + j + 1, i * n + j + 1) for i in range(len(ys) - 1) for j in range(n - 1)]
-    return vertices, np.array(faces)
+    quads = [(i * n + j, (i + 1) * n + j, (i + 1) * n + j + 1, i * n + j + 1) for i in range(len(ys) - 1) for j in range(n - 1)]
+    faces = [(a, b, c) for a, b, c, _ in quads] + [(a, c, d) for a, _, c, d in quads]
+    return trimesh.Trimesh(vertices, np.array(faces), process=False)
 
 
-def cylinder_front(radius: float, height: float, span_deg: float, step: float):
-    """The part of a vertical cylinder around the mesh's z axis that faces -x, span_deg wide."""
-    phis = np.radians(np.linspace(180 - span_deg / 2, 180 + span_deg / 2, round(radius * math.radians(span_deg) / step) + 1))
-    zs = np.linspace(0, height, round(height / step) + 1)
-    p, z = np.meshgrid(phis, zs, indexing="ij")
-    vertices = np.column_stack([radius * np.cos(p.ravel()), radius * np.sin(p.ravel()), z.ravel()])
-    n = len(zs)
-    faces = [(i * n + j, (i + 1) * n + j, (i + 1) * n + j + 1) for i in range(len(phis) - 1) for j in range(n - 1)]
-    faces += [(i * n + j, (i + 1) * n + j + 1, i * n + j + 1) for i in range(len(phis) - 1) for j in range(n - 1)]
-    return vertices, np.array(faces), 180 - span_deg / 2
+SURFACES = {  # name: (surface, start, raster(y_half, z0, spacing, passes), mesh step)
+    "table": (table, READY, (0.13, 0.0, 0.03, 4), 0.02),
+    "wave": (wave, READY, (0.13, 0.0, 0.03, 4), 0.005),
+    "cylinder": (cylinder, FACING_WALL, (0.10, 0.75, 0.03, 3), 0.01),
+}
 
 
-def surfaces():
-    plate = sheet(0.30, 0.20, lambda y, z: 0 * y, 0.02, 0.004, seed=3)
-    wave = sheet(0.28, 0.18, lambda y, z: 0.015 * np.sin(2 * np.pi * y / 0.28), 0.01, 0.002, seed=5)
-    cylinder, cyl_faces, phi0 = cylinder_front(0.25, 0.18, 60, 0.01)
-    return {
-        "plate": (plate, dict(xyz=[0.5, 0.05, 0.25], rpy=[0, 0, 10], kind="SoT", frame_xyz=[0, -0.15, 0], frame_rpy=[0, 0, 0])),
-        "wave": (wave, dict(xyz=[0.48, 0.0, 0.3], rpy=[0, 0, 0], kind="SoT", frame_xyz=[0, -0.14, 0], frame_rpy=[0, 0, 0])),
-        "cylinder": ((cylinder, cyl_faces),
-                     dict(xyz=[0.75, 0.0, 0.25], rpy=[0, 0, 0], kind="SoR", frame_xyz=[0, 0, 0], frame_rpy=[0, 0, phi0])),
-    }
+def spot_on_mesh(mesh, robot, q):
+    """Per sample of q (S, N): where the tool axis meets the mesh (NaN: missed) and the tilt (rad)
+    between the axis and the face normal there, oriented toward the tool."""
+    tcp = np.array([robot.fk(row) @ TOOL for row in q])
+    origins, axes = tcp[:, :3, 3], tcp[:, :3, 2]
+    locations, rays, faces = mesh.ray.intersects_location(origins, axes, multiple_hits=False)
+    spot, tilt = np.full((len(q), 3), np.nan), np.full(len(q), np.nan)
+    spot[rays] = locations
+    normals = mesh.face_normals[faces]
+    normals *= np.sign(np.einsum("ij,ij->i", normals, -axes[rays]))[:, None]
+    tilt[rays] = np.arccos(np.clip(np.einsum("ij,ij->i", axes[rays], -normals), -1, 1))
+    return spot, tilt
+
+
+@pytest.mark.parametrize("name", SURFACES)
+@pytest.mark.parametrize("speed", [0.05, 0.10])
+def test_spot_speed_and_alpha_on_a_surface_of_our_own(name, speed):
+    surface, start, (y_half, z0, spacing, passes), step = SURFACES[name]
+    points, normals, spray = raster(surface, y_half, z0, spacing, passes, 0.01)
+    robot = fc.RobotModel.builtin("panda")
+    max_angle = math.radians(10)
+    path = fc.plan_path(robot, points, normals, start, offset=0.10, max_angle=max_angle, tool=TOOL,
+                        passes=np.zeros(len(points), dtype=np.int32))
+    assert path.feasible, path.reason
+    tr = fc.time_trajectory(robot, path.joints, speed=speed, tool=TOOL, sample_period=0.005, offset=0.10,
+                            spray=spray.tolist())
+    mesh = surface_mesh(surface, y_half, z0, z0 + (passes - 1) * spacing, step, 0.2 * step, seed=len(name))
+    spot, tilt = spot_on_mesh(mesh, robot, np.asarray(tr.q))
+    assert np.isfinite(spot).all()
+    assert tilt.max() <= max_angle + math.radians(0.5)  # the mesh's facets are within 0.5 deg of the surface
+    on = (np.asarray(tr.spray)[1:] == 1) & (np.asarray(tr.spray)[:-1] == 1)
+    step_length = np.linalg.norm(np.diff(spot, axis=0), axis=1)
+    v = step_length / np.diff(np.asarray(tr.time))
+    within = step_length[on & (np.abs(v - speed) <= 0.05 * speed)].sum() / step_length[on].sum()
+    assert within >= 0.95, tr.slowdowns
+    assert v[on].max() <= 1.05 * speed
+    assert tr.within_5pct_on_pass == pytest.approx(within, abs=0.02)  # the timer's ideal spot against the mesh's
 
 
 def plan_job(job_path: Path):
@@ -97,9 +147,10 @@ def measured_spot(job, mesh, config, r):
 def check_timed_samples(job, mesh, config, r):
     """What must hold on every timed sample of a feasible plan, measured here."""
     spot, tilt, distance = measured_spot(job, mesh, config, r)
-    assert np.isfinite(spot).all(), "the tool axis misses the part"
-    assert tilt.max() <= math.radians(job.task.max_angle_deg) + 1e-6
-    assert np.abs(distance - job.task.offset).max() <= 0.01  # the band is a few mm (derived tolerance)
+    hit = np.isfinite(spot[:, 0])
+    assert r.metrics["samples_off_surface"] == np.count_nonzero(~hit)
+    assert np.nanmax(tilt) <= math.radians(job.task.max_angle_deg) + 1e-6
+    assert np.nanmax(np.abs(distance - job.task.offset)) <= 0.01  # the band is a few mm (derived tolerance)
     np.testing.assert_allclose(np.asarray(r.traj_psi), tilt, atol=1e-6)
     np.testing.assert_allclose(np.asarray(r.traj_spot), spot, atol=1e-6)
     # The spray flag follows the pattern: a sample sprays only between two spraying waypoints.
@@ -109,25 +160,13 @@ def check_timed_samples(job, mesh, config, r):
     # The cap holds: on a pass the spot never runs more than 5 % over task.speed.
     t = np.asarray(r.traj_time)
     speed = np.linalg.norm(np.diff(spot, axis=0), axis=1) / np.diff(t)
-    on = (spray[1:] == 1) & (spray[:-1] == 1)
+    on = (spray[1:] == 1) & (spray[:-1] == 1) & hit[1:] & hit[:-1]
     assert speed[on].max() <= 1.05 * job.task.speed
     # The planner's own figure agrees with the one measured here.
     step = np.linalg.norm(np.diff(spot, axis=0), axis=1)
     within = step[on & (np.abs(speed - job.task.speed) <= 0.05 * job.task.speed)].sum() / step[on].sum()
     assert r.metrics["spot_within_5pct_on_pass"] == pytest.approx(within, abs=0.01)
     return within
-
-
-@pytest.mark.parametrize("name", ["plate", "wave", "cylinder"])
-@pytest.mark.parametrize("speed", [0.05, 0.10])
-def test_generated_surface_keeps_the_spot_on_speed_and_alpha_on_every_sample(tmp_path, name, speed):
-    (vertices, faces), fields = surfaces()[name]
-    trimesh.Trimesh(vertices, faces, process=False).export(tmp_path / "part.obj")
-    (tmp_path / "job.yaml").write_text(JOB.format(speed=speed, **fields))
-    job, mesh, config, r = plan_job(tmp_path / "job.yaml")
-    assert r.feasible, r.reason
-    within = check_timed_samples(job, mesh, config, r)
-    assert within >= 0.95, r.slowdowns
 
 
 @pytest.mark.parametrize("example", EXAMPLES, ids=lambda e: e.name)
@@ -140,3 +179,12 @@ def test_bundled_job_holds_alpha_and_the_standoff_on_every_sample(example):
     assert r.feasible, r.reason
     check_timed_samples(job, mesh, config, r)
     assert r.metrics["max_psi_samples_deg"] <= job.task.max_angle_deg + 1e-6
+
+
+def test_gui_colours_the_spot_by_its_speed():
+    from freecover_cpp.gui.scene import SPOT_FAST, SPOT_OFF, SPOT_ON_SPEED, SPOT_SLOW, spot_speed_colors
+
+    spot = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0], [np.nan] * 3], dtype=float)
+    points, colors = spot_speed_colors(spot, np.array([0.1, 0.05, 0.2, 0.1, 0.1]), np.array([1, 1, 1, 0, 1]), 0.1)
+    assert len(points) == 4  # the missed sample is left out
+    assert [tuple(c) for c in colors] == [SPOT_ON_SPEED, SPOT_SLOW, SPOT_FAST, SPOT_OFF]

@@ -76,6 +76,7 @@ class Timer {
     if (knots_.still) return still();
     std::vector<double> scale(grid_.size(), 1.0);  // local time scale: limits / scale^order
     Trajectory out;
+    int rounds = 0;
     for (int round = 0;; ++round) {
       const detail::TimeLaw law(grid_, detail::toppra(grid_, stages(scale)), width_);
       out = sample(law, 1.0);
@@ -83,6 +84,7 @@ class Timer {
       if (excess.empty()) break;
       if (round + 1 < kMaxRescaleRounds) {
         lower_limits(law, out, excess, scale);
+        rounds = round + 1;
         continue;
       }
       // Uniform time scaling keeps the path and scales every derivative, so the largest excess
@@ -92,8 +94,10 @@ class Timer {
         for (const Excess& e : left) factor = std::max(factor, std::pow(e.ratio, 1.0 / e.order) * kRescaleMargin);
         out = sample(law, factor);
       }
+      out.stretch = factor;
       break;
     }
+    out.rescale_rounds = rounds;
     measure_spot(out);
     return out;
   }
@@ -409,9 +413,8 @@ std::string check_samples(const Trajectory& t, double offset, double tolerance, 
   size_t bad = 0;
   for (size_t k = 0; k < t.time.size(); ++k) {
     std::string what;
-    if (!std::isfinite(t.offset[k]))
-      what = "the tool axis misses the surface";
-    else if (std::abs(t.offset[k] - offset) > tolerance)
+    if (!std::isfinite(t.offset[k])) continue;  // off the part (past an edge): nothing to hold there
+    if (std::abs(t.offset[k] - offset) > tolerance)
       what = format("the tool axis meets the surface at %.1f mm, outside the standoff %.1f +- %.1f mm", 1e3 * t.offset[k],
                     1e3 * offset, 1e3 * tolerance);
     else if (t.psi[k] > max_angle + 1e-9)

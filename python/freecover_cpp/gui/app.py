@@ -307,6 +307,7 @@ class GuiServer:
         self._scene.show_cells(None, None, 0.0)
         self._scene.show_pattern(None)
         self._scene.show_tcp_path(None)
+        self._scene.show_spot_speed(None, None, None, 1.0)
         self._time.disabled = self._play.disabled = True
 
     def _planned(self, name: str) -> PlanOutcome:
@@ -362,6 +363,9 @@ class GuiServer:
             self._scene.show_pattern(np.asarray(result.wp_points) if path else None,
                                      poses[:, :3, 3] if len(poses) == len(result.wp_points) else None, cell)
             self._scene.show_tcp_path(poses[:, :3, 3] if path and len(poses) else None)
+            timed = path and len(result.traj_time) > 0
+            self._scene.show_spot_speed(np.asarray(result.traj_spot) if timed else None, np.asarray(result.traj_spot_speed),
+                                        np.asarray(result.traj_spray), outcome.job.task.speed, cell)
             self._metrics.content = metrics_markdown(outcome.report)
             has_motion = bool(path and result.feasible and len(result.traj_time) > 1)
             self._time.disabled = self._play.disabled = not has_motion

@@ -20,6 +20,7 @@ CURVE_COLOR = (250, 210, 0)          # the paper's yellow C_0
 GRID_COLOR = (31, 119, 180)          # Fig. 10's blue cells
 PATTERN_COLOR = (220, 30, 30)        # the pattern in red
 TCP_PATH_COLOR = (20, 160, 90)
+SPOT_ON_SPEED, SPOT_SLOW, SPOT_FAST, SPOT_OFF = (40, 180, 60), (40, 90, 230), (230, 40, 40), (150, 150, 150)
 # The component colours of run's uv_grid.png, so the page and the report figures agree.
 UNREACHED_COLOR = tuple(int(255 * c) for c in to_rgb(report.UNREACHED_COLOUR))
 COMPONENT_COLORS = np.array([[int(255 * c) for c in to_rgb(h)] for h in report.COMPONENT_COLOURS], dtype=np.uint8)
@@ -46,6 +47,18 @@ def component_colors(component: np.ndarray) -> np.ndarray:
 def status_colors(status: list[str]) -> np.ndarray:
     """(n,3) uint8 colours of cells by feasibility status (reachability)."""
     return np.array([STATUS_COLORS.get(s, UNREACHED_COLOR) for s in status], dtype=np.uint8).reshape(-1, 3)
+
+
+def spot_speed_colors(spot: np.ndarray, speed: np.ndarray, spray: np.ndarray, target: float):
+    """The samples whose spot hits the part and their colours (see Scene.show_spot_speed)."""
+    spot, speed, spray = np.asarray(spot, dtype=float), np.asarray(speed, dtype=float), np.asarray(spray)
+    hit = np.isfinite(spot).all(axis=1) & np.isfinite(speed)
+    ratio = speed[hit] / target
+    colors = np.tile(np.array([SPOT_ON_SPEED], dtype=np.uint8), (int(hit.sum()), 1))
+    colors[ratio < 0.95] = SPOT_SLOW
+    colors[ratio > 1.05] = SPOT_FAST
+    colors[spray[hit] == 0] = SPOT_OFF
+    return spot[hit], colors
 
 
 def polyline_segments(points: np.ndarray) -> np.ndarray:
@@ -121,6 +134,15 @@ class SceneView:
             length = np.linalg.norm(towards_tool, axis=1, keepdims=True)
             points = points + 0.5 * cell_size * towards_tool / np.where(length > 0, length, 1.0)
         self._lines("/results/pattern", points, PATTERN_COLOR, 0.008)
+
+    def show_spot_speed(self, spot: Optional[np.ndarray], speed: Optional[np.ndarray], spray: Optional[np.ndarray],
+                        target: float, cell_size: float = 0.0) -> None:
+        """The spray spot of the timed samples (world frame) coloured by its speed against the target
+        (m/s): green within +-5 %, blue slower, red faster; grey where the gun is off."""
+        if spot is None or speed is None or spray is None:
+            self._points("/results/spot_speed", None, None, 0.0)
+            return
+        self._points("/results/spot_speed", *spot_speed_colors(spot, speed, spray, target), 0.25 * cell_size)
 
     def show_tcp_path(self, points: Optional[np.ndarray]) -> None:
         """The TCP positions of the planned poses (world frame)."""

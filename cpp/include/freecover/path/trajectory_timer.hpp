@@ -44,6 +44,8 @@ struct Trajectory {
   std::vector<Slowdown> slowdowns;
   double within_5pct_on_pass = 1.0;  ///< share of the spot's pass length travelled within +-5 % of the speed
   double min_on_pass = 0.0;          ///< m/s, lowest spot speed on the passes, start from rest and final stop left out
+  int rescale_rounds = 0;            ///< times the limits were lowered locally before every sample held
+  double stretch = 1.0;              ///< uniform slowdown applied at the end (1: none)
   double duration() const { return time.empty() ? 0.0 : time.back(); }
 };
 
@@ -60,9 +62,10 @@ struct Trajectory {
 Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints,
                            const std::vector<int>& spray, const TimingOptions& options, const SpotFunction& spot = {});
 
-/// The first sample where the tool axis misses the surface, meets it farther than tolerance (m)
-/// from offset (m), or tilts more than max_angle (rad) from -normal: names the time and the
-/// waypoints around it. Empty when every sample holds.
+/// The first sample where the tool axis meets the surface farther than tolerance (m) from offset
+/// (m), or tilts more than max_angle (rad) from -normal: names the time and the waypoints around it
+/// and counts the others. Samples whose axis misses the part (past an edge) are not judged here
+/// (PlanMetrics::samples_off_surface counts them). Empty when every sample holds.
 std::string check_samples(const Trajectory& trajectory, double offset, double tolerance, double max_angle);
 
 }  // namespace freecover
