@@ -2,8 +2,9 @@
 
     .venv/bin/python bench/timing_examples.py [--repeats 3] [--json FILE]
 
-Each arrangement is planned `--repeats` times; the C++ times are medians of r.timings_s (the timing
-stage, and the whole plan). The spot figures are measured here, independently of the planner's own:
+Each arrangement is planned `--repeats` times; the C++ times are medians of r.timings_s (wall: the
+timing stage, and the whole plan) and of the plan's thread CPU time (the timing stage's CPU share
+is the plan's CPU time times its share of the wall time). The spot figures are measured here, independently of the planner's own:
 the ray from each sample's TCP along its tool axis is cast on the world mesh with trimesh, and the
 spot speed is the spot's travel between samples over the period. "pass" rows use the trajectory's
 spray flags when the build has them (else every sample counts). Figures: within_5pct = share of the
@@ -17,6 +18,7 @@ import argparse
 import json
 import math
 import statistics
+import time
 
 import numpy as np
 import trimesh
@@ -64,13 +66,17 @@ def measure(spec: str, repeats: int) -> dict:
     job = fc.load_job(examples.example_job(spec))
     mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
     config = job.to_config(mesh)
-    timing, total, r = [], [], None
+    timing, total, cpu, r = [], [], [], None
     for _ in range(repeats):
+        start = time.thread_time()  # the plan runs in this thread (GIL released): its CPU time
         r = fc.Planner(config).plan(mesh)
+        cpu.append(time.thread_time() - start)
         timing.append(r.timings_s.get("timing", math.nan))
         total.append(sum(r.timings_s.values()))
     row = {"arrangement": spec, "feasible": bool(r.feasible), "failed_stage": r.failed_stage, "reason": r.reason,
            "timing_ms": 1e3 * statistics.median(timing), "plan_ms": 1e3 * statistics.median(total),
+           "plan_cpu_ms": 1e3 * statistics.median(cpu),
+           "timing_cpu_ms": 1e3 * statistics.median(c * t / w for c, t, w in zip(cpu, timing, total)),
            "samples": len(r.traj_time), "exec_s": float(r.traj_time[-1]) if len(r.traj_time) else math.nan}
     if len(r.traj_time):
         row.update(spot_figures(job, mesh, config, r))
@@ -88,15 +94,15 @@ def main() -> None:
     parser.add_argument("arrangements", nargs="*", default=ARRANGEMENTS)
     args = parser.parse_args()
     rows = []
-    print("| arrangement | outcome | within +-5 % | min cm/s | max tilt deg | exec s | timing ms | plan ms |")
+    print("| arrangement | outcome | within +-5 % | min cm/s | max tilt deg | exec s | timing ms (CPU) | plan ms (CPU) |")
     print("|---|---|---|---|---|---|---|---|")
     for spec in args.arrangements:
         row = measure(spec, args.repeats)
         rows.append(row)
         outcome = "feasible" if row["feasible"] else f"{row['failed_stage']}: {row['reason'][:70]}"
         print(f"| {spec} | {outcome} | {100 * row.get('within_5pct', math.nan):.1f} % | {row.get('min_cm_s', math.nan):.2f} "
-              f"| {row.get('max_tilt_deg', math.nan):.2f} | {row['exec_s']:.1f} | {row['timing_ms']:.1f} "
-              f"| {row['plan_ms']:.1f} |", flush=True)
+              f"| {row.get('max_tilt_deg', math.nan):.2f} | {row['exec_s']:.1f} | {row['timing_ms']:.0f} ({row['timing_cpu_ms']:.0f}) "
+              f"| {row['plan_ms']:.0f} ({row['plan_cpu_ms']:.0f}) |", flush=True)
     if args.json:
         with open(args.json, "w", encoding="utf-8") as f:
             json.dump(rows, f, indent=1)

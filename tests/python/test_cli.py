@@ -100,7 +100,7 @@ OUTPUT_FILES = {"report.json", "uv_grid.csv", "waypoints.csv", "trajectory.csv",
                 "planner_config.txt"}
 
 
-@pytest.mark.parametrize("name", ["cone", "curvy", "vase"])  # vase: the README's main job
+@pytest.mark.parametrize("name", ["cone", "corner", "vase"])  # vase: the README's main job
 def test_run_example_plans_and_writes_everything(run_cli, tmp_path, name):
     process = run_cli("run", "--example", name, cwd=tmp_path)
     assert process.returncode == 0, process.stderr
@@ -112,6 +112,18 @@ def test_run_example_plans_and_writes_everything(run_cli, tmp_path, name):
     assert report["job"]["surface"]["type"] == get_example(name).surface_type
     assert "outputs: " in process.stdout
     assert "freecover: feasibility ..." in process.stderr  # stage lines, stderr is not a terminal
+
+
+def test_a_trajectory_that_leans_over_alpha_between_waypoints_exits_3_and_says_where(run_cli, tmp_path):
+    # curvy (68 faces): crossing its steeper face edges the tool axis leans over alpha = 10 deg
+    # from the face it hits, although every waypoint is within alpha.
+    process = run_cli("run", "--example", "curvy", cwd=tmp_path)
+    assert process.returncode == 3, process.stderr
+    reason = process.stderr.strip().splitlines()[-1]
+    assert re.search(r"infeasible \(path\): timed trajectory: at t = [0-9.]+ s \(waypoints \d+-\d+\) the tool axis "
+                     r"tilts [0-9.]+ deg from the surface normal, over max_angle 10.00 deg", reason), reason
+    report = json.loads((tmp_path / "out" / "curvy" / "report.json").read_text())
+    assert report["feasible"] is False and report["path"]["max_psi_samples_deg"] > 10
 
 
 def test_same_job_gives_identical_outputs_and_force_replaces(run_cli, tmp_path):

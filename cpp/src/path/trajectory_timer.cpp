@@ -355,6 +355,13 @@ class Timer {
       run.to_waypoint = std::min<int>(run.to_waypoint, static_cast<int>(t.waypoint_time.size()) - 1);
       run.limit = most_used_limit(t, start - 1, k - 1);
       t.min_on_pass = std::min(t.min_on_pass, run.speed);
+      if (!t.slowdowns.empty() && run.from_waypoint <= t.slowdowns.back().to_waypoint) {
+        // Runs a sample or two apart between the same waypoints are one slowdown, named by its slowest part.
+        Slowdown& previous = t.slowdowns.back();
+        previous.to_waypoint = std::max(previous.to_waypoint, run.to_waypoint);
+        if (run.speed < previous.speed) previous.speed = run.speed, previous.limit = run.limit;
+        continue;
+      }
       t.slowdowns.push_back(run);
     }
     if (!std::isfinite(t.min_on_pass)) t.min_on_pass = 0.0;
