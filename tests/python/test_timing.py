@@ -1,0 +1,190 @@
+"""The timing stage: the spray spot held at task.speed on the passes, alpha and the standoff on every
+timed sample, and the spray flags; on surfaces made here (plan_path + time_trajectory, the spot
+measured on a mesh of the surface) and on the bundled jobs (through the planner). The spot is
+measured independently of freecover: rays from the sampled TCPs cast with trimesh."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+import freecover_cpp as fc
+from freecover_cpp.examples import EXAMPLES
+
+READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+FACING_WALL = np.array([0.0, 0.0, 0.0, -1.2, 0.0, 2.77, 0.785])  # flange horizontal, along +x
+TOOL = np.eye(4)
+TOOL[2, 3] = 0.10
+
+
+def raster(surface, y_half: float, z0: float, spacing: float, passes: int, step: float, overshoot: float = 0.03):
+    """A boustrophedon raster in surface parameters (y, z): passes along y over [-y_half, y_half] that
+    run `overshoot` further at both ends with the gun off, as painters do, and climbs of `spacing` in
+    z between them (spray 0). surface(y, z) -> (point, unit normal toward the tool)."""
+    points, normals, spray = [], [], []
+    reach = y_half + overshoot
+    along, climb = round(2 * reach / step), round(spacing / step)
+    for k in range(passes):
+        z, end = z0 + k * spacing, (-reach if k % 2 == 0 else reach)
+        for c in range(1, climb) if k else []:
+            p, n = surface(end, z - spacing + c * step)
+            points.append(p), normals.append(n), spray.append(0)
+        for s in range(along + 1):
+            y = -reach + s * step
+            p, n = surface(y if k % 2 == 0 else -y, z)
+            points.append(p), normals.append(n), spray.append(int(abs(y) <= y_half + 1e-9))
+    return np.array(points), np.array(normals), np.array(spray)
+
+
+def table(y, z):
+    """The plane z = 0.10 in front of the base, normal +z; z maps to world x = 0.3 + z."""
+    return np.array([0.3 + z, y, 0.10]), np.array([0.0, 0.0, 1.0])
+
+
+def cylinder(y, z, x0=0.65, r=0.25):
+    """The vertical cylinder of radius r around (x0 + r, 0, z), the side facing the base."""
+    normal = np.array([-math.cos(y / r), math.sin(y / r), 0.0])
+    return np.array([x0 + r, 0.0, z]) + r * normal, normal
+
+
+def wave(y, z, amplitude=0.006, length=0.25):
+    """The plane z = 0.10 with a wave along y: height a sin(2 pi y / L), its normal toward +z."""
+    slope = amplitude * 2 * math.pi / length * math.cos(2 * math.pi * y / length)
+    n = np.array([0.0, -slope, 1.0])
+    return np.array([0.3 + z, y, 0.10 + amplitude * math.sin(2 * math.pi * y / length)]), n / np.linalg.norm(n)
+
+
+def surface_mesh(surface, y_half: float, z_lo: float, z_hi: float, step: float, jitter: float, seed: int):
+    """The surface triangulated over its parameters (beyond the raster and its run-outs), interior vertices
+    jittered by up to `jitter` (m) in the parameters so the triangles differ in shape."""
+    rng = np.random.default_rng(seed)
+    ys = np.arange(-y_half - 0.05, y_half + 0.05 + 1e-9, step)
+    zs = np.arange(z_lo - 0.02, z_hi + 0.02 + 1e-9, step)
+    y, z = np.meshgrid(ys, zs, indexing="ij")
+    inner = np.zeros_like(y, dtype=bool)
+    inner[1:-1, 1:-1] = True
+    y, z = y + inner * rng.uniform(-jitter, jitter, y.shape), z + inner * rng.uniform(-jitter, jitter, z.shape)
+    vertices = np.array([surface(a, b)[0] for a, b in zip(y.ravel(), z.ravel())])
+    n = len(zs)
+    quads = [(i * n + j, (i + 1) * n + j, (i + 1) * n + j + 1, i * n + j + 1) for i in range(len(ys) - 1) for j in range(n - 1)]
+    faces = [(a, b, c) for a, b, c, _ in quads] + [(a, c, d) for a, _, c, d in quads]
+    return trimesh.Trimesh(vertices, np.array(faces), process=False)
+
+
+SURFACES = {  # name: (surface, start, raster(y_half, z0, spacing, passes), mesh step)
+    "table": (table, READY, (0.13, 0.0, 0.03, 4), 0.02),
+    "wave": (wave, READY, (0.13, 0.0, 0.03, 4), 0.005),
+    "cylinder": (cylinder, FACING_WALL, (0.10, 0.75, 0.03, 3), 0.01),
+}
+
+
+def spot_on_mesh(mesh, robot, q):
+    """Per sample of q (S, N): where the tool axis meets the mesh (NaN: missed) and the tilt (rad)
+    between the axis and the face normal there, oriented toward the tool."""
+    tcp = np.array([robot.fk(row) @ TOOL for row in q])
+    origins, axes = tcp[:, :3, 3], tcp[:, :3, 2]
+    locations, rays, faces = mesh.ray.intersects_location(origins, axes, multiple_hits=False)
+    spot, tilt = np.full((len(q), 3), np.nan), np.full(len(q), np.nan)
+    spot[rays] = locations
+    normals = mesh.face_normals[faces]
+    normals *= np.sign(np.einsum("ij,ij->i", normals, -axes[rays]))[:, None]
+    tilt[rays] = np.arccos(np.clip(np.einsum("ij,ij->i", axes[rays], -normals), -1, 1))
+    return spot, tilt
+
+
+@pytest.mark.parametrize("name", SURFACES)
+@pytest.mark.parametrize("speed", [0.05, 0.10])
+def test_spot_speed_and_alpha_on_a_surface_of_our_own(name, speed):
+    surface, start, (y_half, z0, spacing, passes), step = SURFACES[name]
+    points, normals, spray = raster(surface, y_half, z0, spacing, passes, 0.01)
+    robot = fc.RobotModel.builtin("panda")
+    max_angle = math.radians(10)
+    path = fc.plan_path(robot, points, normals, start, offset=0.10, max_angle=max_angle, tool=TOOL,
+                        passes=np.zeros(len(points), dtype=np.int32))
+    assert path.feasible, path.reason
+    tr = fc.time_trajectory(robot, path.joints, speed=speed, tool=TOOL, sample_period=0.005, offset=0.10,
+                            spray=spray.tolist())
+    mesh = surface_mesh(surface, y_half, z0, z0 + (passes - 1) * spacing, step, 0.2 * step, seed=len(name))
+    spot, tilt = spot_on_mesh(mesh, robot, np.asarray(tr.q))
+    assert np.isfinite(spot).all()
+    assert tilt.max() <= max_angle + math.radians(0.5)  # the mesh's facets are within 0.5 deg of the surface
+    on = (np.asarray(tr.spray)[1:] == 1) & (np.asarray(tr.spray)[:-1] == 1)
+    step_length = np.linalg.norm(np.diff(spot, axis=0), axis=1)
+    v = step_length / np.diff(np.asarray(tr.time))
+    within = step_length[on & (np.abs(v - speed) <= 0.05 * speed)].sum() / step_length[on].sum()
+    assert within >= 0.95, tr.slowdowns
+    assert v[on].max() <= 1.05 * speed
+    assert tr.within_5pct_on_pass == pytest.approx(within, abs=0.02)  # the timer's ideal spot against the mesh's
+
+
+def plan_job(job_path: Path):
+    job = fc.load_job(job_path)
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    return job, mesh, config, fc.Planner(config).plan(mesh)
+
+
+def measured_spot(job, mesh, config, r):
+    """Per sample: spot (NaN where the ray misses), tilt (rad), distance TCP to spot (m)."""
+    pose = job.mesh.pose.matrix()
+    world = trimesh.Trimesh(np.asarray(mesh.vertices) @ pose[:3, :3].T + pose[:3, 3], np.asarray(mesh.faces), process=False)
+    tcp = np.array([config.robot.fk(q) @ np.asarray(config.tool) for q in np.asarray(r.traj_q)])
+    origins, axes = tcp[:, :3, 3], tcp[:, :3, 2]
+    locations, rays, faces = world.ray.intersects_location(origins, axes, multiple_hits=False)
+    spot = np.full((len(tcp), 3), np.nan)
+    tilt = np.full(len(tcp), np.nan)
+    spot[rays] = locations
+    normals = r.normal_sign * world.face_normals[faces]
+    tilt[rays] = np.arccos(np.clip(np.einsum("ij,ij->i", axes[rays], -normals), -1, 1))
+    distance = np.linalg.norm(spot - origins, axis=1)
+    return spot, tilt, distance
+
+
+def check_timed_samples(job, mesh, config, r):
+    """What must hold on every timed sample of a feasible plan, measured here."""
+    spot, tilt, distance = measured_spot(job, mesh, config, r)
+    hit = np.isfinite(spot[:, 0])
+    assert r.metrics["samples_off_surface"] == np.count_nonzero(~hit)
+    assert np.nanmax(tilt) <= math.radians(job.task.max_angle_deg) + 1e-6
+    assert np.nanmax(np.abs(distance - job.task.offset)) <= 0.01  # the band is a few mm (derived tolerance)
+    np.testing.assert_allclose(np.asarray(r.traj_psi), tilt, atol=1e-6)
+    np.testing.assert_allclose(np.asarray(r.traj_spot), spot, atol=1e-6)
+    # The spray flag follows the pattern: a sample sprays only between two spraying waypoints.
+    spray, wp_spray = np.asarray(r.traj_spray), np.asarray(r.wp_spray)
+    k = np.clip(np.searchsorted(np.asarray(r.waypoint_time), np.asarray(r.traj_time), side="right") - 1, 0, len(wp_spray) - 2)
+    assert (spray <= wp_spray[k] * wp_spray[k + 1]).all()
+    # The cap holds: on a pass the spot never runs more than 5 % over task.speed.
+    t = np.asarray(r.traj_time)
+    speed = np.linalg.norm(np.diff(spot, axis=0), axis=1) / np.diff(t)
+    on = (spray[1:] == 1) & (spray[:-1] == 1) & hit[1:] & hit[:-1]
+    assert speed[on].max() <= 1.05 * job.task.speed
+    # The planner's own figure agrees with the one measured here.
+    step = np.linalg.norm(np.diff(spot, axis=0), axis=1)
+    within = step[on & (np.abs(speed - job.task.speed) <= 0.05 * job.task.speed)].sum() / step[on].sum()
+    assert r.metrics["spot_within_5pct_on_pass"] == pytest.approx(within, abs=0.01)
+    return within
+
+
+@pytest.mark.parametrize("example", EXAMPLES, ids=lambda e: e.name)
+def test_bundled_job_holds_alpha_and_the_standoff_on_every_sample(example):
+    job, mesh, config, r = plan_job(example.job(1))
+    if not r.feasible and r.failed_stage == "path" and r.reason.startswith("timed trajectory"):
+        # The planner caught a sample outside alpha or the standoff: it must say when and where.
+        assert "at t = " in r.reason and "(waypoints " in r.reason
+        return
+    assert r.feasible, r.reason
+    check_timed_samples(job, mesh, config, r)
+    assert r.metrics["max_psi_samples_deg"] <= job.task.max_angle_deg + 1e-6
+
+
+def test_gui_colours_the_spot_by_its_speed():
+    from freecover_cpp.gui.scene import SPOT_FAST, SPOT_OFF, SPOT_ON_SPEED, SPOT_SLOW, spot_speed_colors
+
+    spot = np.array([[0, 0, 0], [1, 0, 0], [2, 0, 0], [3, 0, 0], [np.nan] * 3], dtype=float)
+    points, colors = spot_speed_colors(spot, np.array([0.1, 0.05, 0.2, 0.1, 0.1]), np.array([1, 1, 1, 0, 1]), 0.1)
+    assert len(points) == 4  # the missed sample is left out
+    assert [tuple(c) for c in colors] == [SPOT_ON_SPEED, SPOT_SLOW, SPOT_FAST, SPOT_OFF]
