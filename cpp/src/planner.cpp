@@ -121,7 +121,7 @@ PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options
 }
 
 /// Each waypoint moved to where its cell's node aims: the surface point its tool axis meets (inside the
-/// cell; off the centre where only that point was reachable) and the normal of the face there, the one
+/// cell; off the centre where only that point was reachable) and the surface normal there, the one
 /// alpha is measured against.
 void aim_at_nodes(const TaskConstraintEvaluator& constraints, const std::vector<Eigen::VectorXd>& cell_q,
                   std::vector<Waypoint>& waypoints) {
@@ -130,7 +130,7 @@ void aim_at_nodes(const TaskConstraintEvaluator& constraints, const std::vector<
     const ConstraintCheck check = constraints.check(cell_q[w.cell]);
     if (!check.ok()) continue;
     w.point = check.hit.point;
-    w.normal = constraints.normal_sign() * constraints.mesh().face_normal(check.hit.face);
+    w.normal = constraints.normal_sign() * constraints.mesh().surface_normal(check.hit.face, check.hit.barycentric);
     w.face = check.hit.face;
     w.uv = check.uv;
   }

@@ -158,13 +158,15 @@ class ContinuationRun {
   bool cancelled() const { return cancel_ != nullptr && cancel_->load(); }
 
   /// The cell's centre, and (with `toward`, a uv direction) the point kAimShift of a cell from it that way.
+  /// The normal is the one the task check measures alpha against there (MeshIndex::surface_normal).
   std::optional<Aim> aim(int cell, const Eigen::Vector2d& toward = Eigen::Vector2d::Zero()) const {
     const UvCell& c = grid_.cell(cell);
-    if (toward.isZero()) return Aim{c.point, c.normal};
-    const Eigen::Vector2d step = kAimShift * toward.normalized().cwiseProduct(Eigen::Vector2d(grid_.du(), grid_.dv()));
+    const Eigen::Vector2d step =
+        toward.isZero() ? Eigen::Vector2d::Zero()
+                        : Eigen::Vector2d(kAimShift * toward.normalized().cwiseProduct(Eigen::Vector2d(grid_.du(), grid_.dv())));
     const std::optional<SurfacePoint> p = grid_.surface_at(c.uv + step);
     if (!p || grid_.cell_at(c.uv + step) != cell) return std::nullopt;
-    return Aim{p->point, constraints_.normal_sign() * constraints_.mesh().face_normal(p->face)};
+    return Aim{p->point, constraints_.normal_sign() * constraints_.mesh().surface_normal(p->face, p->barycentric)};
   }
 
   /// The uv direction from cell a's centre to cell b's.
@@ -213,10 +215,11 @@ class ContinuationRun {
 
   /// The start cell's node: from the start posture, the tool axis on the normal, else tilted.
   std::optional<Eigen::VectorXd> start_node(int cell) {
-    const Aim centre = *aim(cell);
+    const std::optional<Aim> centre = aim(cell);
+    if (!centre) return std::nullopt;
     for (IkMode mode : {IkMode::FreeToolZ, IkMode::ToolZCone})
       for (const Eigen::VectorXd& seed : {home_, turned_toward(home_, cell)})
-        if (std::optional<Eigen::VectorXd> q = solve(cell, centre, seed, home_, mode)) return q;
+        if (std::optional<Eigen::VectorXd> q = solve(cell, *centre, seed, home_, mode)) return q;
     return std::nullopt;
   }
 
@@ -396,8 +399,9 @@ class ContinuationRun {
       if (node_[cell] || cancelled()) continue;
       std::optional<Eigen::VectorXd> q;
       const std::vector<Eigen::VectorXd> seeds = diverse_seeds(cell, nearest);
+      const std::optional<Aim> centre = aim(cell);
       for (const Eigen::VectorXd& seed : seeds)
-        if ((q = solve_any(cell, *aim(cell), seed))) break;
+        if (centre && (q = solve_any(cell, *centre, seed))) break;
       for (const Eigen::Vector2d& side : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1),
                                           Eigen::Vector2d(0, -1)}) {
         if (q) break;

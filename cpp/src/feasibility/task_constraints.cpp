@@ -89,8 +89,8 @@ ConstraintCheck TaskConstraintEvaluator::check(const Eigen::VectorXd& q) const {
     c.violation = ConstraintViolation::Offset;
     return c;
   }
-  // Eq. 14 with the triangle normal b at p' (the face the ray hit), oriented toward the tool.
-  const Eigen::Vector3d b = normal_sign_ * mesh_.face_normal(hit->face);
+  // Eq. 14 with the surface normal b at p' (interpolated over the face the ray hit), toward the tool.
+  const Eigen::Vector3d b = normal_sign_ * mesh_.surface_normal(hit->face, hit->barycentric);
   c.angle = std::acos(std::clamp(-b.dot(a), -1.0, 1.0));
   if (c.angle > task_.max_angle) {
     c.violation = ConstraintViolation::Angle;

@@ -217,6 +217,7 @@ struct MeshIndex::Impl {
   Vertices vertices;
   Faces faces;
   std::vector<Eigen::Vector3d> normals;
+  std::vector<Eigen::Vector3d> vertex_normals;  // area-weighted over the faces around each vertex, unit
   double area = 0.0;
   std::vector<Triangle> triangles;  // the tree's primitives point into this: never resize it
   Tree tree;
@@ -230,6 +231,11 @@ struct MeshIndex::Impl {
       area += face_area(vertices, faces, i);
       triangles.emplace_back(corner(i, 0), corner(i, 1), corner(i, 2));
     }
+    vertex_normals.assign(vertices.rows(), Eigen::Vector3d::Zero());
+    for (int i = 0; i < n; ++i)
+      for (int c = 0; c < 3; ++c) vertex_normals[faces(i, c)] += face_area(vertices, faces, i) * normals[i];
+    for (Eigen::Vector3d& normal : vertex_normals)
+      if (normal.norm() > 0) normal.normalize();
     tree.insert(triangles.cbegin(), triangles.cend());
     // Build now, not lazily on the first query, so that queries never write to the tree.
     tree.build();
@@ -300,6 +306,14 @@ Eigen::Vector3d MeshIndex::barycentric(int face, const Eigen::Vector3d& p) const
 const Eigen::Vector3d& MeshIndex::face_normal(int face) const {
   impl_->check_face(face);
   return impl_->normals[face];
+}
+
+Eigen::Vector3d MeshIndex::surface_normal(int face, const Eigen::Vector3d& barycentric) const {
+  impl_->check_face(face);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (int c = 0; c < 3; ++c) sum += barycentric[c] * impl_->vertex_normals[impl_->faces(face, c)];
+  // Opposite vertex normals (a fold, or faces wound both ways) cancel: the face's own normal then.
+  return sum.norm() > 1e-6 ? Eigen::Vector3d(sum.normalized()) : impl_->normals[face];
 }
 
 const Vertices& MeshIndex::vertices() const { return impl_->vertices; }

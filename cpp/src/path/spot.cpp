@@ -9,7 +9,7 @@ SpotFunction mesh_spot(const MeshIndex& mesh, int normal_sign, double max_distan
     const Eigen::Vector3d axis = tcp.linear().col(2);
     const std::optional<SurfacePoint> hit = mesh.first_hit(tcp.translation(), axis, max_distance);
     if (!hit) return std::nullopt;
-    return Spot{hit->point, normal_sign * mesh.face_normal(hit->face), hit->distance};
+    return Spot{hit->point, normal_sign * mesh.surface_normal(hit->face, hit->barycentric), hit->distance};
   };
 }
 

@@ -44,6 +44,13 @@ class MeshIndex {
   /// Unit normal of face f (winding order), computed once at construction. Throws InvalidInputError for a face out of range.
   const Eigen::Vector3d& face_normal(int face) const;
 
+  /// The surface's unit normal at a point of face f with barycentric weights w (winding side): the
+  /// vertex normals (area-weighted means of the faces around each vertex) interpolated across the face.
+  /// A faceted mesh stands for a smooth part, so the normal varies continuously over face edges instead
+  /// of jumping by the facet angle (which no tool axis could follow within alpha on a coarse mesh).
+  /// Throws InvalidInputError for a face out of range.
+  Eigen::Vector3d surface_normal(int face, const Eigen::Vector3d& barycentric) const;
+
   /// The mesh as given, metres.
   const Vertices& vertices() const;
   const Faces& faces() const;
