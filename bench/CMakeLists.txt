@@ -1,6 +1,6 @@
 # C++ benchmarks (not tests): bench/<area>_bench.cpp, each a plain executable that prints medians.
 # Build with -DFREECOVER_BENCH=ON; results are written to bench/results/<area>.md (see bench/README.md).
-foreach(area IN ITEMS geometry surface robot feasibility pattern path planner)
+foreach(area IN ITEMS geometry surface robot feasibility pattern path collision planner)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}_bench.cpp)
     add_executable(${area}_bench ${area}_bench.cpp)
     target_link_libraries(${area}_bench PRIVATE freecover::freecover)

@@ -5,6 +5,7 @@ find_dependency(Eigen3 3.3 NO_MODULE)
 find_dependency(CGAL)
 find_dependency(urdfdom)
 find_dependency(orocos_kdl)
+find_dependency(fcl CONFIG)  # collision checking (libfcl-dev); private, but the library is static
 
 # orocos_kdl's config gives variables, not a target: wrap them in one.
 if(NOT TARGET freecover_kdl)

@@ -7,11 +7,11 @@ target_include_directories(freecover PUBLIC
 target_include_directories(freecover PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(freecover
   PUBLIC Eigen3::Eigen
-  PRIVATE CGAL::CGAL urdfdom::urdfdom_model freecover_kdl)
+  PRIVATE CGAL::CGAL urdfdom::urdfdom_model freecover_kdl fcl)
 target_compile_options(freecover PRIVATE -Wall -Wextra)
 
 # Each area lists its own sources.
-foreach(area IN ITEMS geometry surface robot feasibility pattern path)
+foreach(area IN ITEMS geometry surface robot feasibility pattern path collision)
   add_subdirectory(src/${area})
 endforeach()
 target_sources(freecover PRIVATE src/error.cpp src/planner.cpp src/config_io.cpp)

@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 SUDO=""
 [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-APT_PACKAGES="build-essential cmake python3-venv python3-dev libeigen3-dev libcgal-dev liborocos-kdl-dev liburdfdom-dev libgtest-dev"
+APT_PACKAGES="build-essential cmake python3-venv python3-dev libeigen3-dev libcgal-dev liborocos-kdl-dev liburdfdom-dev libgtest-dev libfcl-dev"
 if [ -n "${FREECOVER_EXTRA_APT:-}" ]; then APT_PACKAGES="$APT_PACKAGES $FREECOVER_EXTRA_APT"; fi
 missing=$(dpkg-query -W -f='${Package} ${Status}\n' $APT_PACKAGES 2>/dev/null | grep -v "install ok installed" | cut -d' ' -f1 || true)
 missing="$missing $(for p in $APT_PACKAGES; do dpkg-query -W "$p" >/dev/null 2>&1 || echo "$p"; done)"

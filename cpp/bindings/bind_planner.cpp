@@ -112,6 +112,7 @@ void bind_config(py::module_& m) {
       .def_readwrite("feasibility", &PlannerConfig::feasibility)
       .def_readwrite("path", &PlannerConfig::path)
       .def_readwrite("timing", &PlannerConfig::timing)
+      .def_readwrite("collision", &PlannerConfig::collision)
       .def("validate", &PlannerConfig::validate, "every problem with the config, each naming its field")
       .def("to_text", &config_to_text, "the planner-config text file (what a C++ cell controller loads)")
       .def_static("from_text", &config_from_text, py::arg("text"), py::arg("source") = "planner config")
@@ -134,6 +135,22 @@ void bind_result(py::module_& m) {
       .def_property_readonly("failed_stage", [](const R& p) { return p.r.failed_stage; })
       .def_property_readonly("normal_sign", [](const R& p) { return p.r.normal_sign; })
       .def_property_readonly("timings_s", [](const R& p) { return p.r.timings_s; })
+      .def_property_readonly("collision",
+                             [](const R& p) -> py::object {
+                               const CollisionHit& h = p.r.collision;
+                               if (h.sample < 0 && h.cell < 0) return py::none();
+                               py::dict d;
+                               d["bodies"] = py::make_tuple(h.check.body_a, h.check.body_b);
+                               d["distance"] = h.check.distance;
+                               d["threshold"] = h.check.threshold;
+                               d["sample"] = h.sample;
+                               d["time"] = h.time;
+                               d["waypoint"] = h.waypoint;
+                               d["cell"] = h.cell;
+                               return std::move(d);
+                             },
+                             "the colliding bodies, distance (m, negative = overlap), sample/time/waypoint or cell; None")
+      .def_property_readonly("collision_margin", [](const R& p) { return p.r.collision_margin; }, "m, Stage B's margin")
       .def_property_readonly("du", [](const R& p) { return p.r.du; })
       .def_property_readonly("dv", [](const R& p) { return p.r.dv; })
       // Stage A

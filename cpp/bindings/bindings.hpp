@@ -17,5 +17,6 @@ void bind_surface(pybind11::module_& m);
 void bind_feasibility(pybind11::module_& m);
 void bind_pattern(pybind11::module_& m);
 void bind_path(pybind11::module_& m);
+void bind_collision(pybind11::module_& m);
 void bind_planner(pybind11::module_& m);
 }  // namespace freecover::bindings

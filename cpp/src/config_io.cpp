@@ -48,6 +48,34 @@ void write_robot(std::ostringstream& out, const RobotModel& robot) {
       << "robot.limits.jerk " << numbers(l.jerk) << "\n";
 }
 
+/// A collision body as `KEY NAME KIND POSE(16) SIZES...`; a mesh adds `NV NF` and NV vertex and NF face lines.
+void write_body(std::ostringstream& out, const std::string& key, const CollisionBody& b) {
+  const CollisionShape& s = b.shape;
+  out << key << " " << b.name << " " << to_string(s.kind) << " " << transform(b.pose);
+  switch (s.kind) {
+    case CollisionShape::Kind::Box: out << " " << numbers(s.box) << "\n"; return;
+    case CollisionShape::Kind::Sphere: out << " " << number(s.radius) << "\n"; return;
+    case CollisionShape::Kind::Cylinder:
+    case CollisionShape::Kind::Capsule: out << " " << number(s.radius) << " " << number(s.length) << "\n"; return;
+    case CollisionShape::Kind::Mesh: break;
+  }
+  out << " " << s.vertices.rows() << " " << s.faces.rows() << "\n";
+  for (Eigen::Index i = 0; i < s.vertices.rows(); ++i) out << numbers(s.vertices.row(i).transpose()) << "\n";
+  for (Eigen::Index i = 0; i < s.faces.rows(); ++i) out << s.faces(i, 0) << " " << s.faces(i, 1) << " " << s.faces(i, 2) << "\n";
+}
+
+void write_collision(std::ostringstream& out, const CollisionOptions& c) {
+  out << "collision.enabled " << (c.enabled ? 1 : 0) << "\n"
+      << "collision.clearance " << number(c.clearance) << "\n"
+      << "collision.self " << (c.self ? 1 : 0) << "\n"
+      << "collision.margin " << number(c.margin) << "\n";
+  for (const auto& [a, b] : c.allowed_pairs) out << "collision.allowed_pair " << a << " " << b << "\n";
+  if (!c.urdf_dir.empty()) out << "collision.urdf_dir " << c.urdf_dir << "\n";
+  for (const std::string& dir : c.package_dirs) out << "collision.package_dir " << dir << "\n";
+  if (c.tool_body) write_body(out, "collision.tool_body", *c.tool_body);
+  for (const CollisionBody& o : c.obstacles) write_body(out, "collision.obstacle", o);
+}
+
 /// One parsed line: its number, key and values, with conversions that name the line and key.
 struct Line {
   std::string source;
@@ -147,6 +175,17 @@ const std::map<std::string, Setter>& setters() {
       {"path.roll", [](PlannerConfig& c, const Line& l) { c.path.roll = l.parsed(tool_roll_from_string); }},
       {"path.max_joint_step", [](PlannerConfig& c, const Line& l) { c.path.max_joint_step = l.scalar(); }},
       {"timing.sample_period", [](PlannerConfig& c, const Line& l) { c.timing.sample_period = l.scalar(); }},
+      {"collision.enabled", [](PlannerConfig& c, const Line& l) { c.collision.enabled = l.scalar() != 0.0; }},
+      {"collision.clearance", [](PlannerConfig& c, const Line& l) { c.collision.clearance = l.scalar(); }},
+      {"collision.self", [](PlannerConfig& c, const Line& l) { c.collision.self = l.scalar() != 0.0; }},
+      {"collision.margin", [](PlannerConfig& c, const Line& l) { c.collision.margin = l.scalar(); }},
+      {"collision.allowed_pair",
+       [](PlannerConfig& c, const Line& l) {
+         if (l.values.size() != 2) l.fail("expected two body or link names");
+         c.collision.allowed_pairs.emplace_back(l.values[0], l.values[1]);
+       }},
+      {"collision.urdf_dir", [](PlannerConfig& c, const Line& l) { c.collision.urdf_dir = l.word(); }},
+      {"collision.package_dir", [](PlannerConfig& c, const Line& l) { c.collision.package_dirs.push_back(l.word()); }},
   };
   return table;
 }
@@ -178,6 +217,45 @@ RobotModel read_robot(const Line& line, const std::vector<std::string>& lines, s
   } catch (const Error& e) {
     line.fail(e.what());
   }
+}
+
+/// A body line written by write_body, and for a mesh its vertex and face lines.
+CollisionBody read_body(const Line& line, const std::vector<std::string>& lines, size_t& next) {
+  if (line.values.size() < 18) line.fail("expected NAME KIND, a 4x4 pose and the sizes");
+  CollisionBody body;
+  body.name = line.values[0];
+  Line pose = line;
+  pose.values.assign(line.values.begin() + 2, line.values.begin() + 18);
+  body.pose = pose.transform();
+  const std::string& kind = line.values[1];
+  try {
+    if (kind == "box") body.shape = CollisionShape::make_box({line.real(18), line.real(19), line.real(20)});
+    else if (kind == "sphere") body.shape = CollisionShape::make_sphere(line.real(18));
+    else if (kind == "cylinder") body.shape = CollisionShape::make_cylinder(line.real(18), line.real(19));
+    else if (kind == "capsule") body.shape = CollisionShape::make_capsule(line.real(18), line.real(19));
+    else if (kind != "mesh") line.fail("unknown shape '" + kind + "' (box, sphere, cylinder, capsule, mesh)");
+  } catch (const Error& e) {
+    line.fail(e.what());
+  }
+  if (kind != "mesh") return body;
+  const auto nv = static_cast<size_t>(line.real(18)), nf = static_cast<size_t>(line.real(19));
+  if (next + nv + nf > lines.size()) line.fail("the file ends inside the mesh");
+  Vertices v(static_cast<Eigen::Index>(nv), 3);
+  Faces f(static_cast<Eigen::Index>(nf), 3);
+  for (size_t i = 0; i < nv; ++i) {
+    const Line row = split(line.key + " " + lines[next++], line.source, line.number);
+    for (int k = 0; k < 3; ++k) v(static_cast<Eigen::Index>(i), k) = row.real(static_cast<size_t>(k));
+  }
+  for (size_t i = 0; i < nf; ++i) {
+    const Line row = split(line.key + " " + lines[next++], line.source, line.number);
+    for (int k = 0; k < 3; ++k) f(static_cast<Eigen::Index>(i), k) = static_cast<int>(row.real(static_cast<size_t>(k)));
+  }
+  try {
+    body.shape = CollisionShape::make_mesh(std::move(v), std::move(f));
+  } catch (const Error& e) {
+    line.fail(e.what());
+  }
+  return body;
 }
 
 void apply_limits(RobotModel& robot, const std::map<std::string, Line>& limit_lines) {
@@ -234,6 +312,7 @@ std::string config_to_text(const PlannerConfig& c) {
       << "path.roll " << to_string(c.path.roll) << "\n"
       << "path.max_joint_step " << number(c.path.max_joint_step) << "\n"
       << "timing.sample_period " << number(c.timing.sample_period) << "\n";
+  write_collision(out, c.collision);
   return out.str();
 }
 
@@ -252,6 +331,10 @@ PlannerConfig config_from_text(const std::string& text, const std::string& sourc
     if (line.key.empty() || line.key[0] == '#') continue;
     if (line.key == "robot.builtin" || line.key == "robot.urdf") {
       config.robot = read_robot(line, lines, next);
+    } else if (line.key == "collision.obstacle") {
+      config.collision.obstacles.push_back(read_body(line, lines, next));
+    } else if (line.key == "collision.tool_body") {
+      config.collision.tool_body = read_body(line, lines, next);
     } else if (line.key.rfind("robot.limits.", 0) == 0) {
       limit_lines.emplace(line.key, line);
     } else if (const auto it = setters().find(line.key); it != setters().end()) {

@@ -1,9 +1,12 @@
 #include "freecover/planner.hpp"
 
 #include "freecover/geometry/mesh_index.hpp"
+#include "freecover/robot/ik.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 namespace freecover {
@@ -118,6 +121,72 @@ PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options
   return first;
 }
 
+/// The first timed sample nearer than its threshold. Each sample gets the margin that covers the motion to
+/// its neighbours: half the sweep bound of the chord, plus the spline's bow from it (dt^2 / 8 * |ddq|).
+CollisionHit first_collision(const CollisionWorld& world, const Trajectory& t) {
+  CollisionHit hit;
+  const Eigen::Index n = t.q.rows();
+  const auto sweep = [&](Eigen::Index a, Eigen::Index b) {
+    const double dt = t.time[static_cast<std::size_t>(b)] - t.time[static_cast<std::size_t>(a)];
+    const Eigen::VectorXd bow = (dt * dt / 8.0) * t.ddq.row(a).cwiseAbs().cwiseMax(t.ddq.row(b).cwiseAbs()).transpose();
+    return world.sweep_bound(t.q.row(a).transpose(), t.q.row(b).transpose()) +
+           world.sweep_bound(Eigen::VectorXd::Zero(bow.size()), bow);
+  };
+  for (Eigen::Index k = 0; k < n; ++k) {
+    double reach = 0.0;
+    if (k > 0) reach = std::max(reach, sweep(k - 1, k));
+    if (k + 1 < n) reach = std::max(reach, sweep(k, k + 1));
+    const CollisionCheck c = world.check(t.q.row(k).transpose(), 0.5 * reach);
+    if (!c.colliding) continue;
+    hit.sample = static_cast<int>(k);
+    hit.time = t.time[static_cast<std::size_t>(k)];
+    const auto& wt = t.waypoint_time;
+    hit.waypoint = std::max(0, static_cast<int>(std::upper_bound(wt.begin(), wt.end(), hit.time) - wt.begin()) - 1);
+    hit.check = c;
+    return hit;
+  }
+  return hit;
+}
+
+/// For the first region Stage B cut off by collisions: the bodies that collide at the arm's IK pose over its
+/// first cell (tool on the normal at the standoff, seeded from the start), checked with `margin`.
+CollisionHit blocked_region(const PlannerConfig& c, const CollisionWorld& world, const PlanResult& r, double margin) {
+  CollisionHit hit;
+  for (const UnreachableRegion& region : r.feasibility.regions) {
+    if (region.cause != ConstraintViolation::Collision || region.cells.empty()) continue;
+    const UvCell& cell = r.cells[static_cast<std::size_t>(region.cells.front())];
+    Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d z = -cell.normal;
+    const Eigen::Vector3d x = z.unitOrthogonal();
+    target.linear() << x, z.cross(x), z;
+    target.translation() = cell.point + c.task.offset * cell.normal;
+    IkOptions options;
+    options.mode = IkMode::FreeToolZ;
+    options.tool = c.tool;
+    const IkResult ik = solve_ik(c.robot, target, c.start, options);
+    const CollisionCheck check = world.check(ik.q, margin);
+    if (!check.colliding) continue;
+    hit.cell = region.cells.front();
+    hit.check = check;
+    return hit;
+  }
+  return hit;
+}
+
+std::string describe(const CollisionHit& hit) {
+  std::ostringstream out;
+  out.precision(4);
+  const CollisionCheck& c = hit.check;
+  if (hit.sample >= 0)
+    out << "collision: " << c.body_a << " and " << c.body_b << " at waypoint " << hit.waypoint << " (t = " << hit.time
+        << " s): ";
+  else
+    out << "collision: " << c.body_a << " and " << c.body_b << " at cell " << hit.cell << ": ";
+  if (c.distance < 0) out << "they overlap by " << -c.distance * 1000 << " mm";
+  else out << "they come within " << c.distance * 1000 << " mm, less than the " << c.threshold * 1000 << " mm required";
+  return out.str();
+}
+
 }  // namespace
 
 ToolSide tool_side_from_string(const std::string& name) {
@@ -185,6 +254,10 @@ std::vector<std::string> PlannerConfig::validate() const {
   if (path.max_smoothing_rounds < 0)
     problems.push_back(field_problem("path.max_smoothing_rounds", ">= 0", path.max_smoothing_rounds));
   require_positive(problems, "timing.sample_period", timing.sample_period);
+  if (!(std::isfinite(collision.clearance) && collision.clearance >= 0))
+    problems.push_back(field_problem("collision.clearance", ">= 0 m", collision.clearance));
+  if (!(std::isfinite(collision.margin) && collision.margin >= 0))
+    problems.push_back(field_problem("collision.margin", ">= 0 m (0 = derived from the joint step)", collision.margin));
   return problems;
 }
 
@@ -224,14 +297,21 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
 
   // Stage B.
   clock.start();
-  const TaskConstraintEvaluator constraints(c.robot, c.tool, mesh, grid, result.normal_sign, c.task,
-                                            c.feasibility.step);
+  TaskConstraintEvaluator constraints(c.robot, c.tool, mesh, grid, result.normal_sign, c.task, c.feasibility.step);
+  std::optional<CollisionWorld> world;
+  if (c.collision.enabled) {
+    world.emplace(c.robot, mesh.vertices(), mesh.faces(), c.collision);
+    result.collision_margin = c.collision.margin > 0 ? c.collision.margin : world->stride_margin(c.feasibility.step);
+    constraints.set_collision_world(&*world, result.collision_margin);
+  }
   const FeasibilityChecker checker(constraints, c.robot, c.feasibility);
   result.feasibility = checker.run(c.start, -1, false, progress, cancel);
   clock.stop("feasibility");
   if (cancelled(cancel, result)) return result;
   if (!result.feasibility.feasible) {
     fail(result, "feasibility", result.feasibility.reason);
+    if (world) result.collision = blocked_region(c, *world, result, result.collision_margin);
+    if (result.collision.cell >= 0) result.reason += "; " + describe(result.collision);
     return result;
   }
 
@@ -278,6 +358,15 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     fail(result, "path", "the timed trajectory passes a joint position limit by " +
                                std::to_string(-result.metrics.min_joint_limit_margin) + " rad");
     return result;
+  }
+  if (world) {
+    clock.start();
+    result.collision = first_collision(*world, result.trajectory);
+    clock.stop("collision");
+    if (result.collision.sample >= 0) {
+      fail(result, "collision", describe(result.collision));
+      return result;
+    }
   }
 
   result.feasible = true;

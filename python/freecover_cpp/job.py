@@ -81,6 +81,65 @@ class SurfaceSpec:
 
 
 @dataclass(frozen=True)
+class BodySpec:
+    """A collision body: box (size x, y, z), cylinder (radius, length: along z, from the frame's origin),
+    sphere (radius) or mesh (file, units), placed by pose (metres, degrees)."""
+
+    name: str
+    kind: str  # box | cylinder | sphere | mesh
+    size: Tuple[float, ...] = ()
+    file: Optional[Path] = None  # mesh, absolute
+    units: str = "m"
+    pose: Pose = Pose()
+
+    def to_core(self) -> "_core.CollisionBody":
+        if self.kind == "box":
+            shape = _core.CollisionShape.box(np.array(self.size))
+        elif self.kind == "sphere":
+            shape = _core.CollisionShape.sphere(self.size[0])
+        elif self.kind == "cylinder":  # FCL's cylinder is centred: shift it to start at the frame's origin
+            shape = _core.CollisionShape.cylinder(*self.size)
+            return _core.CollisionBody(self.name, shape, self.pose.matrix() @ _shift_z(self.size[1] / 2))
+        else:
+            from .mesh_io import load_mesh
+
+            mesh = load_mesh(self.file, units=self.units)
+            shape = _core.CollisionShape.mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces))
+        return _core.CollisionBody(self.name, shape, self.pose.matrix())
+
+    def as_dict(self, rel) -> Dict[str, Any]:
+        out: Dict[str, Any] = {"name": self.name} if self.name != "tool" else {}
+        if self.kind == "box":
+            out["box"] = list(self.size)
+        elif self.kind == "sphere":
+            out["sphere"] = {"radius": self.size[0]}
+        elif self.kind == "cylinder":
+            out["cylinder"] = {"radius": self.size[0], "length": self.size[1]}
+        else:
+            out.update(mesh=rel(self.file), units=self.units)
+        out["pose"] = self.pose.as_dict()
+        return out
+
+
+def _shift_z(dz: float) -> np.ndarray:
+    t = np.eye(4)
+    t[2, 3] = dz
+    return t
+
+
+# The job file's default tool body: a nozzle 20 mm in radius, 0.10 m out of the flange.
+DEFAULT_TOOL_BODY = BodySpec("tool", "cylinder", (0.02, 0.10))
+
+
+@dataclass(frozen=True)
+class CollisionSpec:
+    enabled: bool = True
+    clearance: float = 0.01  # m, least tool-to-part distance
+    self: bool = True
+    allowed_pairs: Tuple[Tuple[str, str], ...] = ()
+
+
+@dataclass(frozen=True)
 class RobotSpec:
     model: Optional[str] = "panda"  # builtin name, None when urdf is given
     urdf: Optional[Path] = None  # absolute
@@ -88,6 +147,8 @@ class RobotSpec:
     tip_link: Optional[str] = None
     tool: Pose = Pose(xyz=(0.0, 0.0, 0.10))  # TCP in the tip link frame, metres
     start: Tuple[float, ...] = READY_POSE  # rad
+    package_dirs: Tuple[Path, ...] = ()  # absolute: where package:// mesh URIs of the URDF are found
+    tool_body: Optional[BodySpec] = DEFAULT_TOOL_BODY  # tip frame; None = no tool body
 
 
 @dataclass(frozen=True)
@@ -143,6 +204,8 @@ class Job:
     path_options: PathSpec
     timing: TimingSpec
     output: Path  # absolute
+    collision: CollisionSpec = CollisionSpec()
+    obstacles: Tuple[BodySpec, ...] = ()  # cell.obstacles, robot base frame
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)  # key path -> line
 
     def error(self, key: str, message: str) -> JobError:
@@ -195,7 +258,29 @@ class Job:
         cfg.path.epsilon = self.path_options.epsilon
         cfg.path.max_smoothing_rounds = self.path_options.max_smoothing_rounds
         cfg.timing.sample_period = self.timing.sample_period
+        cfg.collision = self._collision_options()
         return cfg
+
+    def _collision_options(self) -> "_core.CollisionOptions":
+        c = _core.CollisionOptions()
+        c.enabled = self.collision.enabled
+        c.clearance = self.collision.clearance
+        c.self = self.collision.self
+        c.allowed_pairs = [tuple(p) for p in self.collision.allowed_pairs]
+        c.urdf_dir = str(self.robot.urdf.parent) if self.robot.urdf is not None else ""
+        c.package_dirs = [str(d) for d in self.robot.package_dirs]
+        try:
+            c.tool_body = self.robot.tool_body.to_core() if self.robot.tool_body is not None else None
+        except _core.Error as exc:
+            raise self.error("robot.tool_body", str(exc)) from None
+        obstacles = []
+        for i, body in enumerate(self.obstacles):
+            try:
+                obstacles.append(body.to_core())
+            except _core.Error as exc:
+                raise self.error(f"cell.obstacles[{i}]", str(exc)) from None
+        c.obstacles = obstacles
+        return c
 
     def _check_frame_near(self, vertices: np.ndarray) -> None:
         # An S_f origin far beyond the part's own size is almost always a units mix-up (a frame in
@@ -230,6 +315,8 @@ class Job:
                 "tip_link": r.tip_link,
                 "tool": r.tool.as_dict(),
                 "start": list(r.start),
+                "package_dirs": [rel(d) for d in r.package_dirs],
+                "tool_body": None if r.tool_body is None else r.tool_body.as_dict(rel),
             },
             "task": {
                 "offset": t.offset,
@@ -247,6 +334,9 @@ class Job:
             "feasibility": dataclasses.asdict(self.feasibility),
             "path": dataclasses.asdict(self.path_options),
             "timing": dataclasses.asdict(self.timing),
+            "collision": {**dataclasses.asdict(self.collision),
+                          "allowed_pairs": [list(p) for p in self.collision.allowed_pairs]},
+            "cell": {"obstacles": [b.as_dict(rel) for b in self.obstacles]},
             "output": rel(self.output),
         }
 
@@ -455,7 +545,8 @@ def load_job(path: os.PathLike) -> Job:
         raise JobError(f"{source}:{root.line}: the job file is not a mapping of sections (mesh, surface, ...), "
                        f"it is {root.describe()}")
     sections = root.mapping(
-        ("mesh", "surface", "robot", "task", "feasibility", "path", "timing", "output"), required=("mesh", "surface")
+        ("mesh", "surface", "robot", "task", "feasibility", "path", "timing", "collision", "cell", "output"),
+        required=("mesh", "surface"),
     )
     base = job_path.parent
     output = sections["output"].string(None)
@@ -470,6 +561,8 @@ def load_job(path: os.PathLike) -> Job:
         path_options=_parse_path(sections["path"]),
         timing=_parse_timing(sections["timing"]),
         output=(base / output).resolve() if output is not None else (base / "out" / job_path.stem).resolve(),
+        collision=_parse_collision(sections["collision"]),
+        obstacles=_parse_cell(sections["cell"], base),
         lines=lines,
     )
 
@@ -501,7 +594,7 @@ def _parse_surface(node: _Node) -> SurfaceSpec:
 
 
 def _parse_robot(node: _Node, base: Path) -> RobotSpec:
-    keys = node.mapping(("model", "urdf", "base_link", "tip_link", "tool", "start"))
+    keys = node.mapping(("model", "urdf", "base_link", "tip_link", "tool", "start", "package_dirs", "tool_body"))
     urdf = keys["urdf"].file(base, required=False)
     model = keys["model"].string(None)
     if urdf is not None:
@@ -523,6 +616,9 @@ def _parse_robot(node: _Node, base: Path) -> RobotSpec:
         tip_link=keys["tip_link"].string(None),
         tool=_parse_pose(keys["tool"], RobotSpec.tool, "m"),
         start=start,
+        package_dirs=_parse_dirs(keys["package_dirs"], base),
+        tool_body=None if keys["tool_body"].is_null and keys["tool_body"].node is not None
+        else _parse_body(keys["tool_body"], base, "tool", DEFAULT_TOOL_BODY),
     )
 
 
@@ -593,3 +689,92 @@ def _parse_path(node: _Node) -> PathSpec:
 def _parse_timing(node: _Node) -> TimingSpec:
     keys = node.mapping(("sample_period",))
     return TimingSpec(sample_period=keys["sample_period"].positive(TimingSpec.sample_period, "s"))
+
+
+def _parse_dirs(node: _Node, base: Path) -> Tuple[Path, ...]:
+    if node.is_null:
+        return ()
+    if not isinstance(node.node, yaml.SequenceNode):
+        raise node.fail(f"expected a list of folders, got {node.describe()}")
+    dirs = []
+    for i, item in enumerate(node.node.value):
+        child = _Node(item, f"{node.key}[{i}]", node.source, item.start_mark.line + 1, node.lines)
+        path = (base / child.string("")).resolve()
+        if not path.is_dir():
+            raise child.fail(f"no such folder (looked for {path})")
+        dirs.append(path)
+    return tuple(dirs)
+
+
+BODY_KINDS = ("box", "cylinder", "sphere", "mesh")
+
+
+def _parse_body(node: _Node, base: Path, name: Optional[str], default: Optional[BodySpec] = None) -> BodySpec:
+    """One collision body: exactly one of box: [x, y, z], cylinder: {radius, length}, sphere: {radius},
+    mesh: FILE (with units), and an optional pose; `name` given (the tool) or read from the node."""
+    if node.is_null and default is not None:
+        return default
+    keys = node.mapping(("name",) + BODY_KINDS + ("units", "pose"), required=() if name else ("name",))
+    body_name = name if name is not None else keys["name"].string(None)
+    if name is not None and not keys["name"].is_null:
+        raise keys["name"].fail("the tool body is always named 'tool'")
+    given = [k for k in BODY_KINDS if not keys[k].is_null]
+    if len(given) != 1:
+        raise node.fail(f"give exactly one shape of {', '.join(BODY_KINDS)}, got {len(given)}")
+    kind = given[0]
+    pose = _parse_pose(keys["pose"], Pose(), "m")
+    if kind == "mesh":
+        return BodySpec(body_name, kind, (), keys["mesh"].file(base, required=True),
+                        keys["units"].choice("m", tuple(UNIT_SCALE)), pose)
+    if not keys["units"].is_null:
+        raise keys["units"].fail("only used with mesh")
+    if kind == "box":
+        size = keys["box"].numbers(None, 3, "m")
+        if min(size) <= 0:
+            raise keys["box"].fail(f"side lengths must be > 0 m, got {', '.join(_fmt(x) for x in size)}")
+        return BodySpec(body_name, kind, size, None, "m", pose)
+    dims = keys[kind].mapping(("radius", "length") if kind == "cylinder" else ("radius",), required=("radius",))
+    size = tuple(dims[k].positive(0.0, "m") for k in (("radius", "length") if kind == "cylinder" else ("radius",)))
+    return BodySpec(body_name, kind, size, None, "m", pose)
+
+
+def _parse_collision(node: _Node) -> CollisionSpec:
+    keys = node.mapping(("enabled", "clearance", "self", "allowed_pairs"))
+    flags = {}
+    for key in ("enabled", "self"):
+        value = True if keys[key].is_null else keys[key].value()
+        if not isinstance(value, bool):
+            raise keys[key].fail(f"expected true or false, got {keys[key].describe()}")
+        flags[key] = value
+    clearance = keys["clearance"].number(CollisionSpec.clearance, "m")
+    if clearance < 0:
+        raise keys["clearance"].fail(f"must be >= 0 m, got {_fmt(clearance)}")
+    pairs_node = keys["allowed_pairs"]
+    pairs = []
+    if not pairs_node.is_null:
+        if not isinstance(pairs_node.node, yaml.SequenceNode):
+            raise pairs_node.fail(f"expected a list of [body, body] pairs, got {pairs_node.describe()}")
+        for i, item in enumerate(pairs_node.node.value):
+            child = _Node(item, f"{pairs_node.key}[{i}]", node.source, item.start_mark.line + 1, node.lines)
+            value = child.value()
+            if not (isinstance(value, list) and len(value) == 2 and all(isinstance(v, str) for v in value)):
+                raise child.fail(f"expected a pair of body or link names [a, b], got {child.describe()}")
+            pairs.append((value[0], value[1]))
+    return CollisionSpec(enabled=flags["enabled"], clearance=clearance, self=flags["self"], allowed_pairs=tuple(pairs))
+
+
+def _parse_cell(node: _Node, base: Path) -> Tuple[BodySpec, ...]:
+    keys = node.mapping(("obstacles",))
+    obstacles = keys["obstacles"]
+    if obstacles.is_null:
+        return ()
+    if not isinstance(obstacles.node, yaml.SequenceNode):
+        raise obstacles.fail(f"expected a list of obstacles, got {obstacles.describe()}")
+    bodies = []
+    for i, item in enumerate(obstacles.node.value):
+        child = _Node(item, f"{obstacles.key}[{i}]", node.source, item.start_mark.line + 1, node.lines)
+        body = _parse_body(child, base, None)
+        if any(b.name == body.name for b in bodies):
+            raise child.fail(f"obstacle name '{body.name}' is used twice")
+        bodies.append(body)
+    return tuple(bodies)

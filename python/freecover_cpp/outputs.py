@@ -23,7 +23,7 @@ from scipy.spatial.transform import Rotation
 from . import _core
 
 FLOAT_FORMAT = "%.9g"  # fixed, so identical runs write identical bytes
-STAGES = ("feasibility", "pattern", "path")
+STAGES = ("feasibility", "pattern", "path", "collision")
 
 
 class OutputExistsError(_core.InvalidInputError):
@@ -238,7 +238,26 @@ def build_report(job, mesh, robot, result) -> Dict[str, Any]:
             "slowdowns": [dict(s) for s in result.slowdowns],
             **dict(result.metrics),
         }
+    report["collision"] = {"enabled": job.collision.enabled, "margin_m": result.collision_margin,
+                           "hit": result.collision}
+    regions = collision_regions(result)
+    if regions:
+        report["infeasible_regions"] = list(report.get("infeasible_regions", [])) + regions
     return report
+
+
+def collision_regions(result) -> List[Dict[str, Any]]:
+    """The infeasible_regions entry of kind `collision`: the cell of the colliding waypoint (or the cell
+    Stage B names), with the bodies, their distance (m, negative = overlap) and the waypoint."""
+    hit = result.collision
+    if hit is None or result.feasible:
+        return []
+    cell = hit["cell"] if hit["cell"] >= 0 else int(np.asarray(result.wp_cell)[hit["waypoint"]])
+    jk = np.asarray(result.cell_jk)[cell]
+    evidence = {"bodies": list(hit["bodies"]), "distance": hit["distance"], "threshold": hit["threshold"],
+                "waypoint": hit["waypoint"] if hit["waypoint"] >= 0 else None,
+                "time_s": hit["time"] if hit["sample"] >= 0 else None}
+    return [{"cells": [[int(jk[0]), int(jk[1])]], "kind": "collision", "evidence": evidence}]
 
 
 def versions() -> Dict[str, str]:

@@ -120,6 +120,7 @@ def plot_path(job, mesh, result) -> Figure:
         d = job.task.offset
         ax.quiver(*tcp[pick].T, *(approach[pick] * d).T, color="navy", linewidth=0.8, arrow_length_ratio=0.15,
                   label=f"approach vectors (d = {d:g} m)")
+    _mark_collision(ax, result, poses)
     ax.scatter([0], [0], [0], color="black", marker="^", s=60, label="robot base (world origin)")
     for axis, colour in zip(np.eye(3) * 0.1, ("red", "green", "blue")):
         ax.plot(*np.column_stack([np.zeros(3), axis]), color=colour, linewidth=2)
@@ -132,6 +133,19 @@ def plot_path(job, mesh, result) -> Figure:
     verdict = "feasible" if result.feasible else f"infeasible ({result.failed_stage})"
     ax.set_title(f"{job.surface.type}: {len(h)} waypoints, world frame, {verdict}", fontsize=10)
     return fig
+
+
+def _mark_collision(ax, result, poses: np.ndarray) -> None:
+    """A red cross where the plan collides: the TCP at the colliding waypoint, or the cell Stage B names."""
+    hit = result.collision
+    if hit is None or result.feasible:
+        return
+    if hit["waypoint"] >= 0 and hit["waypoint"] < len(poses):
+        at = poses[hit["waypoint"], :3, 3]
+    else:
+        at = np.asarray(result.cell_points)[hit["cell"]]
+    a, b = hit["bodies"]
+    ax.scatter(*at, color="red", marker="X", s=120, label=f"collision: {a} / {b} ({hit['distance'] * 1000:.1f} mm)")
 
 
 def _equal_axes(ax, points: np.ndarray) -> None:

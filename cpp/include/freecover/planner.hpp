@@ -2,6 +2,7 @@
 /// The whole pipeline: uv grid -> feasibility -> pattern -> path -> timed trajectory.
 /// The one object a cell controller or the Python driver needs.
 
+#include <freecover/collision/collision_world.hpp>
 #include <freecover/error.hpp>
 #include <freecover/feasibility/feasibility_checker.hpp>
 #include <freecover/geometry/mesh.hpp>
@@ -46,15 +47,26 @@ struct PlannerConfig {
   FeasibilityOptions feasibility;
   PathOptions path;     ///< offset, max_angle and tool are taken from task/tool above
   TimingOptions timing; ///< speed and tool are taken from above
+  CollisionOptions collision;  ///< arm, tool body, part and cell obstacles; checked in Stage B and on every timed sample
 
   /// Every problem with the config, each naming its field ("task.offset must be > 0, got -0.1"); empty if valid.
   std::vector<std::string> validate() const;
 };
 
+/// The first timed sample where two bodies come nearer than their threshold (failed_stage "collision"),
+/// or, when Stage B fails with a region cut off by collisions, what collides at that region's first cell.
+struct CollisionHit {
+  int sample = -1;      ///< index into trajectory.time; -1 = none
+  double time = 0.0;    ///< s
+  int waypoint = -1;    ///< the waypoint at or before that time
+  int cell = -1;        ///< Stage B: a cell of a region cut off by collisions (sample is then -1)
+  CollisionCheck check; ///< the bodies, their distance (negative = penetration) and the threshold, m
+};
+
 struct PlanResult {
   bool feasible = false;
   std::string reason;                 ///< empty when feasible
-  std::string failed_stage;           ///< "feasibility", "pattern", "path" or empty
+  std::string failed_stage;           ///< "feasibility", "pattern", "path", "collision" or empty
   int normal_sign = +1;               ///< tool side chosen: +1 winding normals, -1 flipped
   UvMap uv_map;                       ///< in the mesh frame
   std::vector<UvCell> cells;          ///< grid cells, world frame (points and normals)
@@ -65,6 +77,8 @@ struct PlanResult {
   PathResult path;
   Trajectory trajectory;
   PlanMetrics metrics;
+  CollisionHit collision;             ///< set when failed_stage is "collision", or Stage B names colliding bodies
+  double collision_margin = 0.0;      ///< m, the margin Stage B checked with (0 when collisions are off)
   std::map<std::string, double> timings_s;  ///< per stage, s
 
   const std::vector<Waypoint>& waypoints() const { return pattern.waypoints; }

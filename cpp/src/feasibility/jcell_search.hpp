@@ -15,7 +15,7 @@ namespace freecover::detail {
 
 /// Chains longer than this many joints are not supported by the lattice keys.
 constexpr int kMaxJoints = 16;
-constexpr int kNumViolations = 6;  // entries of ConstraintViolation
+constexpr int kNumViolations = 7;  // entries of ConstraintViolation
 
 /// Integer coordinates of a J-cell: q = anchor + step * index (entries past the robot's dof stay 0).
 using Lattice = std::array<std::int16_t, kMaxJoints>;

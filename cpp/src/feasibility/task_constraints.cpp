@@ -1,5 +1,6 @@
 #include "freecover/feasibility/task_constraints.hpp"
 
+#include "freecover/collision/collision_world.hpp"
 #include "freecover/error.hpp"
 
 #include <algorithm>
@@ -32,6 +33,7 @@ const char* to_string(ConstraintViolation v) {
     case ConstraintViolation::Offset: return "offset";
     case ConstraintViolation::Angle: return "angle";
     case ConstraintViolation::OutsideGrid: return "outside_grid";
+    case ConstraintViolation::Collision: return "collision";
   }
   return "unknown";
 }
@@ -99,6 +101,7 @@ ConstraintCheck TaskConstraintEvaluator::check(const Eigen::VectorXd& q) const {
   c.uv = grid_.uv_of(hit->face, hit->barycentric);
   c.cell = grid_.cell_at(c.uv);
   if (c.cell < 0) c.violation = ConstraintViolation::OutsideGrid;
+  else if (collision_ && collision_->check(q, collision_margin_).colliding) c.violation = ConstraintViolation::Collision;
   return c;
 }
 

@@ -10,6 +10,8 @@
 
 namespace freecover {
 
+class CollisionWorld;
+
 /// Default delta q of the J-cell lattice: 0.5 deg in rad (the paper's value).
 constexpr double kDefaultJointStep = 0.5 * 3.14159265358979323846 / 180.0;
 
@@ -28,6 +30,7 @@ enum class ConstraintViolation {
   Offset,        ///< the first surface along a is nearer than d - tolerance
   Angle,         ///< the angle between a and -b at p' exceeds alpha
   OutsideGrid,   ///< p' maps to a uv point outside every grid cell
+  Collision,     ///< some body pair is nearer than its threshold plus the collision margin (checked last)
 };
 const char* to_string(ConstraintViolation v);
 
@@ -69,6 +72,14 @@ class TaskConstraintEvaluator {
   const RobotModel& robot() const { return robot_; }
   const Eigen::Isometry3d& tool() const { return tool_; }
   const MeshIndex& mesh() const { return mesh_; }
+  /// Checks `world` (nullptr = none; it must outlive the evaluator) in check(q) once every other constraint
+  /// holds, with `margin` (m) added to every pair: consecutive configurations the search visits are at most
+  /// one joint step apart in every joint, and CollisionWorld::stride_margin(step) covers the motion between them.
+  void set_collision_world(const CollisionWorld* world, double margin) {
+    collision_ = world;
+    collision_margin_ = margin;
+  }
+  const CollisionWorld* collision_world() const { return collision_; }
   const UvGrid& grid() const { return grid_; }
   int normal_sign() const { return normal_sign_; }
 
@@ -81,6 +92,8 @@ class TaskConstraintEvaluator {
   TaskConstraints task_;
   double joint_step_;
   double offset_tolerance_;
+  const CollisionWorld* collision_ = nullptr;
+  double collision_margin_ = 0.0;
 };
 
 }  // namespace freecover

@@ -1,0 +1,360 @@
+#include "freecover/collision/collision_world.hpp"
+
+#include "collision/link_anchors.hpp"
+#include "freecover/error.hpp"
+
+#include <fcl/geometry/bvh/BVH_model.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace freecover {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPi = 3.14159265358979323846;
+constexpr int kStatic = -1;  // anchor of the base frame (= world) and of the part and obstacles
+
+enum class Role { Link, Tool, Part, Obstacle };
+
+std::shared_ptr<fcl::CollisionGeometryd> geometry_of(const CollisionShape& s) {
+  switch (s.kind) {
+    case CollisionShape::Kind::Box: return std::make_shared<fcl::Boxd>(s.box.x(), s.box.y(), s.box.z());
+    case CollisionShape::Kind::Sphere: return std::make_shared<fcl::Sphered>(s.radius);
+    case CollisionShape::Kind::Cylinder: return std::make_shared<fcl::Cylinderd>(s.radius, s.length);
+    case CollisionShape::Kind::Capsule: return std::make_shared<fcl::Capsuled>(s.radius, s.length);
+    case CollisionShape::Kind::Mesh: break;
+  }
+  auto mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  std::vector<fcl::Vector3d> points(static_cast<std::size_t>(s.vertices.rows()));
+  for (Eigen::Index i = 0; i < s.vertices.rows(); ++i) points[static_cast<std::size_t>(i)] = s.vertices.row(i).transpose();
+  std::vector<fcl::Triangle> triangles(static_cast<std::size_t>(s.faces.rows()));
+  for (Eigen::Index i = 0; i < s.faces.rows(); ++i)
+    triangles[static_cast<std::size_t>(i)] = fcl::Triangle(s.faces(i, 0), s.faces(i, 1), s.faces(i, 2));
+  mesh->beginModel();
+  mesh->addSubModel(points, triangles);
+  mesh->endModel();
+  mesh->computeLocalAABB();
+  return mesh;
+}
+
+/// A bounding sphere of the shape in its own frame: centre and radius, m.
+std::pair<Eigen::Vector3d, double> bounding_sphere(const CollisionShape& s) {
+  switch (s.kind) {
+    case CollisionShape::Kind::Box: return {Eigen::Vector3d::Zero(), 0.5 * s.box.norm()};
+    case CollisionShape::Kind::Sphere: return {Eigen::Vector3d::Zero(), s.radius};
+    case CollisionShape::Kind::Cylinder: return {Eigen::Vector3d::Zero(), std::hypot(s.radius, 0.5 * s.length)};
+    case CollisionShape::Kind::Capsule: return {Eigen::Vector3d::Zero(), s.radius + 0.5 * s.length};
+    case CollisionShape::Kind::Mesh: break;
+  }
+  const Eigen::Vector3d lo = s.vertices.colwise().minCoeff().transpose(), hi = s.vertices.colwise().maxCoeff().transpose();
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  return {centre, (s.vertices.rowwise() - centre.transpose()).rowwise().norm().maxCoeff()};
+}
+
+struct Body {
+  std::string name;
+  std::string owner;  // link, "tool", "part" or the obstacle's name
+  Role role = Role::Link;
+  int anchor = kStatic;  // index into RobotModel::joint_frames(q) (N = the tip), or kStatic
+  Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
+  std::shared_ptr<fcl::CollisionGeometryd> geometry;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // bounding sphere, body frame
+  double radius = 0.0;
+  Eigen::AlignedBox3d world_box;  // static bodies only
+};
+
+struct Pair {
+  int a = 0, b = 0;
+  double threshold = 0.0;  // m before the margin
+};
+
+double box_distance(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& p) {
+  return (p - p.cwiseMax(box.min()).cwiseMin(box.max())).norm();
+}
+
+}  // namespace
+
+struct CollisionWorld::Impl {
+  RobotModel robot;
+  std::vector<Body> bodies;
+  std::vector<Pair> pairs;
+  Eigen::VectorXd lever;  // per joint: bound on the distance from its axis to any moving body point, m
+
+  std::vector<Eigen::Isometry3d> poses(const Eigen::VectorXd& q) const {
+    const std::vector<Eigen::Isometry3d> frames = robot.joint_frames(q);
+    std::vector<Eigen::Isometry3d> out(bodies.size());
+    for (std::size_t i = 0; i < bodies.size(); ++i)
+      out[i] = (bodies[i].anchor == kStatic ? Eigen::Isometry3d::Identity() : frames[static_cast<std::size_t>(bodies[i].anchor)]) *
+               bodies[i].offset;
+    return out;
+  }
+
+  /// Lower bound on the distance between the pair's bodies from their bounding volumes, m.
+  double bound_distance(const Pair& p, const std::vector<Eigen::Isometry3d>& pose) const {
+    const Body& a = bodies[static_cast<std::size_t>(p.a)];
+    const Body& b = bodies[static_cast<std::size_t>(p.b)];
+    const Eigen::Vector3d ca = pose[static_cast<std::size_t>(p.a)] * a.centre;
+    if (b.anchor == kStatic) return box_distance(b.world_box, ca) - a.radius;
+    return (ca - pose[static_cast<std::size_t>(p.b)] * b.centre).norm() - a.radius - b.radius;
+  }
+
+  /// Distance of the pair, searched only below `bound` (returns >= bound when nothing is nearer), m.
+  double distance(const Pair& p, const std::vector<Eigen::Isometry3d>& pose, double bound) const {
+    if (bound <= 0) return collides(p, pose) ? -penetration(p, pose) : bound;
+    fcl::DistanceRequestd request;
+    fcl::DistanceResultd result;
+    result.min_distance = bound;  // FCL prunes every bounding volume farther than the current minimum
+    fcl::distance(bodies[static_cast<std::size_t>(p.a)].geometry.get(), pose[static_cast<std::size_t>(p.a)],
+                  bodies[static_cast<std::size_t>(p.b)].geometry.get(), pose[static_cast<std::size_t>(p.b)], request, result);
+    if (result.min_distance > 0) return result.min_distance;
+    return -penetration(p, pose);
+  }
+
+  bool collides(const Pair& p, const std::vector<Eigen::Isometry3d>& pose) const {
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    fcl::collide(bodies[static_cast<std::size_t>(p.a)].geometry.get(), pose[static_cast<std::size_t>(p.a)],
+                 bodies[static_cast<std::size_t>(p.b)].geometry.get(), pose[static_cast<std::size_t>(p.b)], request, result);
+    return result.isCollision();
+  }
+
+  double penetration(const Pair& p, const std::vector<Eigen::Isometry3d>& pose) const {
+    fcl::CollisionRequestd request(16, true);
+    fcl::CollisionResultd result;
+    fcl::collide(bodies[static_cast<std::size_t>(p.a)].geometry.get(), pose[static_cast<std::size_t>(p.a)],
+                 bodies[static_cast<std::size_t>(p.b)].geometry.get(), pose[static_cast<std::size_t>(p.b)], request, result);
+    double depth = 0.0;
+    for (std::size_t i = 0; i < result.numContacts(); ++i) depth = std::max(depth, result.getContact(i).penetration_depth);
+    return depth;
+  }
+
+  CollisionCheck report(const Pair& p, double d, double threshold) const {
+    CollisionCheck c;
+    c.colliding = d < threshold;
+    c.body_a = bodies[static_cast<std::size_t>(p.a)].name;
+    c.body_b = bodies[static_cast<std::size_t>(p.b)].name;
+    c.distance = d;
+    c.threshold = threshold;
+    return c;
+  }
+
+  void add(Body body, const CollisionShape& shape) {
+    body.geometry = geometry_of(shape);
+    std::tie(body.centre, body.radius) = bounding_sphere(shape);
+    if (body.anchor == kStatic) {
+      const fcl::AABBd& local = body.geometry->aabb_local;
+      body.world_box = Eigen::AlignedBox3d();
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d p((corner & 1) ? local.max_.x() : local.min_.x(), (corner & 2) ? local.max_.y() : local.min_.y(),
+                                (corner & 4) ? local.max_.z() : local.min_.z());
+        body.world_box.extend(body.offset * p);
+      }
+    }
+    bodies.push_back(std::move(body));
+  }
+};
+
+namespace {
+
+/// The arm's bodies: the builtin Panda's capsules, or the URDF's <collision> elements.
+void add_arm(CollisionWorld::Impl& w, const CollisionOptions& options) {
+  const auto anchors = detail::link_anchors(w.robot);
+  auto bodies = builtin_collision_bodies(w.robot);
+  if (bodies.empty()) bodies = urdf_collision_bodies(w.robot, options.urdf_dir, options.package_dirs);
+  for (auto& [link, body] : bodies) {
+    const auto it = anchors.find(link);
+    if (it == anchors.end()) continue;  // moves with a joint outside the chain
+    Body b;
+    b.name = body.name;
+    b.owner = link;
+    b.anchor = it->second.anchor;
+    b.offset = it->second.offset * body.pose;
+    w.add(std::move(b), body.shape);
+  }
+}
+
+bool allowed(const std::vector<std::pair<std::string, std::string>>& pairs, const Body& a, const Body& b) {
+  for (const auto& [x, y] : pairs) {
+    const bool ax = x == a.name || x == a.owner, ay = y == a.name || y == a.owner;
+    const bool bx = x == b.name || x == b.owner, by = y == b.name || y == b.owner;
+    if ((ax && by) || (ay && bx)) return true;
+  }
+  return false;
+}
+
+/// The rigid group along the chain: the base is -1, joint i's link i; the tip rides on the last link.
+int group_of(const Body& b, int dof) { return b.anchor == kStatic ? -1 : std::min(b.anchor, dof - 1); }
+
+/// A body moved by joint 1 only that touches a static body at every angle of joint 1 is the arm's mount
+/// (a table or stand under the base): no motion can change that contact, so the pair is not checked.
+bool is_mount(const CollisionWorld::Impl& w, const Pair& p) {
+  const Body& moving = w.bodies[static_cast<std::size_t>(p.a)];
+  if (group_of(moving, w.robot.dof()) != 0 || w.bodies[static_cast<std::size_t>(p.b)].anchor != kStatic) return false;
+  const JointLimits& lim = w.robot.limits();
+  const double lo = std::isfinite(lim.lower[0]) ? lim.lower[0] : -kPi, hi = std::isfinite(lim.upper[0]) ? lim.upper[0] : kPi;
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(w.robot.dof());
+  for (int i = 0; i < w.robot.dof(); ++i)
+    if (std::isfinite(lim.lower[i]) && std::isfinite(lim.upper[i])) q[i] = 0.5 * (lim.lower[i] + lim.upper[i]);
+  constexpr int kSamples = 36;
+  for (int k = 0; k <= kSamples; ++k) {
+    q[0] = lo + (hi - lo) * k / kSamples;
+    if (!w.collides(p, w.poses(q))) return false;
+  }
+  return true;
+}
+
+void add_pairs(CollisionWorld::Impl& w, const CollisionOptions& options) {
+  std::vector<std::pair<std::string, std::string>> allowed_pairs = builtin_allowed_pairs(w.robot);
+  allowed_pairs.insert(allowed_pairs.end(), options.allowed_pairs.begin(), options.allowed_pairs.end());
+  const int n = static_cast<int>(w.bodies.size());
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      const Body& a = w.bodies[static_cast<std::size_t>(i)];
+      const Body& b = w.bodies[static_cast<std::size_t>(j)];
+      if (a.anchor == kStatic && b.anchor == kStatic) continue;
+      if (allowed(allowed_pairs, a, b)) continue;
+      const bool robot_a = a.role == Role::Link || a.role == Role::Tool, robot_b = b.role == Role::Link || b.role == Role::Tool;
+      if (robot_a && robot_b) {
+        if (!options.self || std::abs(group_of(a, w.robot.dof()) - group_of(b, w.robot.dof())) < 2) continue;
+      }
+      Pair p{a.anchor == kStatic ? j : i, a.anchor == kStatic ? i : j, 0.0};  // the static body second
+      const bool tool_part = (a.role == Role::Tool && b.role == Role::Part) || (a.role == Role::Part && b.role == Role::Tool);
+      if (tool_part) p.threshold = options.clearance;
+      if (is_mount(w, p)) continue;
+      w.pairs.push_back(p);
+    }
+}
+
+/// Per joint i, a bound R_i on the distance from its axis to any point of a body it moves: for a body
+/// anchored at frame k >= i, the lengths between the consecutive joint frames i..k (constant for revolute
+/// joints) plus the body's farthest point from frame k. A step dq then moves no point farther than
+/// sum_i |dq_i| R_i.
+Eigen::VectorXd levers(const CollisionWorld::Impl& w) {
+  const int n = w.robot.dof();
+  const JointLimits& lim = w.robot.limits();
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
+  for (int i = 0; i < n; ++i)
+    if (std::isfinite(lim.lower[i]) && std::isfinite(lim.upper[i])) q[i] = 0.5 * (lim.lower[i] + lim.upper[i]);
+  const std::vector<Eigen::Isometry3d> frames = w.robot.joint_frames(q);
+  std::vector<double> along(static_cast<std::size_t>(n) + 1, 0.0);  // path length from frame 0 to frame k
+  for (int k = 1; k <= n; ++k)
+    along[static_cast<std::size_t>(k)] = along[static_cast<std::size_t>(k - 1)] +
+        (frames[static_cast<std::size_t>(k)].translation() - frames[static_cast<std::size_t>(k - 1)].translation()).norm();
+  Eigen::VectorXd lever = Eigen::VectorXd::Zero(n);
+  for (const Body& b : w.bodies) {
+    if (b.anchor == kStatic) continue;
+    const double extent = (b.offset * b.centre).norm() + b.radius;
+    for (int i = 0; i <= std::min(b.anchor, n - 1); ++i)
+      lever[i] = std::max(lever[i], along[static_cast<std::size_t>(b.anchor)] - along[static_cast<std::size_t>(i)] + extent);
+  }
+  return lever;
+}
+
+}  // namespace
+
+CollisionWorld::CollisionWorld(const RobotModel& robot, const Vertices& part_vertices, const Faces& part_faces,
+                               const CollisionOptions& options)
+    : impl_(std::make_unique<Impl>(Impl{robot, {}, {}, {}})) {
+  if (!(std::isfinite(options.clearance) && options.clearance >= 0))
+    throw InvalidInputError("collision.clearance must be >= 0 m, got " + std::to_string(options.clearance));
+  if (!(std::isfinite(options.margin) && options.margin >= 0))
+    throw InvalidInputError("collision.margin must be >= 0 m, got " + std::to_string(options.margin));
+  Impl& w = *impl_;
+  add_arm(w, options);
+  if (options.tool_body) {
+    Body tool{"tool", "tool", Role::Tool, robot.dof(), options.tool_body->pose};
+    w.add(std::move(tool), options.tool_body->shape);
+  }
+  if (part_faces.rows() > 0) {
+    CollisionShape part;
+    part.kind = CollisionShape::Kind::Mesh;
+    part.vertices = part_vertices;
+    part.faces = part_faces;
+    w.add(Body{"part", "part", Role::Part}, part);
+  }
+  std::set<std::string> names;
+  for (const Body& b : w.bodies) names.insert(b.name);
+  for (const CollisionBody& o : options.obstacles) {
+    if (o.name.empty() || !names.insert(o.name).second)
+      throw InvalidInputError("cell.obstacles: obstacle name '" + o.name + "' is empty or used twice (names must be unique)");
+    w.add(Body{o.name, o.name, Role::Obstacle, kStatic, o.pose}, o.shape);
+  }
+  for (const auto& [x, y] : options.allowed_pairs) {
+    for (const std::string& name : {x, y}) {
+      const bool known = std::any_of(w.bodies.begin(), w.bodies.end(), [&](const Body& b) { return b.name == name || b.owner == name; });
+      if (!known) throw InvalidInputError("collision.allowed_pairs: no body or link named '" + name + "'");
+    }
+  }
+  add_pairs(w, options);
+  w.lever = levers(w);
+}
+
+CollisionWorld::~CollisionWorld() = default;
+CollisionWorld::CollisionWorld(CollisionWorld&&) noexcept = default;
+CollisionWorld& CollisionWorld::operator=(CollisionWorld&&) noexcept = default;
+
+CollisionCheck CollisionWorld::check(const Eigen::VectorXd& q, double margin) const {
+  const Impl& w = *impl_;
+  const std::vector<Eigen::Isometry3d> pose = w.poses(q);
+  CollisionCheck worst;
+  double worst_excess = kInf;  // distance - threshold of the reported pair
+  for (const Pair& p : w.pairs) {
+    const double threshold = p.threshold + margin;
+    if (w.bound_distance(p, pose) >= threshold) continue;
+    const double d = w.distance(p, pose, threshold);
+    if (d >= threshold || d - threshold >= worst_excess) continue;
+    worst_excess = d - threshold;
+    worst = w.report(p, d, threshold);
+  }
+  return worst;
+}
+
+CollisionCheck CollisionWorld::closest(const Eigen::VectorXd& q) const {
+  const Impl& w = *impl_;
+  const std::vector<Eigen::Isometry3d> pose = w.poses(q);
+  CollisionCheck best;
+  double best_excess = kInf;
+  for (const Pair& p : w.pairs) {
+    const double d = w.distance(p, pose, std::numeric_limits<double>::max());
+    if (d - p.threshold >= best_excess) continue;
+    best_excess = d - p.threshold;
+    best = w.report(p, d, p.threshold);
+  }
+  return best;
+}
+
+double CollisionWorld::sweep_bound(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
+  return (b - a).cwiseAbs().dot(impl_->lever);
+}
+
+double CollisionWorld::stride_margin(double joint_step) const { return 0.5 * joint_step * impl_->lever.sum(); }
+
+std::vector<std::string> CollisionWorld::body_names() const {
+  std::vector<std::string> names;
+  for (const Body& b : impl_->bodies) names.push_back(b.name);
+  return names;
+}
+
+std::vector<std::pair<std::string, std::string>> CollisionWorld::checked_pairs() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const Pair& p : impl_->pairs)
+    out.emplace_back(impl_->bodies[static_cast<std::size_t>(p.a)].name, impl_->bodies[static_cast<std::size_t>(p.b)].name);
+  return out;
+}
+
+const std::string& CollisionWorld::owner_of(const std::string& body) const {
+  for (const Body& b : impl_->bodies)
+    if (b.name == body) return b.owner;
+  throw InvalidInputError("no collision body named '" + body + "'");
+}
+
+}  // namespace freecover

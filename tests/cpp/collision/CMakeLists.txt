@@ -1,0 +1,2 @@
+freecover_add_test(collision collision_world)
+freecover_add_test(collision collision_planner)

@@ -1,0 +1,99 @@
+// Collisions inside the whole plan: Stage B's hook, the check of every timed sample, the config round trip.
+#include "planner/planner_scene.hpp"
+
+#include <freecover/collision/collision_world.hpp>
+#include <freecover/config_io.hpp>
+
+#include <gtest/gtest.h>
+
+namespace freecover {
+namespace {
+
+using test::plate_job;
+using test::PlateJob;
+
+CollisionBody box(const std::string& name, const Eigen::Vector3d& size, const Eigen::Vector3d& centre) {
+  CollisionBody b{name, CollisionShape::make_box(size), Eigen::Isometry3d::Identity()};
+  b.pose.translation() = centre;
+  return b;
+}
+
+/// The plate job with the job file's default tool body: a 20 mm x 100 mm cylinder out of the flange.
+PlateJob plate_with_tool() {
+  PlateJob job = plate_job(0.40, 0.10);
+  job.config.collision.tool_body = CollisionBody{"tool", CollisionShape::make_cylinder(0.02, 0.10), Eigen::Isometry3d::Identity()};
+  job.config.collision.tool_body->pose.translation() = Eigen::Vector3d(0, 0, 0.05);
+  return job;
+}
+
+TEST(CollisionPlanner, AFarObstacleChangesNothing) {
+  PlateJob job = plate_with_tool();
+  const PlanResult plain = Planner(job.config).plan(job.vertices, job.faces);
+  ASSERT_TRUE(plain.feasible) << plain.failed_stage << ": " << plain.reason;
+  EXPECT_GT(plain.collision_margin, 0.0);
+  EXPECT_TRUE(plain.timings_s.count("collision"));
+  job.config.collision.obstacles.push_back(box("far_box", {0.3, 0.3, 0.3}, {-1.5, 1.5, 0.2}));
+  const PlanResult far = Planner(job.config).plan(job.vertices, job.faces);
+  ASSERT_TRUE(far.feasible) << far.reason;
+  ASSERT_EQ(far.path.joints.size(), plain.path.joints.size());
+  for (size_t i = 0; i < far.path.joints.size(); ++i) EXPECT_EQ(far.path.joints[i], plain.path.joints[i]) << i;
+  EXPECT_EQ(far.trajectory.time, plain.trajectory.time);
+  EXPECT_EQ(far.trajectory.q, plain.trajectory.q);
+}
+
+TEST(CollisionPlanner, ATableAcrossTheArmsWayMakesThePlanInfeasibleNamingTableAndLink) {
+  PlateJob job = plate_with_tool();
+  // A table top 40 mm above the TCP's height over the plate: the tool cannot reach below it.
+  job.config.collision.obstacles.push_back(box("table", {0.8, 1.0, 0.02}, {0.5, 0.0, 0.25}));
+  const PlanResult r = Planner(job.config).plan(job.vertices, job.faces);
+  ASSERT_FALSE(r.feasible);
+  EXPECT_NE(r.reason.find("table"), std::string::npos) << r.reason;
+  EXPECT_EQ(r.collision.check.body_b, "table") << r.reason;
+  const std::string& a = r.collision.check.body_a;
+  EXPECT_TRUE(a == "tool" || a.rfind("panda_link", 0) == 0) << a;
+  EXPECT_NE(r.reason.find(a), std::string::npos) << r.reason;
+  // With collision checking off the same job plans straight through the table.
+  job.config.collision.enabled = false;
+  const PlanResult blind = Planner(job.config).plan(job.vertices, job.faces);
+  ASSERT_TRUE(blind.feasible) << blind.reason;
+  EXPECT_EQ(blind.collision_margin, 0.0);
+}
+
+TEST(CollisionPlanner, EveryTimedSampleOfAFeasiblePlanKeepsItsDistance) {
+  PlateJob job = plate_with_tool();
+  const PlanResult r = Planner(job.config).plan(job.vertices, job.faces);
+  ASSERT_TRUE(r.feasible) << r.reason;
+  Vertices world_v(job.vertices.rows(), 3);
+  for (Eigen::Index i = 0; i < job.vertices.rows(); ++i)
+    world_v.row(i) = (job.config.mesh_pose * Eigen::Vector3d(job.vertices.row(i).transpose())).transpose();
+  const CollisionWorld world(job.config.robot, world_v, job.faces, job.config.collision);
+  for (Eigen::Index k = 0; k < r.trajectory.q.rows(); k += 7) {
+    const CollisionCheck c = world.closest(r.trajectory.q.row(k).transpose());
+    EXPECT_GE(c.distance, c.threshold) << k << " " << c.body_a << " " << c.body_b;
+  }
+}
+
+TEST(CollisionPlanner, TheConfigTextRoundTripsTheCollisionSettingsAndBodies) {
+  PlateJob job = plate_with_tool();
+  CollisionOptions& c = job.config.collision;
+  c.clearance = 0.015;
+  c.self = false;
+  c.margin = 0.004;
+  c.allowed_pairs = {{"panda_link5", "tool"}};
+  c.package_dirs = {"/opt/robots"};
+  c.urdf_dir = "/opt/robots/arm/urdf";
+  c.obstacles.push_back(box("table", {1.2, 0.8, 0.05}, {0.6, 0, -0.025}));
+  c.obstacles.push_back(CollisionBody{"wall", CollisionShape::make_mesh(job.vertices, job.faces), Eigen::Isometry3d::Identity()});
+  const std::string text = config_to_text(job.config);
+  const PlannerConfig back = config_from_text(text, "test.cfg");
+  EXPECT_EQ(config_to_text(back), text);
+  EXPECT_EQ(back.collision.obstacles.size(), 2u);
+  EXPECT_EQ(back.collision.obstacles[1].shape.faces, job.faces);
+  EXPECT_EQ(back.collision.tool_body->shape.kind, CollisionShape::Kind::Cylinder);
+  EXPECT_FALSE(back.collision.self);
+  EXPECT_THROW(config_from_text(text + "collision.obstacle x cone 1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 1 1\n", "t"),
+               InvalidInputError);
+}
+
+}  // namespace
+}  // namespace freecover
