@@ -148,13 +148,18 @@ CollisionHit first_collision(const CollisionWorld& world, const Trajectory& t) {
   return hit;
 }
 
-/// For the first region Stage B cut off by collisions: the bodies that collide at the arm's IK pose over its
-/// first cell (tool on the normal at the standoff, seeded from the start), checked with `margin`.
+/// What collides where Stage B failed: at the start cell when it got no configuration, then at the first
+/// cell of each region cut off by collisions. The arm's pose there: IK for the tool on the cell's normal
+/// at the standoff, seeded from the start, checked with `margin`.
 CollisionHit blocked_region(const PlannerConfig& c, const CollisionWorld& world, const PlanResult& r, double margin) {
+  const FeasibilityResult& f = r.feasibility;
+  std::vector<int> cells;
+  if (f.start_cell >= 0 && f.status[static_cast<std::size_t>(f.start_cell)] == CellStatus::NoIk) cells.push_back(f.start_cell);
+  for (const UnreachableRegion& region : f.regions)
+    if (region.cause == ConstraintViolation::Collision && !region.cells.empty()) cells.push_back(region.cells.front());
   CollisionHit hit;
-  for (const UnreachableRegion& region : r.feasibility.regions) {
-    if (region.cause != ConstraintViolation::Collision || region.cells.empty()) continue;
-    const UvCell& cell = r.cells[static_cast<std::size_t>(region.cells.front())];
+  for (const int index : cells) {
+    const UvCell& cell = r.cells[static_cast<std::size_t>(index)];
     Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
     const Eigen::Vector3d z = -cell.normal;
     const Eigen::Vector3d x = z.unitOrthogonal();
@@ -163,10 +168,9 @@ CollisionHit blocked_region(const PlannerConfig& c, const CollisionWorld& world,
     IkOptions options;
     options.mode = IkMode::FreeToolZ;
     options.tool = c.tool;
-    const IkResult ik = solve_ik(c.robot, target, c.start, options);
-    const CollisionCheck check = world.check(ik.q, margin);
+    const CollisionCheck check = world.check(solve_ik(c.robot, target, c.start, options).q, margin);
     if (!check.colliding) continue;
-    hit.cell = region.cells.front();
+    hit.cell = index;
     hit.check = check;
     return hit;
   }
