@@ -3,6 +3,7 @@
 
 #include <freecover/collision/collision_world.hpp>
 #include <freecover/config_io.hpp>
+#include <freecover/robot/ik.hpp>
 
 #include <gtest/gtest.h>
 
@@ -71,6 +72,43 @@ TEST(CollisionPlanner, EveryTimedSampleOfAFeasiblePlanKeepsItsDistance) {
     const CollisionCheck c = world.closest(r.trajectory.q.row(k).transpose());
     EXPECT_GE(c.distance, c.threshold) << k << " " << c.body_a << " " << c.body_b;
   }
+}
+
+// The hook the feasibility search relies on: a collision rejects a configuration (the cell is unreachable
+// in that posture) while another posture over the same cell still passes.
+TEST(CollisionPlanner, ACollisionRejectsOnePostureAndLeavesAnotherOverTheSameCell) {
+  test::PlateScene scene(test::horizontal(0.40, 0.10), 0.16, 0.12, 0.02);
+  const RobotModel& robot = scene.robot;
+  // Posture A: over the plate's middle, tool straight down, elbow up (IK from the ready pose).
+  Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+  target.linear() = Eigen::AngleAxisd(test::kPi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  target.translation() = Eigen::Vector3d(0.48, 0.0, 0.20);
+  IkOptions ik;
+  ik.tool = scene.tool;
+  ik.mode = IkMode::FreeToolZ;
+  const IkResult a = solve_ik(robot, target, test::ready_configuration(), ik);
+  ASSERT_TRUE(a.success) << a.reason;
+  ASSERT_TRUE(scene.constraints->check(a.q).ok());
+  // Posture B: the same TCP and approach vector, the wrist rolled 2 rad about the tool axis (a nozzle is
+  // symmetric): panda_link7's side housing swings about 0.1 m away.
+  Eigen::VectorXd b = a.q;
+  b[6] += 2.0;
+  ASSERT_TRUE(robot.within_limits(b));
+  const auto& link7 = builtin_collision_bodies(robot).back();  // panda_link7#1, the side housing
+  ASSERT_EQ(link7.second.name, "panda_link7#1");
+  const Eigen::Vector3d side_a = (robot.joint_frames(a.q)[6] * link7.second.pose).translation();
+  const Eigen::Vector3d side_b = (robot.joint_frames(b)[6] * link7.second.pose).translation();
+  ASSERT_GT((side_a - side_b).norm(), 0.09);
+  // A post of the cell's frame just beyond A's wrist housing (0.105 m from the wrist axis).
+  const Eigen::Vector3d post = robot.joint_frames(a.q)[6] * link7.second.pose * Eigen::Vector3d(0, 0, 0.045);
+  CollisionOptions o;
+  o.obstacles.push_back(box("post", {0.02, 0.02, 0.02}, post));
+  const CollisionWorld world(robot, scene.mesh->vertices(), scene.mesh->faces(), o);
+  scene.constraints->set_collision_world(&world, world.stride_margin(scene.constraints->joint_step()));
+  EXPECT_EQ(scene.constraints->check(a.q).violation, ConstraintViolation::Collision);
+  const ConstraintCheck ok_b = scene.constraints->check(b);
+  EXPECT_TRUE(ok_b.ok()) << to_string(ok_b.violation);
+  EXPECT_EQ(ok_b.cell, scene.constraints->check(a.q).cell);  // the same cell, reached in posture B
 }
 
 TEST(CollisionPlanner, TheConfigTextRoundTripsTheCollisionSettingsAndBodies) {
