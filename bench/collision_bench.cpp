@@ -1,6 +1,7 @@
 // Collision query per configuration: the builtin Panda (10 capsules) with a 20 mm x 100 mm tool body
 // against a 10k-face part, at configurations with the TCP on the part's surface normal at the standoff
-// (what Stage B and the trajectory check ask) and at random configurations within the limits.
+// (what Stage B and the trajectory check ask) and at random configurations within the limits (many of
+// them folded into the part or the arm itself, the worst case: a colliding pair also measures its depth).
 #include "bench_util.hpp"
 
 #include <freecover/collision/collision_world.hpp>
@@ -78,17 +79,29 @@ int main() {
     random.push_back(q);
   }
   int colliding_near = 0, colliding_random = 0;
-  for (const auto& q : near) colliding_near += world.check(q, margin).colliding;
-  for (const auto& q : random) colliding_random += world.check(q, margin).colliding;
-  const bench::Stats sn = bench::cpu_time_per_call([&](int i) { (void)world.check(near[i % near.size()], margin); }, 31, 400);
-  const bench::Stats sr = bench::cpu_time_per_call([&](int i) { (void)world.check(random[i % random.size()], margin); }, 31, 400);
-  const bench::Stats sc = bench::cpu_time_per_call([&](int i) { (void)world.closest(near[i % near.size()]); }, 11, 100);
-  std::printf("part: %ld faces; world built in %.1f ms; %zu bodies, %zu pairs; Stage B margin %.1f mm\n",
+  for (const auto& q : near) colliding_near += world.check_motion(q, Eigen::VectorXd::Constant(7, 0.5 * kPi / 180)).colliding;
+  for (const auto& q : random) colliding_random += world.check_motion(q, Eigen::VectorXd::Constant(7, 0.5 * kPi / 180)).colliding;
+  // Per configuration: its mean over 20 calls (thread CPU time); then the median and p95 over configurations.
+  const auto per_configuration = [&](const std::vector<Eigen::VectorXd>& qs, auto&& query, int calls) {
+    std::vector<double> times;
+    for (const Eigen::VectorXd& q : qs) {
+      const double t = bench::thread_cpu_seconds();
+      for (int k = 0; k < calls; ++k) (void)query(q);
+      times.push_back((bench::thread_cpu_seconds() - t) / calls);
+    }
+    return bench::summarize(times);
+  };
+  const Eigen::VectorXd step = Eigen::VectorXd::Constant(7, 0.5 * kPi / 180);
+  const auto check = [&](const Eigen::VectorXd& q) { return world.check_motion(q, step); };
+  const bench::Stats sn = per_configuration(near, check, 20);
+  const bench::Stats sr = per_configuration(random, check, 20);
+  const bench::Stats sc = per_configuration(near, [&](const Eigen::VectorXd& q) { return world.closest(q); }, 1);
+  std::printf("part: %ld faces; world built in %.1f ms; %zu bodies, %zu pairs; largest Stage B pair margin %.1f mm\n",
               static_cast<long>(f.rows()), 1e3 * build_s, world.body_names().size(), world.checked_pairs().size(), 1e3 * margin);
   std::printf("| query | configurations | colliding | median us | p95 us |\n|---|---|---|---|---|\n");
-  std::printf("| check(q, margin), TCP at the standoff over the part | %zu | %d | %.1f | %.1f |\n", near.size(),
+  std::printf("| check_motion(q, 0.5 deg steps), TCP at the standoff over the part | %zu | %d | %.1f | %.1f |\n", near.size(),
               colliding_near, 1e6 * sn.median, 1e6 * sn.p95);
-  std::printf("| check(q, margin), random within the limits | %zu | %d | %.1f | %.1f |\n", random.size(), colliding_random,
+  std::printf("| check_motion(q, 0.5 deg steps), random within the limits | %zu | %d | %.1f | %.1f |\n", random.size(), colliding_random,
               1e6 * sr.median, 1e6 * sr.p95);
   std::printf("| closest(q) (unbounded distances), TCP at the standoff | %zu | - | %.1f | %.1f |\n", near.size(),
               1e6 * sc.median, 1e6 * sc.p95);

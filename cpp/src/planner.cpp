@@ -121,22 +121,21 @@ PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options
   return first;
 }
 
-/// The first timed sample nearer than its threshold. Each sample gets the margin that covers the motion to
-/// its neighbours: half the sweep bound of the chord, plus the spline's bow from it (dt^2 / 8 * |ddq|).
+/// The first timed sample nearer than its threshold. Each sample's motion bound covers the chords to its
+/// neighbours plus the spline's bow from them (dt^2 / 8 * |ddq| at the ends).
 CollisionHit first_collision(const CollisionWorld& world, const Trajectory& t) {
   CollisionHit hit;
   const Eigen::Index n = t.q.rows();
-  const auto sweep = [&](Eigen::Index a, Eigen::Index b) {
+  const auto chord = [&](Eigen::Index a, Eigen::Index b) -> Eigen::VectorXd {
     const double dt = t.time[static_cast<std::size_t>(b)] - t.time[static_cast<std::size_t>(a)];
-    const Eigen::VectorXd bow = (dt * dt / 8.0) * t.ddq.row(a).cwiseAbs().cwiseMax(t.ddq.row(b).cwiseAbs()).transpose();
-    return world.sweep_bound(t.q.row(a).transpose(), t.q.row(b).transpose()) +
-           world.sweep_bound(Eigen::VectorXd::Zero(bow.size()), bow);
+    return (t.q.row(b) - t.q.row(a)).cwiseAbs().transpose() +
+           (dt * dt / 8.0) * t.ddq.row(a).cwiseAbs().cwiseMax(t.ddq.row(b).cwiseAbs()).transpose();
   };
   for (Eigen::Index k = 0; k < n; ++k) {
-    double reach = 0.0;
-    if (k > 0) reach = std::max(reach, sweep(k - 1, k));
-    if (k + 1 < n) reach = std::max(reach, sweep(k, k + 1));
-    const CollisionCheck c = world.check(t.q.row(k).transpose(), 0.5 * reach);
+    Eigen::VectorXd motion = Eigen::VectorXd::Zero(t.q.cols());
+    if (k > 0) motion = motion.cwiseMax(chord(k - 1, k));
+    if (k + 1 < n) motion = motion.cwiseMax(chord(k, k + 1));
+    const CollisionCheck c = world.check_motion(t.q.row(k).transpose(), motion);
     if (!c.colliding) continue;
     hit.sample = static_cast<int>(k);
     hit.time = t.time[static_cast<std::size_t>(k)];
@@ -150,8 +149,8 @@ CollisionHit first_collision(const CollisionWorld& world, const Trajectory& t) {
 
 /// What collides where Stage B failed: at the start cell when it got no configuration, then at the first
 /// cell of each region cut off by collisions. The arm's pose there: IK for the tool on the cell's normal
-/// at the standoff, seeded from the start, checked with `margin`.
-CollisionHit blocked_region(const PlannerConfig& c, const CollisionWorld& world, const PlanResult& r, double margin) {
+/// at the standoff, seeded from the start, checked with Stage B's margins.
+CollisionHit blocked_region(const PlannerConfig& c, const CollisionWorld& world, const PlanResult& r) {
   const FeasibilityResult& f = r.feasibility;
   std::vector<int> cells;
   if (f.start_cell >= 0 && f.status[static_cast<std::size_t>(f.start_cell)] == CellStatus::NoIk) cells.push_back(f.start_cell);
@@ -168,7 +167,8 @@ CollisionHit blocked_region(const PlannerConfig& c, const CollisionWorld& world,
     IkOptions options;
     options.mode = IkMode::FreeToolZ;
     options.tool = c.tool;
-    const CollisionCheck check = world.check(solve_ik(c.robot, target, c.start, options).q, margin);
+    const Eigen::VectorXd step = Eigen::VectorXd::Constant(c.robot.dof(), c.feasibility.step);
+    const CollisionCheck check = world.check_motion(solve_ik(c.robot, target, c.start, options).q, step);
     if (!check.colliding) continue;
     hit.cell = index;
     hit.check = check;
@@ -261,7 +261,7 @@ std::vector<std::string> PlannerConfig::validate() const {
   if (!(std::isfinite(collision.clearance) && collision.clearance >= 0))
     problems.push_back(field_problem("collision.clearance", ">= 0 m", collision.clearance));
   if (!(std::isfinite(collision.margin) && collision.margin >= 0))
-    problems.push_back(field_problem("collision.margin", ">= 0 m (0 = derived from the joint step)", collision.margin));
+    problems.push_back(field_problem("collision.margin", ">= 0 m (added to the motion margins)", collision.margin));
   return problems;
 }
 
@@ -305,8 +305,8 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   std::optional<CollisionWorld> world;
   if (c.collision.enabled) {
     world.emplace(c.robot, mesh.vertices(), mesh.faces(), c.collision);
-    result.collision_margin = c.collision.margin > 0 ? c.collision.margin : world->stride_margin(c.feasibility.step);
-    constraints.set_collision_world(&*world, result.collision_margin);
+    result.collision_margin = world->stride_margin(c.feasibility.step);
+    constraints.set_collision_world(&*world);
   }
   const FeasibilityChecker checker(constraints, c.robot, c.feasibility);
   result.feasibility = checker.run(c.start, -1, false, progress, cancel);
@@ -314,7 +314,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   if (cancelled(cancel, result)) return result;
   if (!result.feasibility.feasible) {
     fail(result, "feasibility", result.feasibility.reason);
-    if (world) result.collision = blocked_region(c, *world, result, result.collision_margin);
+    if (world) result.collision = blocked_region(c, *world, result);
     if (result.collision.cell >= 0) result.reason += "; " + describe(result.collision);
     return result;
   }

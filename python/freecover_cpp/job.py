@@ -733,8 +733,9 @@ def _parse_body(node: _Node, base: Path, name: Optional[str], default: Optional[
         if min(size) <= 0:
             raise keys["box"].fail(f"side lengths must be > 0 m, got {', '.join(_fmt(x) for x in size)}")
         return BodySpec(body_name, kind, size, None, "m", pose)
-    dims = keys[kind].mapping(("radius", "length") if kind == "cylinder" else ("radius",), required=("radius",))
-    size = tuple(dims[k].positive(0.0, "m") for k in (("radius", "length") if kind == "cylinder" else ("radius",)))
+    names = ("radius", "length") if kind == "cylinder" else ("radius",)
+    dims = keys[kind].mapping(names, required=names)
+    size = tuple(dims[k].positive(0.0, "m") for k in names)
     return BodySpec(body_name, kind, size, None, "m", pose)
 
 

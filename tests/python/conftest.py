@@ -64,7 +64,7 @@ def fake_result(stop_after: str = "") -> SimpleNamespace:
     status = ["unreached" if c < 0 else "connected" for c in component]
     result = SimpleNamespace(
         feasible=stop_after == "", reason="", failed_stage=stop_after, normal_sign=1,
-        timings_s={"uv_grid": 0.01, "feasibility": 0.5}, du=du, dv=dv,
+        timings_s={"uv_grid": 0.01, "feasibility": 0.5}, du=du, dv=dv, collision=None, collision_margin=0.0,
         cell_jk=jk, cell_uv=uv, cell_points=points, cell_normals=normals, cell_component=component,
         cell_status=status, vertex_uv=np.zeros((4, 2)), c0=np.array([[0, -0.15, 0], [0, 0.15, 0]]),
         uv_boundary=[np.array([[0, 0], [0.2, 0], [0.2, 0.3], [0, 0.3]])], uv_warnings=[],

@@ -78,7 +78,7 @@ struct PlanResult {
   Trajectory trajectory;
   PlanMetrics metrics;
   CollisionHit collision;             ///< set when failed_stage is "collision", or Stage B names colliding bodies
-  double collision_margin = 0.0;      ///< m, the margin Stage B checked with (0 when collisions are off)
+  double collision_margin = 0.0;      ///< m, Stage B's largest pair margin (CollisionWorld::stride_margin; 0 when off)
   std::map<std::string, double> timings_s;  ///< per stage, s
 
   const std::vector<Waypoint>& waypoints() const { return pattern.waypoints; }

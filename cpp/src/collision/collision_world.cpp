@@ -75,6 +75,7 @@ struct Body {
 struct Pair {
   int a = 0, b = 0;
   double threshold = 0.0;  // m before the margin
+  Eigen::VectorXd lever;   // per joint: how far a unit turn moves b's points relative to a, m/rad
 };
 
 double box_distance(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& p) {
@@ -88,6 +89,7 @@ struct CollisionWorld::Impl {
   std::vector<Body> bodies;
   std::vector<Pair> pairs;
   Eigen::VectorXd lever;  // per joint: bound on the distance from its axis to any moving body point, m
+  double extra_margin = 0.0;  // CollisionOptions::margin
 
   std::vector<Eigen::Isometry3d> poses(const Eigen::VectorXd& q) const {
     const std::vector<Eigen::Isometry3d> frames = robot.joint_frames(q);
@@ -135,6 +137,23 @@ struct CollisionWorld::Impl {
     double depth = 0.0;
     for (std::size_t i = 0; i < result.numContacts(); ++i) depth = std::max(depth, result.getContact(i).penetration_depth);
     return depth;
+  }
+
+  /// The pair with the least distance - (threshold + margin_of(pair)) among those below their threshold.
+  template <class Margin>
+  CollisionCheck worst(const Eigen::VectorXd& q, Margin&& margin_of) const {
+    const std::vector<Eigen::Isometry3d> pose = poses(q);
+    CollisionCheck result;
+    double worst_excess = kInf;  // distance - threshold of the reported pair
+    for (const Pair& p : pairs) {
+      const double threshold = p.threshold + margin_of(p);
+      if (bound_distance(p, pose) >= threshold) continue;
+      const double d = distance(p, pose, threshold);
+      if (d >= threshold || d - threshold >= worst_excess) continue;
+      worst_excess = d - threshold;
+      result = report(p, d, threshold);
+    }
+    return result;
   }
 
   CollisionCheck report(const Pair& p, double d, double threshold) const {
@@ -234,29 +253,53 @@ void add_pairs(CollisionWorld::Impl& w, const CollisionOptions& options) {
     }
 }
 
-/// Per joint i, a bound R_i on the distance from its axis to any point of a body it moves: for a body
-/// anchored at frame k >= i, the lengths between the consecutive joint frames i..k (constant for revolute
-/// joints) plus the body's farthest point from frame k. A step dq then moves no point farther than
-/// sum_i |dq_i| R_i.
-Eigen::VectorXd levers(const CollisionWorld::Impl& w) {
+/// Per joint i, a bound R_i on the distance from its axis to any point of `body` when the joint moves it
+/// (0 otherwise): the lengths between the consecutive joint frames i..k of the body's anchor k (constant
+/// for revolute joints) plus the body's farthest point from frame k. A step dq then moves no point of the
+/// body farther than sum_i |dq_i| R_i.
+Eigen::VectorXd body_levers(const CollisionWorld::Impl& w, const Body& body, const std::vector<double>& along) {
   const int n = w.robot.dof();
-  const JointLimits& lim = w.robot.limits();
+  Eigen::VectorXd lever = Eigen::VectorXd::Zero(n);
+  if (body.anchor == kStatic) return lever;
+  const double extent = (body.offset * body.centre).norm() + body.radius;
+  for (int i = 0; i <= std::min(body.anchor, n - 1); ++i)
+    lever[i] = along[static_cast<std::size_t>(body.anchor)] - along[static_cast<std::size_t>(i)] + extent;
+  return lever;
+}
+
+/// Path length from joint frame 0 to each joint frame k (k = N: the tip), at mid-range (constant for revolute joints).
+std::vector<double> frame_path_lengths(const RobotModel& robot) {
+  const int n = robot.dof();
+  const JointLimits& lim = robot.limits();
   Eigen::VectorXd q = Eigen::VectorXd::Zero(n);
   for (int i = 0; i < n; ++i)
     if (std::isfinite(lim.lower[i]) && std::isfinite(lim.upper[i])) q[i] = 0.5 * (lim.lower[i] + lim.upper[i]);
-  const std::vector<Eigen::Isometry3d> frames = w.robot.joint_frames(q);
-  std::vector<double> along(static_cast<std::size_t>(n) + 1, 0.0);  // path length from frame 0 to frame k
+  const std::vector<Eigen::Isometry3d> frames = robot.joint_frames(q);
+  std::vector<double> along(static_cast<std::size_t>(n) + 1, 0.0);
   for (int k = 1; k <= n; ++k)
     along[static_cast<std::size_t>(k)] = along[static_cast<std::size_t>(k - 1)] +
         (frames[static_cast<std::size_t>(k)].translation() - frames[static_cast<std::size_t>(k - 1)].translation()).norm();
-  Eigen::VectorXd lever = Eigen::VectorXd::Zero(n);
+  return along;
+}
+
+/// The whole-world levers, and each pair's: only joints between the two bodies move one relative to the other.
+void add_levers(CollisionWorld::Impl& w) {
+  const std::vector<double> along = frame_path_lengths(w.robot);
+  std::vector<Eigen::VectorXd> per_body;
+  w.lever = Eigen::VectorXd::Zero(w.robot.dof());
   for (const Body& b : w.bodies) {
-    if (b.anchor == kStatic) continue;
-    const double extent = (b.offset * b.centre).norm() + b.radius;
-    for (int i = 0; i <= std::min(b.anchor, n - 1); ++i)
-      lever[i] = std::max(lever[i], along[static_cast<std::size_t>(b.anchor)] - along[static_cast<std::size_t>(i)] + extent);
+    per_body.push_back(body_levers(w, b, along));
+    w.lever = w.lever.cwiseMax(per_body.back());
   }
-  return lever;
+  for (Pair& p : w.pairs) {
+    // the body farther along the chain moves relative to the other only by the joints after the other's anchor
+    const Body& a = w.bodies[static_cast<std::size_t>(p.a)];
+    const Body& b = w.bodies[static_cast<std::size_t>(p.b)];
+    const bool a_outer = a.anchor >= b.anchor;
+    const Body& inner = a_outer ? b : a;
+    p.lever = per_body[static_cast<std::size_t>(a_outer ? p.a : p.b)];
+    for (int i = 0; i <= std::min(inner.anchor, w.robot.dof() - 1); ++i) p.lever[i] = 0.0;
+  }
 }
 
 }  // namespace
@@ -295,7 +338,8 @@ CollisionWorld::CollisionWorld(const RobotModel& robot, const Vertices& part_ver
     }
   }
   add_pairs(w, options);
-  w.lever = levers(w);
+  add_levers(w);
+  w.extra_margin = options.margin;
 }
 
 CollisionWorld::~CollisionWorld() = default;
@@ -303,19 +347,14 @@ CollisionWorld::CollisionWorld(CollisionWorld&&) noexcept = default;
 CollisionWorld& CollisionWorld::operator=(CollisionWorld&&) noexcept = default;
 
 CollisionCheck CollisionWorld::check(const Eigen::VectorXd& q, double margin) const {
-  const Impl& w = *impl_;
-  const std::vector<Eigen::Isometry3d> pose = w.poses(q);
-  CollisionCheck worst;
-  double worst_excess = kInf;  // distance - threshold of the reported pair
-  for (const Pair& p : w.pairs) {
-    const double threshold = p.threshold + margin;
-    if (w.bound_distance(p, pose) >= threshold) continue;
-    const double d = w.distance(p, pose, threshold);
-    if (d >= threshold || d - threshold >= worst_excess) continue;
-    worst_excess = d - threshold;
-    worst = w.report(p, d, threshold);
-  }
-  return worst;
+  return impl_->worst(q, [margin](const Pair&) { return margin; });
+}
+
+CollisionCheck CollisionWorld::check_motion(const Eigen::VectorXd& q, const Eigen::VectorXd& motion) const {
+  if (motion.size() != impl_->robot.dof())
+    throw InvalidInputError("collision motion bound must have " + std::to_string(impl_->robot.dof()) + " entries");
+  const double extra = impl_->extra_margin;
+  return impl_->worst(q, [&](const Pair& p) { return extra + 0.5 * p.lever.dot(motion.cwiseAbs()); });
 }
 
 CollisionCheck CollisionWorld::closest(const Eigen::VectorXd& q) const {
@@ -336,7 +375,11 @@ double CollisionWorld::sweep_bound(const Eigen::VectorXd& a, const Eigen::Vector
   return (b - a).cwiseAbs().dot(impl_->lever);
 }
 
-double CollisionWorld::stride_margin(double joint_step) const { return 0.5 * joint_step * impl_->lever.sum(); }
+double CollisionWorld::stride_margin(double joint_step) const {
+  double worst = 0.0;
+  for (const Pair& p : impl_->pairs) worst = std::max(worst, 0.5 * joint_step * p.lever.sum());
+  return impl_->extra_margin + worst;
+}
 
 std::vector<std::string> CollisionWorld::body_names() const {
   std::vector<std::string> names;

@@ -101,7 +101,7 @@ ConstraintCheck TaskConstraintEvaluator::check(const Eigen::VectorXd& q) const {
   c.uv = grid_.uv_of(hit->face, hit->barycentric);
   c.cell = grid_.cell_at(c.uv);
   if (c.cell < 0) c.violation = ConstraintViolation::OutsideGrid;
-  else if (collision_ && collision_->check(q, collision_margin_).colliding) c.violation = ConstraintViolation::Collision;
+  else if (collision_ && collision_->check_motion(q, collision_motion_).colliding) c.violation = ConstraintViolation::Collision;
   return c;
 }
 

@@ -104,7 +104,7 @@ TEST(CollisionPlanner, ACollisionRejectsOnePostureAndLeavesAnotherOverTheSameCel
   CollisionOptions o;
   o.obstacles.push_back(box("post", {0.02, 0.02, 0.02}, post));
   const CollisionWorld world(robot, scene.mesh->vertices(), scene.mesh->faces(), o);
-  scene.constraints->set_collision_world(&world, world.stride_margin(scene.constraints->joint_step()));
+  scene.constraints->set_collision_world(&world);
   EXPECT_EQ(scene.constraints->check(a.q).violation, ConstraintViolation::Collision);
   const ConstraintCheck ok_b = scene.constraints->check(b);
   EXPECT_TRUE(ok_b.ok()) << to_string(ok_b.violation);

@@ -126,12 +126,21 @@ TEST(CollisionWorld, TheStrideMarginBoundsHowFarAnyBodyPointMoves) {
   const Eigen::VectorXd q = ready_configuration();
   const Eigen::VectorXd dq = Eigen::VectorXd::Constant(7, step);
   const double bound = world.sweep_bound(q, q + dq);
-  EXPECT_NEAR(world.stride_margin(step), 0.5 * bound, 1e-12);
+  EXPECT_LE(world.stride_margin(step), 0.5 * bound + 1e-12);
   const auto a = panda.joint_frames(q), b = panda.joint_frames(q + dq);
   for (size_t k = 0; k < a.size(); ++k)
     for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0.2), Eigen::Vector3d(0.1, 0, -0.3)})
       EXPECT_LE(((b[k] * p) - (a[k] * p)).norm(), bound) << k;
   EXPECT_LT(world.stride_margin(step), 0.05);  // a useful margin, not a wall of padding
+  // Per pair only the joints between the two bodies count: the wrist links, 17 mm apart at the ready pose,
+  // get a margin of a few mm, far less than the base-to-tool margin.
+  const CollisionCheck wrist = world.check(q, 0.017);
+  ASSERT_TRUE(wrist.colliding);
+  EXPECT_EQ(world.owner_of(wrist.body_a) + "/" + world.owner_of(wrist.body_b), "panda_link5/panda_link7");
+  EXPECT_FALSE(world.check_motion(q, dq).colliding);
+  CollisionOptions padded = self_only();
+  padded.margin = 0.017;  // collision.margin adds to every pair
+  EXPECT_TRUE(CollisionWorld(panda, kNoVertices, kNoFaces, padded).check_motion(q, dq).colliding);
 }
 
 /// A folder holding pkg/meshes/cube.stl (a 0.1 m cube) and pkg/urdf/robot.urdf using it twice.

@@ -47,7 +47,7 @@ struct CollisionOptions {
   bool self = true;         ///< check the arm's links (and the tool) against each other
   /// Pairs never checked, by body or link name (like an SRDF's disable_collisions); adjacent links never are.
   std::vector<std::pair<std::string, std::string>> allowed_pairs;
-  double margin = 0.0;      ///< m, added to every pair in Stage B; 0 = derived from the joint step (stage_b_margin)
+  double margin = 0.0;      ///< m, added to every pair by check_motion on top of the motion margin
   std::optional<CollisionBody> tool_body;  ///< in the tip frame (name "tool"); none = no tool body
   std::vector<CollisionBody> obstacles;    ///< the cell, world frame
   std::string urdf_dir;                    ///< folder of the URDF file: relative mesh paths start here
@@ -80,12 +80,16 @@ class CollisionWorld {
   /// Is some checked pair nearer than its threshold (clearance for tool-part, else 0) plus `margin` (m)?
   /// Reports the pair with the least distance - threshold.
   CollisionCheck check(const Eigen::VectorXd& q, double margin = 0.0) const;
+  /// Like check, with each pair's margin covering the motion to the neighbouring checked configurations:
+  /// `motion` (rad, per joint) bounds |dq_i| to them, and a pair gets half the largest distance that motion
+  /// can move a point of one body relative to the other (only the joints between them count), plus
+  /// CollisionOptions::margin. What Stage B and the timed-trajectory check ask.
+  CollisionCheck check_motion(const Eigen::VectorXd& q, const Eigen::VectorXd& motion) const;
   /// The nearest checked pair at q and its distance (unbounded search: slower than check), m.
   CollisionCheck closest(const Eigen::VectorXd& q) const;
   /// Upper bound (m) on how far any point of a moving body travels on the straight joint-space segment a -> b.
   double sweep_bound(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const;
-  /// Margin (m) that makes checks at configurations at most `joint_step` (rad, every joint at once) apart
-  /// safe in between: half of sweep_bound for a step of `joint_step` in every joint.
+  /// The largest pair margin check_motion uses for a step of `joint_step` (rad) in every joint, m.
   double stride_margin(double joint_step) const;
   /// Names of the bodies, arm links first (a link with several shapes has one body per shape: LINK, LINK#1, ...).
   std::vector<std::string> body_names() const;

@@ -73,11 +73,11 @@ class TaskConstraintEvaluator {
   const Eigen::Isometry3d& tool() const { return tool_; }
   const MeshIndex& mesh() const { return mesh_; }
   /// Checks `world` (nullptr = none; it must outlive the evaluator) in check(q) once every other constraint
-  /// holds, with `margin` (m) added to every pair: consecutive configurations the search visits are at most
-  /// one joint step apart in every joint, and CollisionWorld::stride_margin(step) covers the motion between them.
-  void set_collision_world(const CollisionWorld* world, double margin) {
+  /// holds. Consecutive configurations the search visits are at most one joint step apart in every joint,
+  /// so each pair is checked with the margin that covers that motion (CollisionWorld::check_motion).
+  void set_collision_world(const CollisionWorld* world) {
     collision_ = world;
-    collision_margin_ = margin;
+    collision_motion_ = Eigen::VectorXd::Constant(robot_.dof(), joint_step_);
   }
   const CollisionWorld* collision_world() const { return collision_; }
   const UvGrid& grid() const { return grid_; }
@@ -93,7 +93,7 @@ class TaskConstraintEvaluator {
   double joint_step_;
   double offset_tolerance_;
   const CollisionWorld* collision_ = nullptr;
-  double collision_margin_ = 0.0;
+  Eigen::VectorXd collision_motion_;  // rad per joint: one lattice step
 };
 
 }  // namespace freecover

@@ -1,0 +1,58 @@
+"""Whole plans with collision checking on and off: the bundled examples, every arrangement.
+
+    .venv/bin/python bench/collision_plans.py [--repeats 3]
+
+Each arrangement is planned `--repeats` times with the job as bundled (collision on, the default tool body,
+no obstacles) and with `collision.enabled` off; the figure is the median total of r.timings_s (all stages,
+the collision world's construction included in Stage B's), and the ratio on / off. The outcome columns say
+whether both plans end the same way (a collision found only with checking on is the point of it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import freecover_cpp as fc
+from freecover_cpp import examples
+
+ARRANGEMENTS = [f"{e.name}/arr{k}" for e in examples.EXAMPLES for k in examples.ARRANGEMENTS]
+
+
+def plan(job, mesh, enabled: bool):
+    config = job.to_config(mesh)
+    collision = config.collision
+    collision.enabled = enabled
+    config.collision = collision
+    t0 = time.perf_counter()
+    result = fc.Planner(config).plan(mesh)
+    return time.perf_counter() - t0, result
+
+
+def outcome(r) -> str:
+    return "feasible" if r.feasible else f"{r.failed_stage}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    print("| arrangement | off s | on s | on / off | Stage B off / on s | collision check s | off | on |")
+    print("|---|---|---|---|---|---|---|---|")
+    ratios = []
+    for spec in ARRANGEMENTS:
+        job = fc.load_job(examples.example_job(spec))
+        mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+        runs = {on: [plan(job, mesh, on) for _ in range(args.repeats)] for on in (False, True)}
+        t = {on: statistics.median(x[0] for x in runs[on]) for on in runs}
+        last = {on: runs[on][-1][1] for on in runs}
+        b = {on: last[on].timings_s.get("feasibility", 0.0) for on in runs}
+        ratios.append(t[True] / t[False])
+        print(f"| {spec} | {t[False]:.3f} | {t[True]:.3f} | {t[True] / t[False]:.2f} | {b[False]:.3f} / {b[True]:.3f} | "
+              f"{last[True].timings_s.get('collision', 0.0):.3f} | {outcome(last[False])} | {outcome(last[True])} |")
+    print(f"\nmedian on / off over {len(ratios)} arrangements: {statistics.median(ratios):.2f}, max {max(ratios):.2f}")
+
+
+if __name__ == "__main__":
+    main()
