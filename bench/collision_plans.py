@@ -37,11 +37,12 @@ def outcome(r) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--only", nargs="*", default=ARRANGEMENTS, help="arrangements, e.g. cone/arr1")
     args = parser.parse_args()
     print("| arrangement | off s | on s | on / off | Stage B off / on s | collision check s | off | on |")
     print("|---|---|---|---|---|---|---|---|")
     ratios = []
-    for spec in ARRANGEMENTS:
+    for spec in args.only:
         job = fc.load_job(examples.example_job(spec))
         mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
         runs = {on: [plan(job, mesh, on) for _ in range(args.repeats)] for on in (False, True)}

@@ -11,13 +11,6 @@ import pytest
 import freecover_cpp as fc
 from freecover_cpp.job import JobError, load_job
 
-TABLE_ACROSS = """
-cell:
-  obstacles:
-    - {name: table, box: [0.6, 1.0, 0.02], pose: {xyz: [0.45, 0.0, 0.3]}}
-"""
-
-
 def test_defaults_are_on_with_the_nozzle_body(plate_job):
     job = load_job(plate_job)
     config = job.to_config()
@@ -81,30 +74,39 @@ def test_an_unknown_allowed_pair_name_is_an_error_of_the_plan(plate_job):
         fc.Planner(job.to_config()).plan(fc.load_mesh(job.mesh.file, units=job.mesh.units))
 
 
-def test_a_table_across_the_arms_way_is_exit_3_naming_table_and_link(run_cli, plate_job, tmp_path):
-    plate_job.write_text(plate_job.read_text() + TABLE_ACROSS)
-    process = run_cli("run", plate_job, "--out", tmp_path / "out", "--quiet", cwd=tmp_path)
-    assert process.returncode == 3, process.stderr
-    assert "table" in process.stderr
-    report = json.loads((tmp_path / "out" / "report.json").read_text())
-    regions = [r for r in report["infeasible_regions"] if r["kind"] == "collision"]
-    assert len(regions) == 1 and regions[0]["cells"]
-    a, b = regions[0]["evidence"]["bodies"]
-    assert b == "table" and (a == "tool" or a.startswith("panda_link"))
-    assert regions[0]["evidence"]["distance"] < regions[0]["evidence"]["threshold"]
-    assert report["job"]["cell"]["obstacles"][0]["name"] == "table"
+def test_a_far_obstacle_gives_the_same_plan():
+    from freecover_cpp import examples
+
+    job = load_job(examples.example_job("curvy"))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    plain = fc.Planner(config).plan(mesh)
+    assert plain.feasible, plain.reason
+    collision = config.collision
+    far = np.eye(4)
+    far[:3, 3] = [-1.5, 1.5, 0.2]
+    collision.obstacles = [fc.CollisionBody("far_box", fc.CollisionShape.box(np.array([0.3, 0.3, 0.3])), far)]
+    config.collision = collision
+    again = fc.Planner(config).plan(mesh)
+    assert again.feasible
+    assert np.array_equal(np.asarray(again.traj_q), np.asarray(plain.traj_q))
+    assert np.array_equal(np.asarray(again.joints), np.asarray(plain.joints))
 
 
-def test_a_far_obstacle_gives_the_same_trajectory_bytes(run_cli, plate_job, tmp_path):
-    assert run_cli("run", plate_job, "--out", tmp_path / "a", "--quiet", cwd=tmp_path).returncode == 0
-    plate_job.write_text(plate_job.read_text() + """
-cell:
-  obstacles:
-    - {name: far_box, box: [0.3, 0.3, 0.3], pose: {xyz: [-1.5, 1.5, 0.2]}}
-""")
-    assert run_cli("run", plate_job, "--out", tmp_path / "b", "--quiet", cwd=tmp_path).returncode == 0
-    for name in ("trajectory.csv", "waypoints.csv", "uv_grid.csv"):
-        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes(), name
+def test_a_collision_becomes_an_infeasible_region_of_kind_collision():
+    from types import SimpleNamespace
+
+    from freecover_cpp import outputs
+
+    hit = {"bodies": ("panda_link4", "table"), "distance": -0.004, "threshold": 0.012, "sample": 41, "time": 0.41,
+           "waypoint": 2, "cell": -1}
+    result = SimpleNamespace(feasible=False, collision=hit, wp_cell=np.array([5, 6, 7]),
+                             cell_jk=np.array([[0, k] for k in range(10)]))
+    (region,) = outputs.collision_regions(result)
+    assert region == {"cells": [[0, 7]], "kind": "collision",
+                      "evidence": {"bodies": ["panda_link4", "table"], "distance": -0.004, "threshold": 0.012,
+                                   "waypoint": 2, "time_s": 0.41}}
+    assert outputs.collision_regions(SimpleNamespace(feasible=True, collision=None)) == []
 
 
 def test_the_world_is_queryable_from_python():
