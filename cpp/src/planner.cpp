@@ -1,11 +1,13 @@
 #include "freecover/planner.hpp"
 
 #include "freecover/geometry/mesh_index.hpp"
+#include "freecover/robot/ik.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <optional>
 #include <sstream>
 
 namespace freecover {
@@ -177,6 +179,76 @@ std::string uncovered_reason(const PatternResult& pattern, const UvGrid& grid, c
   return out.str();
 }
 
+/// The first timed sample nearer than its threshold. Each sample's motion bound covers the chords to its
+/// neighbours plus the spline's bow from them (dt^2 / 8 * |ddq| at the ends).
+CollisionHit first_collision(const CollisionWorld& world, const Trajectory& t) {
+  CollisionHit hit;
+  const Eigen::Index n = t.q.rows();
+  const auto chord = [&](Eigen::Index a, Eigen::Index b) -> Eigen::VectorXd {
+    const double dt = t.time[static_cast<std::size_t>(b)] - t.time[static_cast<std::size_t>(a)];
+    return (t.q.row(b) - t.q.row(a)).cwiseAbs().transpose() +
+           (dt * dt / 8.0) * t.ddq.row(a).cwiseAbs().cwiseMax(t.ddq.row(b).cwiseAbs()).transpose();
+  };
+  for (Eigen::Index k = 0; k < n; ++k) {
+    Eigen::VectorXd motion = Eigen::VectorXd::Zero(t.q.cols());
+    if (k > 0) motion = motion.cwiseMax(chord(k - 1, k));
+    if (k + 1 < n) motion = motion.cwiseMax(chord(k, k + 1));
+    const CollisionCheck c = world.check_motion(t.q.row(k).transpose(), motion);
+    if (!c.colliding) continue;
+    hit.sample = static_cast<int>(k);
+    hit.time = t.time[static_cast<std::size_t>(k)];
+    const auto& wt = t.waypoint_time;
+    hit.waypoint = std::max(0, static_cast<int>(std::upper_bound(wt.begin(), wt.end(), hit.time) - wt.begin()) - 1);
+    hit.check = c;
+    return hit;
+  }
+  return hit;
+}
+
+/// What collides where Stage B failed: at the start cell when it got no configuration, then at the first
+/// cell of each region cut off by collisions. The arm's pose there: IK for the tool on the cell's normal
+/// at the standoff, seeded from the start, checked with Stage B's margins.
+CollisionHit blocked_region(const PlannerConfig& c, const CollisionWorld& world, const PlanResult& r) {
+  const FeasibilityResult& f = r.feasibility;
+  std::vector<int> cells;
+  if (f.start_cell >= 0 && f.status[static_cast<std::size_t>(f.start_cell)] == CellStatus::NoIk) cells.push_back(f.start_cell);
+  for (const UnreachableRegion& region : f.regions)
+    if (region.cause == ConstraintViolation::Collision && !region.cells.empty()) cells.push_back(region.cells.front());
+  CollisionHit hit;
+  for (const int index : cells) {
+    const UvCell& cell = r.cells[static_cast<std::size_t>(index)];
+    Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+    const Eigen::Vector3d z = -cell.normal;
+    const Eigen::Vector3d x = z.unitOrthogonal();
+    target.linear() << x, z.cross(x), z;
+    target.translation() = cell.point + c.task.offset * cell.normal;
+    IkOptions options;
+    options.mode = IkMode::FreeToolZ;
+    options.tool = c.tool;
+    const Eigen::VectorXd step = Eigen::VectorXd::Constant(c.robot.dof(), c.feasibility.step);
+    const CollisionCheck check = world.check_motion(solve_ik(c.robot, target, c.start, options).q, step);
+    if (!check.colliding) continue;
+    hit.cell = index;
+    hit.check = check;
+    return hit;
+  }
+  return hit;
+}
+
+std::string describe(const CollisionHit& hit) {
+  std::ostringstream out;
+  out.precision(4);
+  const CollisionCheck& c = hit.check;
+  if (hit.sample >= 0)
+    out << "collision: " << c.body_a << " and " << c.body_b << " at waypoint " << hit.waypoint << " (t = " << hit.time
+        << " s): ";
+  else
+    out << "collision: " << c.body_a << " and " << c.body_b << " at cell " << hit.cell << ": ";
+  if (c.distance < 0) out << "they overlap by " << -c.distance * 1000 << " mm";
+  else out << "they come within " << c.distance * 1000 << " mm, less than the " << c.threshold * 1000 << " mm required";
+  return out.str();
+}
+
 }  // namespace
 
 ToolSide tool_side_from_string(const std::string& name) {
@@ -245,6 +317,10 @@ std::vector<std::string> PlannerConfig::validate() const {
     problems.push_back(field_problem("path.max_smoothing_rounds", ">= 0", path.max_smoothing_rounds));
   require_positive(problems, "timing.sample_period", timing.sample_period);
   if (!(std::isfinite(overshoot) && overshoot >= 0)) problems.push_back(field_problem("spray.overshoot", ">= 0 m", overshoot));
+  if (!(std::isfinite(collision.clearance) && collision.clearance >= 0))
+    problems.push_back(field_problem("collision.clearance", ">= 0 m", collision.clearance));
+  if (!(std::isfinite(collision.margin) && collision.margin >= 0))
+    problems.push_back(field_problem("collision.margin", ">= 0 m (added to the motion margins)", collision.margin));
   return problems;
 }
 
@@ -284,8 +360,13 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
 
   // Stage B.
   clock.start();
-  const TaskConstraintEvaluator constraints(c.robot, c.tool, mesh, grid, result.normal_sign, c.task,
-                                            c.feasibility.step);
+  TaskConstraintEvaluator constraints(c.robot, c.tool, mesh, grid, result.normal_sign, c.task, c.feasibility.step);
+  std::optional<CollisionWorld> world;
+  if (c.collision.enabled) {
+    world.emplace(c.robot, mesh.vertices(), mesh.faces(), c.collision);
+    result.collision_margin = world->stride_margin(c.feasibility.step);
+    constraints.set_collision_world(&*world);
+  }
   FeasibilityOptions feasibility = c.feasibility;
   feasibility.max_joint_step = c.path.max_joint_step;
   const FeasibilityChecker checker(constraints, c.robot, feasibility);
@@ -294,6 +375,8 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   if (cancelled(cancel, result)) return result;
   if (!result.feasibility.feasible) {
     fail(result, "feasibility", result.feasibility.reason);
+    if (world) result.collision = blocked_region(c, *world, result);
+    if (result.collision.cell >= 0) result.reason += "; " + describe(result.collision);
     return result;
   }
 
@@ -375,6 +458,15 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   if (!sample_fault.empty()) {
     fail(result, "path", "timed trajectory: " + sample_fault);
     return result;
+  }
+  if (world) {
+    clock.start();
+    result.collision = first_collision(*world, result.trajectory);
+    clock.stop("collision");
+    if (result.collision.sample >= 0) {
+      fail(result, "collision", describe(result.collision));
+      return result;
+    }
   }
 
   result.feasible = true;

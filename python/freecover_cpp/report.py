@@ -130,6 +130,7 @@ def plot_path(job, mesh, result) -> Figure:
         ax.quiver(*tcp[pick].T, *(approach[pick] * d).T, color="navy", linewidth=0.8, arrow_length_ratio=0.15,
                   label=f"approach vectors (d = {d:g} m)")
     _draw_slowdowns(ax, job, result)
+    _mark_collision(ax, result, poses)
     ax.scatter([0], [0], [0], color="black", marker="^", s=60, label="robot base (world origin)")
     for axis, colour in zip(np.eye(3) * 0.1, ("red", "green", "blue")):
         ax.plot(*np.column_stack([np.zeros(3), axis]), color=colour, linewidth=2)
@@ -160,6 +161,19 @@ def _draw_slowdowns(ax, job, result) -> None:
         ax.plot(*spot[run].T, ".", color="darkorange", markersize=3, label="spot slowed by a joint limit" if k == 0 else None)
         slowest = run[np.nanargmin(speed[run])]
         ax.text(*spot[slowest], f"{100 * s['speed']:.1f} cm/s: {s['limit']}", fontsize=6, color="darkorange")
+
+
+def _mark_collision(ax, result, poses: np.ndarray) -> None:
+    """A red cross where the plan collides: the TCP at the colliding waypoint, or the cell Stage B names."""
+    hit = result.collision
+    if hit is None or result.feasible:
+        return
+    if hit["waypoint"] >= 0 and hit["waypoint"] < len(poses):
+        at = poses[hit["waypoint"], :3, 3]
+    else:
+        at = np.asarray(result.cell_points)[hit["cell"]]
+    a, b = hit["bodies"]
+    ax.scatter(*at, color="red", marker="X", s=120, label=f"collision: {a} / {b} ({hit['distance'] * 1000:.1f} mm)")
 
 
 def _equal_axes(ax, points: np.ndarray) -> None:
