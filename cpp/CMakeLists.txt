@@ -11,7 +11,7 @@ target_link_libraries(freecover
 target_compile_options(freecover PRIVATE -Wall -Wextra)
 
 # Each area lists its own sources.
-foreach(area IN ITEMS geometry surface robot feasibility pattern path)
+foreach(area IN ITEMS geometry surface robot feasibility pattern path coat)
   add_subdirectory(src/${area})
 endforeach()
 target_sources(freecover PRIVATE src/error.cpp src/planner.cpp src/config_io.cpp)

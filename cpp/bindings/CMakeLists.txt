@@ -9,7 +9,8 @@ pybind11_add_module(_core MODULE
   bind_feasibility.cpp
   bind_pattern.cpp
   bind_path.cpp
-  bind_planner.cpp)
+  bind_planner.cpp
+  bind_coat.cpp)
 target_link_libraries(_core PRIVATE freecover::freecover)
 target_compile_definitions(_core PRIVATE FREECOVER_VERSION="${PROJECT_VERSION}")
 

@@ -112,6 +112,7 @@ void bind_config(py::module_& m) {
       .def_readwrite("feasibility", &PlannerConfig::feasibility)
       .def_readwrite("path", &PlannerConfig::path)
       .def_readwrite("timing", &PlannerConfig::timing)
+      .def_readwrite("spray", &PlannerConfig::spray)
       .def("validate", &PlannerConfig::validate, "every problem with the config, each naming its field")
       .def("to_text", &config_to_text, "the planner-config text file (what a C++ cell controller loads)")
       .def_static("from_text", &config_from_text, py::arg("text"), py::arg("source") = "planner config")
@@ -270,6 +271,12 @@ void bind_result(py::module_& m) {
                                return out;
                              })
       .def_property_readonly("metrics", [](const R& p) { return metrics_as_dict(p.r.metrics); })
+      .def_property_readonly("coat_thickness", [](const R& p) { return p.r.coat.thickness; },
+                             "film thickness per input-mesh vertex, micrometres (empty when not planned)")
+      .def_property_readonly("coat_counted", [](const R& p) { return p.r.coat.counted; },
+                             "per vertex: 1 when it enters the coat statistics (inside the boundary band)")
+      .def_property_readonly("coat", [](const R& p) { return coat_stats_as_dict(p.r.coat.stats); },
+                             "mean_um, std_um, cv, min_um, max_um, within_10pct, area_m2")
       .def("__repr__", [](const R& p) {
         return "<PlanResult feasible=" + std::string(p.r.feasible ? "True" : "False") + " cells=" +
                std::to_string(p.r.cells.size()) + " waypoints=" + std::to_string(p.r.waypoints().size()) +

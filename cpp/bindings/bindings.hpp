@@ -4,6 +4,7 @@
 
 namespace freecover {
 struct PlanMetrics;
+struct CoatStats;
 }
 
 namespace freecover::bindings {
@@ -18,4 +19,7 @@ void bind_feasibility(pybind11::module_& m);
 void bind_pattern(pybind11::module_& m);
 void bind_path(pybind11::module_& m);
 void bind_planner(pybind11::module_& m);
+void bind_coat(pybind11::module_& m);
+/// The coat statistics as a dict with the report.json names (shared by bind_coat and bind_planner).
+pybind11::dict coat_stats_as_dict(const CoatStats& stats);
 }  // namespace freecover::bindings

@@ -35,5 +35,6 @@ PYBIND11_MODULE(_core, m) {
   bind_feasibility(m);
   bind_pattern(m);
   bind_path(m);
+  bind_coat(m);
   bind_planner(m);
 }

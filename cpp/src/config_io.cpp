@@ -147,6 +147,12 @@ const std::map<std::string, Setter>& setters() {
       {"path.roll", [](PlannerConfig& c, const Line& l) { c.path.roll = l.parsed(tool_roll_from_string); }},
       {"path.max_joint_step", [](PlannerConfig& c, const Line& l) { c.path.max_joint_step = l.scalar(); }},
       {"timing.sample_period", [](PlannerConfig& c, const Line& l) { c.timing.sample_period = l.scalar(); }},
+      {"spray.profile", [](PlannerConfig& c, const Line& l) { c.spray.profile = l.parsed(spray_profile_from_string); }},
+      {"spray.width", [](PlannerConfig& c, const Line& l) { c.spray.width = l.scalar(); }},
+      {"spray.aspect", [](PlannerConfig& c, const Line& l) { c.spray.aspect = l.scalar(); }},
+      {"spray.beta", [](PlannerConfig& c, const Line& l) { c.spray.beta = l.scalar(); }},
+      {"spray.flow", [](PlannerConfig& c, const Line& l) { c.spray.flow = l.scalar(); }},
+      {"spray.overshoot", [](PlannerConfig& c, const Line& l) { c.spray.overshoot = l.scalar(); }},
   };
   return table;
 }
@@ -233,7 +239,13 @@ std::string config_to_text(const PlannerConfig& c) {
       << "path.smoothing_window " << c.path.smoothing_window << "\n"
       << "path.roll " << to_string(c.path.roll) << "\n"
       << "path.max_joint_step " << number(c.path.max_joint_step) << "\n"
-      << "timing.sample_period " << number(c.timing.sample_period) << "\n";
+      << "timing.sample_period " << number(c.timing.sample_period) << "\n"
+      << "spray.profile " << to_string(c.spray.profile) << "\n"
+      << "spray.width " << number(c.spray.width) << "\n"
+      << "spray.aspect " << number(c.spray.aspect) << "\n"
+      << "spray.beta " << number(c.spray.beta) << "\n"
+      << "spray.flow " << number(c.spray.flow) << "\n"
+      << "spray.overshoot " << number(c.spray.overshoot) << "\n";
   return out.str();
 }
 

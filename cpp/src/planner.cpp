@@ -185,6 +185,7 @@ std::vector<std::string> PlannerConfig::validate() const {
   if (path.max_smoothing_rounds < 0)
     problems.push_back(field_problem("path.max_smoothing_rounds", ">= 0", path.max_smoothing_rounds));
   require_positive(problems, "timing.sample_period", timing.sample_period);
+  for (const std::string& p : spray.validate()) problems.push_back(p);
   return problems;
 }
 
@@ -279,6 +280,15 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
                                std::to_string(-result.metrics.min_joint_limit_margin) + " rad");
     return result;
   }
+
+  clock.start();
+  report("coat", 0.0);
+  const CoatSimulator coat(mesh, result.normal_sign, c.spray, c.task.offset);
+  result.coat.thickness = coat.simulate(c.robot, c.tool, result.trajectory);
+  result.coat.counted = vertices_inside_band(result.uv_map.vertex_uv, result.uv_boundary, c.spray.width / 2);
+  result.coat.stats = coat_statistics(mesh, result.coat.thickness, result.coat.counted);
+  clock.stop("coat");
+  report("coat", 1.0);
 
   result.feasible = true;
   return result;

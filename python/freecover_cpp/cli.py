@@ -150,6 +150,8 @@ def _run(args) -> int:
     mesh, config = _prepare(job)
     for warning in mesh.warnings:
         print(f"freecover: warning: {job.mesh.file.name}: {warning}", file=sys.stderr)
+    for warning in job.warnings:
+        print(f"freecover: warning: {warning}", file=sys.stderr)
     planner = _core.Planner(config)
     progress = ProgressBar(sys.stderr, enabled=not args.quiet)
     try:
@@ -188,6 +190,11 @@ def _print_summary(result, out: Path) -> None:
         print(f"path: {result.singularities_found} singularities found, {result.singularities_fixed} fixed; "
               f"max psi {m['max_psi_deg']:.2f} deg; {m['exec_time_min']:.2f} min at "
               f"{m['avg_speed_cm_s']:.1f} cm/s average")
+    if len(result.coat_thickness):
+        c = result.coat
+        print(f"coat: mean {c['mean_um']:.1f} um, std {c['std_um']:.1f} um (CV {c['cv'] * 100:.0f} %), "
+              f"min {c['min_um']:.1f} max {c['max_um']:.1f} um; {c['within_10pct'] * 100:.0f} % of the area "
+              f"within +-10 % of the mean")
     print(f"outputs: {out}")
 
 
@@ -230,6 +237,7 @@ def describe(job: Job, mesh, config) -> List[str]:
         f"output: {job.output}" + (" (exists: run needs --force)" if job.output.exists() else ""),
     ]
     lines += [f"warning: {w}" for w in mesh.warnings]
+    lines += [f"warning: {w}" for w in job.warnings]
     return lines
 
 

@@ -25,6 +25,11 @@ TOOL_SIDES = ("auto", "normals", "flip")
 PATTERN_KINDS = ("raster", "spiral", "dual_spiral")
 SEARCH_VARIANTS = ("ik_walk", "paper", "pseudo_inverse")
 TOOL_ROLLS = ("travel_direction", "minimal_change")
+SPRAY_PROFILES = ("gaussian", "beta")
+# The default pass spacing keeps the predicted coat ripple of straight passes within +-2 %; a
+# spacing whose ripple exceeds +-10 % leaves visible stripes and is warned about.
+FLAT_COAT_RIPPLE = 0.02
+STRIPE_RIPPLE = 0.10
 # Franka's "ready" configuration, the default seed for the builtin Panda models (rad).
 READY_POSE = (0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4)
 
@@ -130,6 +135,23 @@ class TimingSpec:
 
 
 @dataclass(frozen=True)
+class SpraySpec:
+    profile: str = "gaussian"
+    width: float = 0.06  # m, footprint diameter at the standoff (gaussian: holds 95 % of the flux)
+    flow: float = 1.0  # film-build rate, micrometres * m^2 / s
+    overshoot: Optional[float] = None  # m, None = auto (width / 2)
+    beta: float = 2.0  # beta profile exponent, >= 1
+    aspect: float = 1.0  # footprint width along TCP y / along TCP x
+
+    def options(self) -> "_core.SprayOptions":
+        """The C++ SprayOptions."""
+        s = _core.SprayOptions()
+        s.profile, s.width, s.flow, s.beta, s.aspect = self.profile, self.width, self.flow, self.beta, self.aspect
+        s.overshoot = -1.0 if self.overshoot is None else self.overshoot
+        return s
+
+
+@dataclass(frozen=True)
 class Job:
     """A parsed, validated job.yaml with every default filled in."""
 
@@ -143,6 +165,8 @@ class Job:
     path_options: PathSpec
     timing: TimingSpec
     output: Path  # absolute
+    spray: SpraySpec = SpraySpec()
+    warnings: Tuple[str, ...] = ()  # "file:line: key: ..." for things that run but look wrong
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)  # key path -> line
 
     def error(self, key: str, message: str) -> JobError:
@@ -195,6 +219,7 @@ class Job:
         cfg.path.epsilon = self.path_options.epsilon
         cfg.path.max_smoothing_rounds = self.path_options.max_smoothing_rounds
         cfg.timing.sample_period = self.timing.sample_period
+        cfg.spray = self.spray.options()
         return cfg
 
     def _check_frame_near(self, vertices: np.ndarray) -> None:
@@ -247,6 +272,7 @@ class Job:
             "feasibility": dataclasses.asdict(self.feasibility),
             "path": dataclasses.asdict(self.path_options),
             "timing": dataclasses.asdict(self.timing),
+            "spray": {**dataclasses.asdict(self.spray), "overshoot": "auto" if self.spray.overshoot is None else self.spray.overshoot},
             "output": rel(self.output),
         }
 
@@ -455,21 +481,26 @@ def load_job(path: os.PathLike) -> Job:
         raise JobError(f"{source}:{root.line}: the job file is not a mapping of sections (mesh, surface, ...), "
                        f"it is {root.describe()}")
     sections = root.mapping(
-        ("mesh", "surface", "robot", "task", "feasibility", "path", "timing", "output"), required=("mesh", "surface")
+        ("mesh", "surface", "robot", "task", "feasibility", "path", "timing", "spray", "output"), required=("mesh", "surface")
     )
     base = job_path.parent
     output = sections["output"].string(None)
+    spray = _parse_spray(sections["spray"])
+    task = _parse_task(sections["task"])
+    task, warnings = _spray_spacing(task, spray, sections["task"], source, lines)
     return Job(
         path=job_path,
         source=source,
         mesh=_parse_mesh(sections["mesh"], base),
         surface=_parse_surface(sections["surface"]),
         robot=_parse_robot(sections["robot"], base),
-        task=_parse_task(sections["task"]),
+        task=task,
         feasibility=_parse_feasibility(sections["feasibility"]),
         path_options=_parse_path(sections["path"]),
         timing=_parse_timing(sections["timing"]),
         output=(base / output).resolve() if output is not None else (base / "out" / job_path.stem).resolve(),
+        spray=spray,
+        warnings=warnings,
         lines=lines,
     )
 
@@ -561,7 +592,7 @@ def _parse_pattern(node: _Node) -> PatternSpec:
         raise keys["direction_step_deg"].fail(f"must be in (0, 180] deg, got {_fmt(step)}")
     return PatternSpec(
         kind=keys["kind"].choice(PatternSpec.kind, PATTERN_KINDS),
-        spacing=keys["spacing"].positive(PatternSpec.spacing, "m"),
+        spacing=keys["spacing"].positive(math.nan, "m"),  # nan: derived from the spray (_spray_spacing)
         direction_deg=direction_deg,
         direction_step_deg=step,
     )
@@ -593,3 +624,49 @@ def _parse_path(node: _Node) -> PathSpec:
 def _parse_timing(node: _Node) -> TimingSpec:
     keys = node.mapping(("sample_period",))
     return TimingSpec(sample_period=keys["sample_period"].positive(TimingSpec.sample_period, "s"))
+
+
+def _parse_spray(node: _Node) -> SpraySpec:
+    keys = node.mapping(("profile", "width", "flow", "overshoot", "beta", "aspect"))
+    overshoot = keys["overshoot"]
+    auto = overshoot.is_null or overshoot.value() == "auto"
+    value = None if auto else overshoot.number(0.0, "m")
+    if value is not None and value < 0:
+        raise overshoot.fail(f"must be >= 0 m or auto (width / 2), got {_fmt(value)}")
+    beta = keys["beta"].number(SpraySpec.beta)
+    if beta < 1:
+        raise keys["beta"].fail(f"must be >= 1 (flux ~ (1 - r^2/R^2)^(beta - 1)), got {_fmt(beta)}")
+    flow = keys["flow"].number(SpraySpec.flow, "micrometres * m^2 / s")
+    if flow < 0:
+        raise keys["flow"].fail(f"must be >= 0 micrometres * m^2 / s, got {_fmt(flow)}")
+    return SpraySpec(
+        profile=keys["profile"].choice(SpraySpec.profile, SPRAY_PROFILES),
+        width=keys["width"].positive(SpraySpec.width, "m"),
+        flow=flow,
+        overshoot=value,
+        beta=beta,
+        aspect=keys["aspect"].positive(SpraySpec.aspect),
+    )
+
+
+def _spray_spacing(task: TaskSpec, spray: SpraySpec, task_node: _Node, source: str,
+                   lines: Mapping[str, int]) -> Tuple[TaskSpec, Tuple[str, ...]]:
+    """The pass spacing: when task.pattern.spacing is not given, the widest one whose predicted coat
+    ripple stays within FLAT_COAT_RIPPLE (rounded down to the millimetre, at least one cell); a given
+    spacing whose ripple exceeds STRIPE_RIPPLE gives a warning."""
+    key = "task.pattern.spacing"
+    options = spray.options()
+    if math.isnan(task.pattern.spacing):
+        derived = math.floor(_core.flat_coat_spacing(options, FLAT_COAT_RIPPLE) * 1000) / 1000
+        spacing = max(derived, min(task.cell))
+        task = dataclasses.replace(task, pattern=dataclasses.replace(task.pattern, spacing=spacing))
+    ripple = _core.predicted_ripple(options, task.pattern.spacing)
+    if ripple <= STRIPE_RIPPLE:
+        return task, ()
+    line = lines.get(key, lines.get("spray.width", task_node.line))
+    flat = _core.flat_coat_spacing(options, FLAT_COAT_RIPPLE)
+    return task, (
+        f"{source}:{line}: {key}: {_fmt(task.pattern.spacing)} m leaves stripes: predicted coat ripple "
+        f"+-{ripple * 100:.0f} % for a {spray.profile} spray {_fmt(spray.width)} m wide "
+        f"(+-{FLAT_COAT_RIPPLE * 100:g} % at {flat * 1000:.1f} mm or less)",
+    )

@@ -74,6 +74,9 @@ def write_files(folder: Path, job, mesh, robot, result, figures: bool = True) ->
     if len(result.traj_time):
         write_trajectory_csv(folder / "trajectory.csv", result)
         written.append("trajectory.csv")
+    if len(result.coat_thickness):
+        write_coat_ply(folder / "coat.ply", job, mesh, result)
+        written.append("coat.ply")
     if figures:
         from . import report  # matplotlib is imported only when figures are drawn
 
@@ -83,6 +86,9 @@ def write_files(folder: Path, job, mesh, robot, result, figures: bool = True) ->
         if len(result.wp_points):
             report.save_path(folder / "path.png", job, mesh, result)
             written.append("path.png")
+        if len(result.coat_thickness):
+            report.save_coat(folder / "coat.png", job, mesh, result)
+            written.append("coat.png")
     return written
 
 
@@ -238,7 +244,39 @@ def build_report(job, mesh, robot, result) -> Dict[str, Any]:
             "slowdowns": [dict(s) for s in result.slowdowns],
             **dict(result.metrics),
         }
+    if len(result.coat_thickness):
+        report["coat"] = coat_report(job, result)
     return report
+
+
+def coat_report(job, result) -> Dict[str, Any]:
+    """report.json `coat`: the area-weighted figures over the surface inside the boundary band."""
+    return {**dict(result.coat), "band_m": job.spray.width / 2, "profile": job.spray.profile,
+            "spacing_ripple": _core.predicted_ripple(job.spray.options(), job.task.pattern.spacing)}
+
+
+def write_coat_ply(path: Path, job, mesh, result) -> None:
+    """The mesh in the world frame (m) with the per-vertex float property `thickness` (micrometres),
+    binary little-endian PLY."""
+    pose = job.mesh.pose.matrix()
+    vertices = np.asarray(mesh.vertices, dtype=float) @ pose[:3, :3].T + pose[:3, 3]
+    faces = np.asarray(mesh.faces, dtype=np.int32)
+    vertex = np.empty(len(vertices), dtype=[("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("thickness", "<f4")])
+    vertex["x"], vertex["y"], vertex["z"] = vertices.T
+    vertex["thickness"] = np.asarray(result.coat_thickness, dtype=float)
+    face = np.empty(len(faces), dtype=[("n", "u1"), ("v", "<i4", (3,))])
+    face["n"], face["v"] = 3, faces
+    header = (
+        "ply\nformat binary_little_endian 1.0\n"
+        "comment freecover coat: world frame, metres; thickness in micrometres\n"
+        f"element vertex {len(vertex)}\nproperty float x\nproperty float y\nproperty float z\n"
+        "property float thickness\n"
+        f"element face {len(face)}\nproperty list uchar int vertex_indices\nend_header\n"
+    )
+    with open(path, "wb") as out:
+        out.write(header.encode("ascii"))
+        out.write(vertex.tobytes())
+        out.write(face.tobytes())
 
 
 def versions() -> Dict[str, str]:

@@ -149,3 +149,73 @@ def save_uv_grid(path: os.PathLike, job, result) -> None:
 
 def save_path(path: os.PathLike, job, mesh, result) -> None:
     plot_path(job, mesh, result).savefig(path, metadata={"Software": None})
+
+
+def _seam_free_faces(uv: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Faces whose three uv corners are known and that do not straddle a seam of the flattening
+    (an SoR wrap): no uv edge longer than ten times the median."""
+    corners = uv[faces]
+    known = np.isfinite(corners).all(axis=(1, 2))
+    edges = np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2).max(axis=1)
+    limit = 10 * np.median(edges[known]) if known.any() else 0.0
+    return known & (edges <= limit)
+
+
+def plot_coat(job, mesh, result) -> Figure:
+    """The simulated film thickness: on the flattened uv domain (left; faces left out of the
+    statistics, the band along the boundary, shaded) and in 3D (right), one colour bar."""
+    from matplotlib.colors import Normalize
+    from matplotlib.tri import Triangulation
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    thickness = np.asarray(result.coat_thickness, dtype=float)
+    counted = np.asarray(result.coat_counted, dtype=bool)
+    faces = np.asarray(mesh.faces)
+    stats = result.coat
+    top = max(float(np.percentile(thickness[counted], 99.5)) if counted.any() else float(thickness.max()), 1e-12)
+    norm = Normalize(vmin=0.0, vmax=top)
+    fig = Figure(figsize=(13, 6), dpi=110, layout="constrained")
+
+    ax = fig.add_subplot(1, 2, 1)
+    uv = np.asarray(result.vertex_uv, dtype=float)
+    keep = _seam_free_faces(uv, faces)
+    if keep.any():
+        tri = Triangulation(np.nan_to_num(uv[:, 0]), np.nan_to_num(uv[:, 1]), faces[keep])
+        ax.tripcolor(tri, thickness, cmap="viridis", norm=norm, shading="gouraud")
+        outside = ~counted[faces[keep]].all(axis=1)
+        if outside.any():
+            ax.tripcolor(Triangulation(tri.x, tri.y, faces[keep][outside]), np.zeros(outside.sum()),
+                         cmap="Greys", vmin=0, vmax=1, alpha=0.35, shading="flat")
+    for polygon in result.uv_boundary:
+        loop = np.vstack([polygon, polygon[:1]])
+        ax.plot(loop[:, 0], loop[:, 1], color="black", linewidth=0.8)
+    ax.set_xlabel("u [m]")
+    ax.set_ylabel("v [m]")
+    ax.set_aspect("equal")
+    ax.set_title(f"uv domain (shaded: band of {job.spray.width / 2 * 1000:.0f} mm left out of the figures)", fontsize=9)
+
+    ax3 = fig.add_subplot(1, 2, 2, projection="3d")
+    pose = job.mesh.pose.matrix()
+    vertices = np.asarray(mesh.vertices) @ pose[:3, :3].T + pose[:3, 3]
+    from matplotlib import colormaps
+
+    colours = colormaps["viridis"](norm(thickness[faces].mean(axis=1)))
+    ax3.add_collection3d(Poly3DCollection(vertices[faces], facecolors=colours, edgecolors="none"))
+    _equal_axes(ax3, vertices)
+    ax3.set_xlabel("x [m]")
+    ax3.set_ylabel("y [m]")
+    ax3.set_zlabel("z [m]")
+    ax3.view_init(elev=22, azim=-150)
+    ax3.set_title("world frame", fontsize=9)
+    from matplotlib.cm import ScalarMappable
+
+    fig.colorbar(ScalarMappable(norm=norm, cmap="viridis"), ax=[ax, ax3], shrink=0.8, label="film thickness [um]")
+    fig.suptitle(
+        f"coat ({job.spray.profile}, {job.spray.width * 100:g} cm wide, flow {job.spray.flow:g} um m^2/s): "
+        f"mean {stats['mean_um']:.1f} um, CV {stats['cv'] * 100:.1f} %, "
+        f"{stats['within_10pct'] * 100:.0f} % of the area within +-10 %", fontsize=10)
+    return fig
+
+
+def save_coat(path: os.PathLike, job, mesh, result) -> None:
+    plot_coat(job, mesh, result).savefig(path, metadata={"Software": None})

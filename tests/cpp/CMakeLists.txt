@@ -13,7 +13,7 @@ function(freecover_add_test area name)
   gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(area IN ITEMS geometry surface robot feasibility pattern path planner)
+foreach(area IN ITEMS geometry surface robot feasibility pattern path coat planner)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

@@ -78,7 +78,7 @@ def fake_result(stop_after: str = "") -> SimpleNamespace:
         joints=np.zeros((0, 7)), psi=np.zeros(0), singularities=[], singularities_found=0,
         singularities_fixed=0, path_reason="", failed_waypoint=-1,
         traj_time=np.zeros(0), traj_q=np.zeros((0, 7)), traj_dq=np.zeros((0, 7)), waypoint_time=np.zeros(0),
-        slowdowns=[], metrics={},
+        slowdowns=[], metrics={}, coat_thickness=np.zeros(0), coat_counted=[], coat={},
     )
     if stop_after == "feasibility":
         result.reason = "the connectivity graph has 2 components"

@@ -97,7 +97,7 @@ def test_progress_bar_redraws_in_place_on_a_terminal():
 # --- with the real planner -----------------------------------------------------------------------
 
 OUTPUT_FILES = {"report.json", "uv_grid.csv", "waypoints.csv", "trajectory.csv", "uv_grid.png", "path.png",
-                "planner_config.txt"}
+                "planner_config.txt", "coat.ply", "coat.png"}
 
 
 @pytest.mark.parametrize("name", ["cone", "curvy", "vase"])  # vase: the README's main job
@@ -111,6 +111,7 @@ def test_run_example_plans_and_writes_everything(run_cli, tmp_path, name):
     assert report["pattern"]["waypoints"] > 0 and report["path"]["exec_time_min"] > 0
     assert report["job"]["surface"]["type"] == get_example(name).surface_type
     assert "outputs: " in process.stdout
+    assert "coat: mean " in process.stdout and 0 < report["coat"]["mean_um"]
     assert "freecover: feasibility ..." in process.stderr  # stage lines, stderr is not a terminal
 
 

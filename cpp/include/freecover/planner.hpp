@@ -2,6 +2,7 @@
 /// The whole pipeline: uv grid -> feasibility -> pattern -> path -> timed trajectory.
 /// The one object a cell controller or the Python driver needs.
 
+#include <freecover/coat/coat_simulator.hpp>
 #include <freecover/error.hpp>
 #include <freecover/feasibility/feasibility_checker.hpp>
 #include <freecover/geometry/mesh.hpp>
@@ -46,6 +47,7 @@ struct PlannerConfig {
   FeasibilityOptions feasibility;
   PathOptions path;     ///< offset, max_angle and tool are taken from task/tool above
   TimingOptions timing; ///< speed and tool are taken from above
+  SprayOptions spray;   ///< the gun for the coat simulation; its standoff is task.offset
 
   /// Every problem with the config, each naming its field ("task.offset must be > 0, got -0.1"); empty if valid.
   std::vector<std::string> validate() const;
@@ -65,6 +67,7 @@ struct PlanResult {
   PathResult path;
   Trajectory trajectory;
   PlanMetrics metrics;
+  CoatResult coat;                    ///< thickness per input-mesh vertex; statistics leave out a band of spray.width / 2 along the uv boundary
   std::map<std::string, double> timings_s;  ///< per stage, s
 
   const std::vector<Waypoint>& waypoints() const { return pattern.waypoints; }

@@ -1,0 +1,174 @@
+"""Coat simulation: its speed (the vase's planned trajectory, a 100k-face plate) and the coat it
+predicts (share of area within +-10 % of the mean) on the bundled jobs and on generated surfaces.
+
+    .venv/bin/python bench/coat_bench.py [--quick]      # results: bench/results/coat.md (by hand)
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import freecover_cpp as fc
+from freecover_cpp import _core
+from freecover_cpp.examples import EXAMPLES
+from freecover_cpp.job import load_job
+
+
+def tcp_poses(config, result):
+    q = np.asarray(result.traj_q)
+    tool = np.asarray(config.tool)
+    return [np.asarray(config.robot.fk(row)) @ tool for row in q]
+
+
+def plan(job_path: Path, spacing: float | None = None):
+    job = load_job(job_path)
+    if spacing is not None:
+        job = dataclasses.replace(job, task=dataclasses.replace(
+            job.task, pattern=dataclasses.replace(job.task.pattern, spacing=spacing)))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    return job, mesh, config, _core.Planner(config).plan(mesh)
+
+
+def world_mesh(job, mesh):
+    pose = job.mesh.pose.matrix()
+    return fc.Mesh(np.asarray(mesh.vertices) @ pose[:3, :3].T + pose[:3, 3], mesh.faces)
+
+
+def median_time(body, repeats: int) -> float:
+    samples = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        body()
+        samples.append(time.perf_counter() - t0)
+    return statistics.median(samples)
+
+
+def row(name, job, result) -> str:
+    if not result.feasible:
+        return f"| {name} | infeasible ({result.failed_stage}) | | | | | |"
+    c = result.coat
+    return (f"| {name} | {job.task.pattern.spacing * 1000:.0f} mm | {c['mean_um']:.1f} | {c['cv'] * 100:.1f} % | "
+            f"{c['min_um']:.1f} / {c['max_um']:.1f} | **{c['within_10pct'] * 100:.0f} %** | "
+            f"{result.timings_s.get('coat', float('nan')) * 1000:.0f} ms |")
+
+
+def plate(width: float, height: float, step: float, noise: float, seed: int) -> fc.Mesh:
+    """A plate in the mesh xz-plane (winding normal -y), inner vertices jittered by noise * step, random diagonals."""
+    rng = np.random.default_rng(seed)
+    xs, zs = np.arange(0, width + 1e-9, step), np.arange(0, height + 1e-9, step)
+    x, z = np.meshgrid(xs, zs)
+    inner = (x > 0) & (x < width - 1e-9) & (z > 0) & (z < height - 1e-9)
+    x = x + inner * rng.uniform(-noise, noise, x.shape) * step
+    z = z + inner * rng.uniform(-noise, noise, z.shape) * step
+    vertices = np.column_stack([x.ravel(), np.zeros(x.size), z.ravel()])
+    idx = np.arange(x.size).reshape(x.shape)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel(), idx[1:, :-1].ravel()
+    flip = rng.random(a.size) < 0.5
+    t1 = np.where(flip[:, None], np.column_stack([a, b, c]), np.column_stack([a, b, d]))
+    t2 = np.where(flip[:, None], np.column_stack([a, c, d]), np.column_stack([b, c, d]))
+    return fc.Mesh(vertices, np.vstack([t1, t2]))
+
+
+def cylinder(radius: float, height: float, arc_deg: float, step: float) -> fc.Mesh:
+    phi = np.linspace(0, math.radians(arc_deg), max(3, int(math.radians(arc_deg) * radius / step)))
+    zs = np.arange(0, height + 1e-9, step)
+    p, z = np.meshgrid(phi, zs)
+    vertices = np.column_stack([radius * np.cos(p).ravel(), radius * np.sin(p).ravel(), z.ravel()])
+    idx = np.arange(p.size).reshape(p.shape)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel(), idx[1:, :-1].ravel()
+    return fc.Mesh(vertices, np.vstack([np.column_stack([a, b, c]), np.column_stack([a, c, d])]))
+
+
+GENERATED = {
+    # name: (mesh, job text: the surface and placement)
+    "plate 40x30 cm, jittered": (
+        lambda: plate(0.40, 0.30, 0.008, 0.3, 1),
+        "surface: {type: SoT, frame: {xyz: [0, 0, 0], rpy_deg: [0, 90, 0]}, tool_side: auto}\n"
+        "mesh: {file: m.ply, units: m, pose: {xyz: [0.45, 0.2, 0.15], rpy_deg: [0, 0, -90]}}\n"),
+    "cylinder r 12 cm, 120 deg": (
+        lambda: cylinder(0.12, 0.25, 120, 0.008),
+        "surface: {type: SoR, frame: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}, tool_side: normals}\n"
+        "mesh: {file: m.ply, units: m, pose: {xyz: [0.75, 0.0, 0.1], rpy_deg: [0, 0, 120]}}\n"),
+}
+
+
+def generated_rows(spacings) -> list[str]:
+    import trimesh
+
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, (make, text) in GENERATED.items():
+            mesh = make()
+            trimesh.Trimesh(mesh.vertices, mesh.faces, process=False).export(os.path.join(tmp, "m.ply"))
+            for spacing in spacings:
+                job_path = Path(tmp) / "job.yaml"
+                spacing_line = "" if spacing is None else f"task: {{pattern: {{spacing: {spacing}}}}}\n"
+                job_path.write_text(text + spacing_line)
+                job, _, _, result = plan(job_path)
+                rows.append(row(name, job, result))
+    return rows
+
+
+def speed_rows(repeats: int) -> list[str]:
+    rows = []
+    job, mesh, config, result = plan(EXAMPLES[[e.name for e in EXAMPLES].index("vase")].job(1))
+    if result.feasible:
+        world = world_mesh(job, mesh)
+        poses, t = tcp_poses(config, result), list(result.traj_time)
+        spray = job.spray.options()
+        s = median_time(lambda: _core.simulate_coat(world, poses, t, spray, config.task.offset, result.normal_sign),
+                        repeats)
+        rows.append(f"| vase (arr1), planned trajectory | {len(mesh.faces)} | {len(t)} | {s * 1000:.0f} ms |")
+    # A 100k-face plate, 0.40 x 0.30 m, and a raster of 4,500 samples 1 mm apart at the standoff.
+    big = plate(0.40, 0.30, 0.40 / 260, 0.3, 2)
+    poses, t = [], []
+    for k in range(10):
+        y = 0.02 + 0.03 * k
+        for i in range(450):
+            x = i / 449 * 0.40 if k % 2 == 0 else (449 - i) / 449 * 0.40
+            pose = np.eye(4)
+            pose[:3, :3] = [[1, 0, 0], [0, 0, 1], [0, -1, 0]]  # z (spray) along +y onto the plate at y = 0
+            pose[:3, 3] = [x, -0.10, y]
+            poses.append(pose)
+            t.append(len(t) * 0.01)
+    spray = _core.SprayOptions()
+    s = median_time(lambda: _core.simulate_coat(big, poses, t, spray, 0.10, 1), repeats)
+    rows.append(f"| plate 40x30 cm (generated) | {len(big.faces)} | {len(t)} | {s * 1000:.0f} ms |")
+    return rows
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--quick", action="store_true", help="arrangement 1 only, fewer repeats")
+    args = parser.parse_args()
+    print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, load {os.getloadavg()[0]:.1f}, "
+          f"{os.cpu_count()} cores, freecover {fc.__version__}")
+    print("\n## Simulation time (median)\n\n| case | faces | samples | simulate_coat |\n|---|---|---|---|")
+    for line in speed_rows(3 if args.quick else 7):
+        print(line, flush=True)
+    print("\n## Coat on the bundled jobs (default spray: gaussian, 6 cm, flow 1)\n")
+    print("| job | spacing | mean um | CV | min / max um | within +-10 % | coat time |\n|---|---|---|---|---|---|---|")
+    for example in EXAMPLES:
+        for arrangement in (1,) if args.quick else (1, 2, 3):
+            job, _, _, result = plan(example.job(arrangement))
+            print(row(f"{example.name}/arr{arrangement}", job, result), flush=True)
+    print("\n## Coat on generated surfaces (spacing: the job's derived default, then 30 mm)\n")
+    print("| surface | spacing | mean um | CV | min / max um | within +-10 % | coat time |\n|---|---|---|---|---|---|---|")
+    for line in generated_rows([None, 0.03]):
+        print(line, flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,81 @@
+#include "bindings.hpp"
+#include "conversions.hpp"
+
+#include <freecover/coat/coat_simulator.hpp>
+
+#include <pybind11/stl.h>
+
+namespace py = pybind11;
+
+namespace freecover::bindings {
+
+namespace {
+
+py::dict stats_as_dict(const CoatStats& s) {
+  return py::dict(py::arg("mean_um") = s.mean_um, py::arg("std_um") = s.std_um, py::arg("cv") = s.cv,
+                  py::arg("min_um") = s.min_um, py::arg("max_um") = s.max_um,
+                  py::arg("within_10pct") = s.within_10pct, py::arg("area_m2") = s.area_m2);
+}
+
+}  // namespace
+
+py::dict coat_stats_as_dict(const CoatStats& stats) { return stats_as_dict(stats); }
+
+void bind_coat(py::module_& m) {
+  py::enum_<SprayProfile>(m, "SprayProfile")
+      .value("gaussian", SprayProfile::Gaussian)
+      .value("beta", SprayProfile::Beta);
+
+  py::class_<SprayOptions>(m, "SprayOptions", "the spray gun (job.yaml spray:), SI units, film in micrometres")
+      .def(py::init<>())
+      .def_property(
+          "profile", [](const SprayOptions& s) { return std::string(to_string(s.profile)); },
+          [](SprayOptions& s, const std::string& name) { s.profile = spray_profile_from_string(name); },
+          "'gaussian' | 'beta'")
+      .def_readwrite("width", &SprayOptions::width, "footprint diameter at the nominal standoff, m")
+      .def_readwrite("aspect", &SprayOptions::aspect, "footprint width along TCP y / along TCP x")
+      .def_readwrite("beta", &SprayOptions::beta, "beta profile exponent, >= 1")
+      .def_readwrite("flow", &SprayOptions::flow, "film-build rate, micrometres * m^2 / s")
+      .def_readwrite("overshoot", &SprayOptions::overshoot, "pass run-out past the edge, m; < 0 = auto (width / 2)")
+      .def("resolved_overshoot", &SprayOptions::resolved_overshoot, "m")
+      .def("validate", &SprayOptions::validate)
+      .def("__repr__", [](const SprayOptions& s) {
+        return "<SprayOptions " + std::string(to_string(s.profile)) + " width=" + std::to_string(s.width) +
+               " flow=" + std::to_string(s.flow) + ">";
+      });
+  m.attr("GAUSSIAN_WIDTH_SHARE") = kGaussianWidthShare;
+
+  m.def("plane_rate", &plane_rate, py::arg("spray"), py::arg("x"), py::arg("y"),
+        "film-build rate on the plane at the nominal standoff, micrometres/s (x, y in m along TCP x, y)");
+  m.def("footprint_cutoff", &footprint_cutoff, py::arg("spray"), "radius where the profile is neglected, m");
+  m.def("predicted_ripple", &predicted_ripple, py::arg("spray"), py::arg("spacing"),
+        "(max - min) / (2 mean) of the coat of straight parallel passes `spacing` m apart on a plane");
+  m.def("flat_coat_spacing", &flat_coat_spacing, py::arg("spray"), py::arg("ripple") = 0.02,
+        "the largest pass spacing (m) whose predicted ripple stays within `ripple`");
+  m.def(
+      "simulate_coat",
+      [](const py::object& mesh, const std::vector<Eigen::Matrix4d>& tcp, const std::vector<double>& time,
+         const SprayOptions& spray, double standoff, int normal_sign, const std::vector<int>& mask) {
+        const auto [vertices, faces] = mesh_arrays(mesh);
+        const MeshIndex index(vertices, faces);
+        std::vector<Eigen::Isometry3d> poses;
+        poses.reserve(tcp.size());
+        for (const Eigen::Matrix4d& t : tcp) poses.push_back(to_isometry(t, "tcp pose"));
+        py::gil_scoped_release release;
+        return CoatSimulator(index, normal_sign, spray, standoff).simulate(poses, time, mask);
+      },
+      py::arg("mesh"), py::arg("tcp"), py::arg("time"), py::arg("spray"), py::arg("standoff"),
+      py::arg("normal_sign") = 1, py::arg("mask") = std::vector<int>{},
+      "film thickness per vertex (micrometres) of `mesh` (frame of the poses) sprayed from the TCP poses\n"
+      "(4x4 each) at the sample times (s); mask: per sample 1 = spraying (empty = all on)");
+  m.def(
+      "coat_statistics",
+      [](const py::object& mesh, const Eigen::VectorXd& thickness, const std::vector<char>& counted) {
+        const auto [vertices, faces] = mesh_arrays(mesh);
+        return stats_as_dict(coat_statistics(MeshIndex(vertices, faces), thickness, counted));
+      },
+      py::arg("mesh"), py::arg("thickness"), py::arg("counted"),
+      "area-weighted mean_um, std_um, cv, min_um, max_um, within_10pct, area_m2 over the counted vertices");
+}
+
+}  // namespace freecover::bindings

@@ -1,0 +1,1 @@
+freecover_add_test(coat coat_simulator)

@@ -1,0 +1,258 @@
+// Analytic checks of the spray model and the coat simulation on a flat plate.
+#include "freecover/coat/coat_simulator.hpp"
+
+#include "freecover/error.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace freecover {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kStandoff = 0.10;
+
+/// A plate in z = 0, x in [-a, a], y in [-b, b], vertices `step` apart, normals +z.
+struct Plate {
+  Vertices v;
+  Faces f;
+  int nx = 0, ny = 0;
+  double a = 0, b = 0, step = 0;
+  Plate(double a_, double b_, double step_) : a(a_), b(b_), step(step_) {
+    nx = static_cast<int>(std::round(2 * a / step)) + 1;
+    ny = static_cast<int>(std::round(2 * b / step)) + 1;
+    v.resize(nx * ny, 3);
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) v.row(j * nx + i) << -a + i * step, -b + j * step, 0.0;
+    f.resize(2 * (nx - 1) * (ny - 1), 3);
+    int n = 0;
+    for (int j = 0; j + 1 < ny; ++j)
+      for (int i = 0; i + 1 < nx; ++i) {
+        const int p = j * nx + i;
+        f.row(n++) << p, p + 1, p + nx + 1;
+        f.row(n++) << p, p + nx + 1, p + nx;
+      }
+  }
+  int at(int i, int j) const { return j * nx + i; }
+  /// The i index of x (vertices lie on the step grid).
+  int column(double x) const { return static_cast<int>(std::round((x + a) / step)); }
+};
+
+/// A gun at `position` spraying along `axis` (TCP z), TCP x along world x where possible.
+Eigen::Isometry3d gun(const Eigen::Vector3d& position, const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d z = axis.normalized();
+  Eigen::Vector3d x = Eigen::Vector3d::UnitX() - z.x() * z;
+  if (x.norm() < 1e-6) x = Eigen::Vector3d::UnitY() - z.y() * z;
+  x.normalize();
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() << x, z.cross(x), z;
+  t.translation() = position;
+  return t;
+}
+
+/// Samples of a straight pass at height h along y = y0 from x0 to x1 at `speed`, period dt.
+void add_pass(std::vector<Eigen::Isometry3d>& poses, std::vector<double>& time, double y0, double x0, double x1,
+              double h, double speed, double dt) {
+  const int n = static_cast<int>(std::round(std::abs(x1 - x0) / (speed * dt)));
+  const double t0 = time.empty() ? 0.0 : time.back() + dt;
+  for (int i = 0; i <= n; ++i) {
+    poses.push_back(gun({x0 + (x1 - x0) * i / n, y0, h}, -Eigen::Vector3d::UnitZ()));
+    time.push_back(t0 + i * dt);
+  }
+}
+
+/// Total paint on the plate, micrometres * m^2 (trapezoid over the vertex grid).
+double volume(const Plate& p, const Eigen::VectorXd& t) {
+  double sum = 0;
+  for (int j = 0; j < p.ny; ++j)
+    for (int i = 0; i < p.nx; ++i) {
+      const double w = (i == 0 || i == p.nx - 1 ? 0.5 : 1.0) * (j == 0 || j == p.ny - 1 ? 0.5 : 1.0);
+      sum += w * t[p.at(i, j)];
+    }
+  return sum * p.step * p.step;
+}
+
+TEST(SprayModel, PlaneProfileIntegratesToTheFlow) {
+  for (const SprayProfile profile : {SprayProfile::Gaussian, SprayProfile::Beta}) {
+    SprayOptions s;
+    s.profile = profile;
+    s.flow = 3.0;
+    s.aspect = 0.6;
+    const double r = footprint_cutoff(s), h = r / 400;
+    double sum = 0;
+    for (double x = -r; x <= r; x += h)
+      for (double y = -r; y <= r; y += h) sum += plane_rate(s, x, y) * h * h;
+    EXPECT_NEAR(sum, 3.0, 3.0 * (profile == SprayProfile::Gaussian ? 2e-3 : 5e-3)) << to_string(profile);
+  }
+}
+
+TEST(SprayModel, GaussianWidthHoldsTheStatedShare) {
+  SprayOptions s;  // circular Gaussian
+  const double r = s.width / 2, h = r / 300;
+  double inside = 0;
+  for (double x = -r; x <= r; x += h)
+    for (double y = -r; y <= r; y += h)
+      if (x * x + y * y <= r * r) inside += plane_rate(s, x, y) * h * h;
+  EXPECT_NEAR(inside, kGaussianWidthShare * s.flow, 5e-3);
+}
+
+TEST(SprayModel, FartherGunSpreadsTheSamePaintByTheInverseSquare) {
+  SprayOptions s;
+  const Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+  const double near = deposition_rate(s, kStandoff, gun({0, 0, kStandoff}, -n), {0, 0, 0}, n);
+  const double far = deposition_rate(s, kStandoff, gun({0, 0, 1.5 * kStandoff}, -n), {0, 0, 0}, n);
+  EXPECT_NEAR(near, plane_rate(s, 0, 0), 1e-9 * near);
+  EXPECT_NEAR(far / near, 1.0 / (1.5 * 1.5), 1e-9);
+  // Off the axis the farther gun's spot is wider: at the plane's 1-sigma point it lays more than (1/1.5)^2 as much.
+  const Eigen::Vector3d side(0.02, 0, 0);
+  EXPECT_GT(deposition_rate(s, kStandoff, gun({0, 0, 1.5 * kStandoff}, -n), side, n),
+            deposition_rate(s, kStandoff, gun({0, 0, kStandoff}, -n), side, n) / (1.5 * 1.5));
+}
+
+TEST(SprayModel, TiltedGunLaysCosineOfTheIncidence) {
+  SprayOptions s;
+  const Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
+  for (const double deg : {10.0, 30.0, 60.0}) {
+    const double phi = deg * kPi / 180;
+    const Eigen::Vector3d axis(std::sin(phi), 0, -std::cos(phi));
+    const double rate = deposition_rate(s, kStandoff, gun(-kStandoff * axis, axis), {0, 0, 0}, n);
+    EXPECT_NEAR(rate, plane_rate(s, 0, 0) * std::cos(phi), 1e-9 * rate) << deg;
+  }
+  // A face turned away, and a point behind the gun, get nothing.
+  EXPECT_EQ(deposition_rate(s, kStandoff, gun({0, 0, kStandoff}, -n), {0, 0, 0}, -n), 0.0);
+  EXPECT_EQ(deposition_rate(s, kStandoff, gun({0, 0, kStandoff}, n), {0, 0, 0}, n), 0.0);
+}
+
+TEST(SprayModel, GaussianRippleMatchesThePoissonSum) {
+  // Summed Gaussians of sigma, spacing s: ripple = 2 exp(-2 pi^2 sigma^2 / s^2) to first order.
+  SprayOptions s;
+  const double sigma = s.width / (2 * std::sqrt(-2 * std::log(1 - kGaussianWidthShare)));
+  for (const double spacing : {0.02, 0.025, 0.03, 0.035}) {
+    const double expected = 2 * std::exp(-2 * kPi * kPi * sigma * sigma / (spacing * spacing));
+    EXPECT_NEAR(predicted_ripple(s, spacing), expected, 0.03 * expected + 1e-4) << spacing;
+  }
+  const double flat = flat_coat_spacing(s, 0.02);
+  EXPECT_LE(predicted_ripple(s, flat), 0.02);
+  EXPECT_GT(predicted_ripple(s, flat + s.width / 500), 0.02);
+}
+
+TEST(SprayModel, BadOptionsNameTheirField) {
+  SprayOptions s;
+  s.width = 0;
+  s.beta = 0.5;
+  const auto problems = s.validate();
+  ASSERT_EQ(problems.size(), 2u);
+  EXPECT_NE(problems[0].find("spray.width"), std::string::npos);
+  EXPECT_NE(problems[1].find("spray.beta"), std::string::npos);
+  EXPECT_THROW(spray_profile_from_string("cone"), InvalidInputError);
+  const Plate plate(0.05, 0.05, 0.01);
+  const MeshIndex mesh(plate.v, plate.f);
+  EXPECT_THROW(CoatSimulator(mesh, 1, s, kStandoff), InvalidInputError);
+}
+
+class PlateCoat : public ::testing::TestWithParam<SprayProfile> {};
+
+TEST_P(PlateCoat, StraightPassCrossProfileIntegratesToFlowTimesTime) {
+  const Plate plate(0.15, 0.10, 0.0025);
+  const MeshIndex mesh(plate.v, plate.f);
+  SprayOptions s;
+  s.profile = GetParam();
+  s.flow = 2.0;
+  const double speed = 0.1, dt = 0.01;
+  std::vector<Eigen::Isometry3d> poses;
+  std::vector<double> time;
+  add_pass(poses, time, 0.0, -0.08, 0.08, kStandoff, speed, dt);
+  const Eigen::VectorXd t = CoatSimulator(mesh, 1, s, kStandoff).simulate(poses, time);
+  // All the flux lands on the plate: volume = flow * spray time.
+  EXPECT_NEAR(volume(plate, t), s.flow * time.back(), 0.01 * s.flow * time.back());
+  // Across the middle of the pass: integral over y = flow / speed (micrometres * m).
+  double cross = 0;
+  const int i = plate.column(0.0);
+  for (int j = 0; j < plate.ny; ++j) cross += t[plate.at(i, j)] * plate.step;
+  EXPECT_NEAR(cross, s.flow / speed, 0.01 * s.flow / speed);
+  // Nothing beyond the footprint.
+  EXPECT_EQ(t[plate.at(i, 0)], 0.0);
+}
+
+TEST_P(PlateCoat, PassesAtTheDerivedSpacingLayAFlatCoat) {
+  const Plate plate(0.15, 0.15, 0.0025);
+  const MeshIndex mesh(plate.v, plate.f);
+  SprayOptions s;
+  s.profile = GetParam();
+  const double spacing = flat_coat_spacing(s, 0.02), speed = 0.1, dt = 0.005;
+  const auto coat = [&](double pitch) {
+    std::vector<Eigen::Isometry3d> poses;
+    std::vector<double> time;
+    for (int k = -4; k <= 4; ++k) add_pass(poses, time, k * pitch, -0.12, 0.12, kStandoff, speed, dt);
+    const Eigen::VectorXd t = CoatSimulator(mesh, 1, s, kStandoff).simulate(poses, time);
+    // Ripple across the middle passes, at x = 0.
+    double lo = 1e300, hi = 0, sum = 0;
+    int n = 0;
+    for (int j = 0; j < plate.ny; ++j) {
+      const double y = -plate.b + j * plate.step;
+      if (std::abs(y) > pitch) continue;
+      const double value = t[plate.at(plate.column(0.0), j)];
+      lo = std::min(lo, value);
+      hi = std::max(hi, value);
+      sum += value;
+      ++n;
+    }
+    const double mean = sum / n;
+    EXPECT_NEAR(mean, s.flow / (speed * pitch), 0.02 * mean);
+    return (hi - lo) / (2 * mean);
+  };
+  // +-2 % by design; the simulation samples the passes every 0.5 mm and the plate every 2.5 mm.
+  EXPECT_LE(coat(spacing), 0.025) << spacing;
+  // At a spacing of one spray width the same passes leave stripes, as predicted.
+  EXPECT_GT(coat(s.width), 0.10);
+  EXPECT_GT(predicted_ripple(s, s.width), 0.10);
+}
+
+TEST_P(PlateCoat, SprayMaskOffLaysNothingAndTheFarSideStaysBare) {
+  const Plate plate(0.1, 0.1, 0.005);
+  const MeshIndex mesh(plate.v, plate.f);
+  SprayOptions s;
+  s.profile = GetParam();
+  std::vector<Eigen::Isometry3d> poses;
+  std::vector<double> time;
+  add_pass(poses, time, 0.0, -0.05, 0.05, kStandoff, 0.1, 0.01);
+  const CoatSimulator sim(mesh, 1, s, kStandoff);
+  EXPECT_EQ(sim.simulate(poses, time, std::vector<int>(time.size(), 0)).maxCoeff(), 0.0);
+  EXPECT_GT(sim.simulate(poses, time).maxCoeff(), 0.0);
+  EXPECT_EQ(CoatSimulator(mesh, -1, s, kStandoff).simulate(poses, time).maxCoeff(), 0.0);
+  EXPECT_THROW(sim.simulate(poses, time, {1, 0}), InvalidInputError);
+}
+
+INSTANTIATE_TEST_SUITE_P(Profiles, PlateCoat, ::testing::Values(SprayProfile::Gaussian, SprayProfile::Beta),
+                         [](const auto& info) { return std::string(to_string(info.param)); });
+
+TEST(CoatStatistics, BandAndAreaWeights) {
+  const Plate plate(0.1, 0.1, 0.01);  // 21 x 21 vertices, uv = xy
+  const MeshIndex mesh(plate.v, plate.f);
+  Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> uv = plate.v.leftCols<2>();
+  const int unknown = plate.at(5, 10);  // (x, y) = (-0.05, 0): inside, but its uv is unknown
+  uv(unknown, 0) = std::nan("");
+  const std::vector<std::vector<Eigen::Vector2d>> boundary = {{{-0.1, -0.1}, {0.1, -0.1}, {0.1, 0.1}, {-0.1, 0.1}}};
+  const std::vector<char> inside = vertices_inside_band(uv, boundary, 0.025);
+  int count = 0;
+  for (const char c : inside) count += c;
+  EXPECT_EQ(count, 15 * 15 - 1);  // |x|, |y| <= 0.07, less the unknown one
+  EXPECT_EQ(inside[unknown], 0);
+  // Thickness 10 on the left half, 12 on the right (x > 0), 10.5 on the line x = 0.
+  Eigen::VectorXd t(plate.v.rows());
+  for (Eigen::Index i = 0; i < t.size(); ++i) t[i] = plate.v(i, 0) > 1e-9 ? 12.0 : (plate.v(i, 0) < -1e-9 ? 10.0 : 10.5);
+  const CoatStats s = coat_statistics(mesh, t, inside);
+  const double mean = (105 * 10.0 + 105 * 12.0 + 15 * 10.5 - 10.0) / 224;  // interior vertices: equal areas
+  EXPECT_NEAR(s.mean_um, mean, 1e-9);
+  EXPECT_EQ(s.min_um, 10.0);
+  EXPECT_EQ(s.max_um, 12.0);
+  EXPECT_NEAR(s.area_m2, 224 * 1e-4, 1e-12);
+  EXPECT_NEAR(s.within_10pct, 1.0, 1e-12);  // every value within 10 % of ~10.97
+  EXPECT_NEAR(s.cv, s.std_um / s.mean_um, 1e-12);
+  t[plate.at(10, 10)] = 20.0;
+  EXPECT_NEAR(coat_statistics(mesh, t, inside).within_10pct, 1.0 - 1.0 / 224, 1e-12);
+}
+
+}  // namespace
+}  // namespace freecover
