@@ -54,12 +54,40 @@ def median_time(body, repeats: int) -> float:
     return statistics.median(samples)
 
 
-def row(name, job, result) -> str:
+def ideal_coat(job, mesh, result) -> dict:
+    """The coat of the same waypoint poses flown at exactly task.speed (TCP chord, poses slerped
+    between waypoints, 1 mm samples), spraying only between waypoints of the same pass: what the
+    plan would lay with an ideal timer and a spray mask."""
+    from scipy.spatial.transform import Rotation, Slerp
+
+    poses, passes = np.asarray(result.poses), np.asarray(result.wp_pass)
+    tcp, times, mask, t = [], [], [], 0.0
+    for i in range(len(poses) - 1):
+        a, b = poses[i], poses[i + 1]
+        length = float(np.linalg.norm(b[:3, 3] - a[:3, 3]))
+        n = max(1, int(math.ceil(length / 0.001)))
+        slerp = Slerp([0, 1], Rotation.from_matrix([a[:3, :3], b[:3, :3]]))
+        for k in range(n):
+            f = k / n
+            pose = np.eye(4)
+            pose[:3, :3] = slerp([f]).as_matrix()[0]
+            pose[:3, 3] = (1 - f) * a[:3, 3] + f * b[:3, 3]
+            tcp.append(pose)
+            times.append(t + f * length / job.task.speed)
+            mask.append(1 if passes[i] == passes[i + 1] else 0)
+        t += length / job.task.speed
+    world = world_mesh(job, mesh)
+    thickness = _core.simulate_coat(world, tcp, times, job.spray.options(), job.task.offset, result.normal_sign, mask)
+    return _core.coat_statistics(world, thickness, list(np.asarray(result.coat_counted, dtype=int)))
+
+
+def row(name, job, mesh, result) -> str:
     if not result.feasible:
-        return f"| {name} | infeasible ({result.failed_stage}) | | | | | |"
-    c = result.coat
+        return f"| {name} | infeasible ({result.failed_stage}) | | | | | | |"
+    c, ideal = result.coat, ideal_coat(job, mesh, result)
     return (f"| {name} | {job.task.pattern.spacing * 1000:.0f} mm | {c['mean_um']:.1f} | {c['cv'] * 100:.1f} % | "
             f"{c['min_um']:.1f} / {c['max_um']:.1f} | **{c['within_10pct'] * 100:.0f} %** | "
+            f"{ideal['within_10pct'] * 100:.0f} % (CV {ideal['cv'] * 100:.1f} %) | "
             f"{result.timings_s.get('coat', float('nan')) * 1000:.0f} ms |")
 
 
@@ -115,8 +143,8 @@ def generated_rows(spacings) -> list[str]:
                 job_path = Path(tmp) / "job.yaml"
                 spacing_line = "" if spacing is None else f"task: {{pattern: {{spacing: {spacing}}}}}\n"
                 job_path.write_text(text + spacing_line)
-                job, _, _, result = plan(job_path)
-                rows.append(row(name, job, result))
+                job, mesh, _, result = plan(job_path)
+                rows.append(row(name, job, mesh, result))
     return rows
 
 
@@ -148,6 +176,10 @@ def speed_rows(repeats: int) -> list[str]:
     return rows
 
 
+HEADER = ("| job | spacing | mean um | CV | min / max um | within +-10 % | ideal timing: within +-10 % | coat time |\n"
+          "|---|---|---|---|---|---|---|---|")
+
+
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="arrangement 1 only, fewer repeats")
@@ -158,13 +190,13 @@ def main() -> int:
     for line in speed_rows(3 if args.quick else 7):
         print(line, flush=True)
     print("\n## Coat on the bundled jobs (default spray: gaussian, 6 cm, flow 1)\n")
-    print("| job | spacing | mean um | CV | min / max um | within +-10 % | coat time |\n|---|---|---|---|---|---|---|")
+    print(HEADER)
     for example in EXAMPLES:
         for arrangement in (1,) if args.quick else (1, 2, 3):
-            job, _, _, result = plan(example.job(arrangement))
-            print(row(f"{example.name}/arr{arrangement}", job, result), flush=True)
+            job, mesh, _, result = plan(example.job(arrangement))
+            print(row(f"{example.name}/arr{arrangement}", job, mesh, result), flush=True)
     print("\n## Coat on generated surfaces (spacing: the job's derived default, then 30 mm)\n")
-    print("| surface | spacing | mean um | CV | min / max um | within +-10 % | coat time |\n|---|---|---|---|---|---|---|")
+    print(HEADER)
     for line in generated_rows([None, 0.03]):
         print(line, flush=True)
     return 0

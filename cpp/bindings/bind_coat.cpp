@@ -70,9 +70,10 @@ void bind_coat(py::module_& m) {
       "(4x4 each) at the sample times (s); mask: per sample 1 = spraying (empty = all on)");
   m.def(
       "coat_statistics",
-      [](const py::object& mesh, const Eigen::VectorXd& thickness, const std::vector<char>& counted) {
+      [](const py::object& mesh, const Eigen::VectorXd& thickness, const std::vector<int>& counted) {
         const auto [vertices, faces] = mesh_arrays(mesh);
-        return stats_as_dict(coat_statistics(MeshIndex(vertices, faces), thickness, counted));
+        const std::vector<char> flags(counted.begin(), counted.end());
+        return stats_as_dict(coat_statistics(MeshIndex(vertices, faces), thickness, flags));
       },
       py::arg("mesh"), py::arg("thickness"), py::arg("counted"),
       "area-weighted mean_um, std_um, cv, min_um, max_um, within_10pct, area_m2 over the counted vertices");

@@ -273,7 +273,12 @@ void bind_result(py::module_& m) {
       .def_property_readonly("metrics", [](const R& p) { return metrics_as_dict(p.r.metrics); })
       .def_property_readonly("coat_thickness", [](const R& p) { return p.r.coat.thickness; },
                              "film thickness per input-mesh vertex, micrometres (empty when not planned)")
-      .def_property_readonly("coat_counted", [](const R& p) { return p.r.coat.counted; },
+      .def_property_readonly("coat_counted",
+                             [](const R& p) {
+                               return Eigen::VectorXi(Eigen::Map<const Eigen::Matrix<char, Eigen::Dynamic, 1>>(
+                                                          p.r.coat.counted.data(), p.r.coat.counted.size())
+                                                          .cast<int>());
+                             },
                              "per vertex: 1 when it enters the coat statistics (inside the boundary band)")
       .def_property_readonly("coat", [](const R& p) { return coat_stats_as_dict(p.r.coat.stats); },
                              "mean_um, std_um, cv, min_um, max_um, within_10pct, area_m2")

@@ -15,18 +15,20 @@ from freecover_cpp.job import FLAT_COAT_RIPPLE, JobError, dump_job, load_job
 
 
 def with_spray(job_path, spray: str, spacing: str = "spacing: 0.04") -> None:
-    text = job_path.read_text().replace("spacing: 0.04", spacing)
-    job_path.write_text(text + "spray:\n" + spray)
+    """Rewrites conftest's plate job with `spacing` for its pattern spacing and a spray section."""
+    from conftest import PLATE_JOB
+
+    job_path.write_text(PLATE_JOB.replace("spacing: 0.04", spacing) + "spray:\n" + spray)
 
 
 @pytest.mark.parametrize("spray, line, message", [
-    ("  profile: cone\n", 27, "spray.profile: expected one of gaussian, beta"),
-    ("  width: -0.05\n", 27, "spray.width: must be > 0 m"),
-    ("  flow: -1\n", 27, "spray.flow: must be >= 0"),
-    ("  overshoot: fast\n", 27, "spray.overshoot: expected a number"),
-    ("  overshoot: -0.01\n", 27, "spray.overshoot: must be >= 0 m or auto"),
-    ("  beta: 0.5\n", 27, "spray.beta: must be >= 1"),
-    ("  profile: gaussian\n  widht: 0.05\n", 28, "spray.widht: unknown key; did you mean 'width'?"),
+    ("  profile: cone\n", 14, "spray.profile: must be one of gaussian, beta"),
+    ("  width: -0.05\n", 14, "spray.width: must be > 0 m"),
+    ("  flow: -1\n", 14, "spray.flow: must be >= 0"),
+    ("  overshoot: fast\n", 14, "spray.overshoot: expected a number"),
+    ("  overshoot: -0.01\n", 14, "spray.overshoot: must be >= 0 m or auto"),
+    ("  beta: 0.5\n", 14, "spray.beta: must be >= 1"),
+    ("  profile: gaussian\n  widht: 0.05\n", 15, "spray.widht: unknown key; did you mean 'width'?"),
 ])
 def test_bad_spray_key_names_file_line_and_key(plate_job, spray, line, message):
     with_spray(plate_job, spray)
@@ -50,7 +52,7 @@ def test_spray_defaults_and_auto_overshoot(plate_job):
 
 @pytest.mark.parametrize("profile", ["gaussian", "beta"])
 def test_default_spacing_is_the_flat_coat_spacing(plate_job, profile):
-    with_spray(plate_job, f"  profile: {profile}\n  width: 0.07\n", spacing="")
+    with_spray(plate_job, f"  profile: {profile}\n  width: 0.1\n", spacing="")  # flat spacing > the 2 cm cells
     job = load_job(plate_job)
     flat = _core.flat_coat_spacing(job.spray.options(), FLAT_COAT_RIPPLE)
     assert job.task.pattern.spacing == pytest.approx(math.floor(flat * 1000) / 1000)
@@ -64,7 +66,7 @@ def test_default_spacing_is_the_flat_coat_spacing(plate_job, profile):
 def test_spacing_that_leaves_stripes_is_warned_about(plate_job):
     with_spray(plate_job, "  width: 0.06\n", spacing="spacing: 0.05")
     (warning,) = load_job(plate_job).warnings
-    assert warning.startswith(f"{plate_job}:13: task.pattern.spacing: 0.05 m leaves stripes")
+    assert warning.startswith(f"{plate_job}:12: task.pattern.spacing: 0.05 m leaves stripes")
     with_spray(plate_job, "  width: 0.2\n", spacing="spacing: 0.05")
     assert load_job(plate_job).warnings == ()
 
@@ -78,14 +80,25 @@ def plate_grid(step: float = 0.01) -> fc.Mesh:
     return fc.Mesh(vertices, np.vstack([np.column_stack([a, c, b]), np.column_stack([a, d, c])]))
 
 
-def test_plan_writes_a_coat_that_trimesh_reads(tmp_path, plate_job):
+# The grid plate lying flat (its normal -x turned to +z), below the Panda's ready pose.
+FLAT_PLATE_JOB = """\
+mesh: {file: plate.ply, units: m, pose: {xyz: [0.4, 0, 0.1], rpy_deg: [0, 90, 0]}}
+surface: {type: SoT}
+task: {offset: 0.1, cell: [0.02, 0.02], pattern: {spacing: 0.03}}
+path: {roll: minimal_change}
+spray: {width: 0.085, flow: 2.0}
+"""
+
+
+def test_plan_writes_a_coat_that_trimesh_reads(tmp_path):
     import trimesh
 
     from freecover_cpp.outputs import write_outputs
 
-    with_spray(plate_job, "  width: 0.085\n  flow: 2.0\n", spacing="spacing: 0.03")
-    job = load_job(plate_job)
     mesh = plate_grid()
+    trimesh.Trimesh(mesh.vertices, mesh.faces, process=False).export(tmp_path / "plate.ply")
+    (tmp_path / "job.yaml").write_text(FLAT_PLATE_JOB)
+    job = load_job(tmp_path / "job.yaml")
     config = job.to_config(mesh)
     result = _core.Planner(config).plan(mesh)
     assert result.feasible, result.reason

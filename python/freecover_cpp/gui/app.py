@@ -307,6 +307,7 @@ class GuiServer:
         self._scene.show_cells(None, None, 0.0)
         self._scene.show_pattern(None)
         self._scene.show_tcp_path(None)
+        self._scene.show_coat(None)
         self._time.disabled = self._play.disabled = True
 
     def _planned(self, name: str) -> PlanOutcome:
@@ -362,6 +363,8 @@ class GuiServer:
             self._scene.show_pattern(np.asarray(result.wp_points) if path else None,
                                      poses[:, :3, 3] if len(poses) == len(result.wp_points) else None, cell)
             self._scene.show_tcp_path(poses[:, :3, 3] if path and len(poses) else None)
+            coat = np.asarray(result.coat_thickness)
+            self._scene.show_coat(coat if path and len(coat) else None)
             self._metrics.content = metrics_markdown(outcome.report)
             has_motion = bool(path and result.feasible and len(result.traj_time) > 1)
             self._time.disabled = self._play.disabled = not has_motion
@@ -499,6 +502,9 @@ def metrics_markdown(report: dict) -> str:
               "avg_speed_cm_s": "avg speed (cm/s)", "avg_accel_cm_s2": "avg accel (cm/s²)",
               "exec_time_min": "execution time (min)"}
     rows += [(label, path.get(key)) for key, label in labels.items() if key in path]
+    coat = report.get("coat") or {}
+    rows += [(label, coat.get(key)) for key, label in (("mean_um", "coat mean (um)"), ("cv", "coat CV"),
+                                                        ("within_10pct", "coat area within +-10 %")) if key in coat]
     body = "\n".join(f"| {name} | {_format(value)} |" for name, value in rows)
     return "| metric | value |\n|---|---|\n" + body
 

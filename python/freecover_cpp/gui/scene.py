@@ -64,7 +64,8 @@ class SceneView:
         scene.add_label("/base/label", "robot base", position=(0.0, 0.0, -0.04))
         scene.add_grid("/floor", width=2.0, height=2.0, cell_size=0.1, position=(0.0, 0.0, -0.001))
         self._mesh_root = scene.add_frame("/mesh", show_axes=False)
-        scene.add_mesh_simple("/mesh/part", vertices, faces, color=PART_COLOR, side="double", opacity=0.85)
+        self._part = scene.add_mesh_simple("/mesh/part", vertices, faces, color=PART_COLOR, side="double", opacity=0.85)
+        self._vertices, self._faces = np.asarray(vertices, dtype=float), np.asarray(faces)
         self._surface_frame = scene.add_frame("/mesh/S_f", axes_length=0.25 * self.size, axes_radius=0.006 * self.size)
         self.set_mesh_pose(mesh_pose)
 
@@ -125,3 +126,19 @@ class SceneView:
     def show_tcp_path(self, points: Optional[np.ndarray]) -> None:
         """The TCP positions of the planned poses (world frame)."""
         self._lines("/results/tcp_path", points, TCP_PATH_COLOR, 0.004)
+
+    def show_coat(self, thickness: Optional[np.ndarray]) -> None:
+        """The simulated film thickness per mesh vertex (micrometres) as vertex colours (viridis, 0 to
+        the 99.5th percentile) in place of the grey part; None shows the grey part again."""
+        if thickness is None or len(thickness) != len(self._vertices):
+            self._scene.remove_by_name("/mesh/coat")
+            self._part.visible = True
+            return
+        import trimesh
+        from matplotlib import colormaps
+
+        top = max(float(np.percentile(thickness, 99.5)), 1e-12)
+        colours = (colormaps["viridis"](np.clip(thickness / top, 0.0, 1.0)) * 255).astype(np.uint8)
+        coat = trimesh.Trimesh(self._vertices, self._faces, vertex_colors=colours, process=False)
+        self._scene.add_mesh_trimesh("/mesh/coat", coat)
+        self._part.visible = False
