@@ -279,7 +279,16 @@ void bind_result(py::module_& m) {
                                                           p.r.coat.counted.data(), p.r.coat.counted.size())
                                                           .cast<int>());
                              },
-                             "per vertex: 1 when it enters the coat statistics (inside the boundary band)")
+                             "per vertex: 1 when inside the band along the uv boundary")
+      .def_property_readonly("coat_cell_thickness", [](const R& p) { return p.r.coat.cell_thickness; },
+                             "film thickness at each grid cell centre, micrometres (the statistics' samples)")
+      .def_property_readonly("coat_cell_counted",
+                             [](const R& p) {
+                               return Eigen::VectorXi(Eigen::Map<const Eigen::Matrix<char, Eigen::Dynamic, 1>>(
+                                                          p.r.coat.cell_counted.data(), p.r.coat.cell_counted.size())
+                                                          .cast<int>());
+                             },
+                             "per cell: 1 when its centre is inside the band; these enter the coat statistics")
       .def_property_readonly("coat", [](const R& p) { return coat_stats_as_dict(p.r.coat.stats); },
                              "mean_um, std_um, cv, min_um, max_um, within_10pct, area_m2")
       .def("__repr__", [](const R& p) {

@@ -118,6 +118,21 @@ PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options
   return first;
 }
 
+/// Thickness at the grid's cell centres, and which of them lie inside the band along the boundary
+/// (into result.coat.cell_counted).
+Eigen::VectorXd cell_coat(const MeshIndex& mesh, const PlannerConfig& c, PlanResult& result) {
+  const auto n = static_cast<Eigen::Index>(result.cells.size());
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> points(n, 3), normals(n, 3);
+  Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> uv(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    points.row(i) = result.cells[i].point.transpose();
+    normals.row(i) = result.cells[i].normal.transpose();
+    uv.row(i) = result.cells[i].uv.transpose();
+  }
+  result.coat.cell_counted = vertices_inside_band(uv, result.uv_boundary, c.spray.width / 2);
+  return CoatSimulator(mesh, points, normals, c.spray, c.task.offset).simulate(c.robot, c.tool, result.trajectory);
+}
+
 }  // namespace
 
 ToolSide tool_side_from_string(const std::string& name) {
@@ -286,7 +301,10 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   const CoatSimulator coat(mesh, result.normal_sign, c.spray, c.task.offset);
   result.coat.thickness = coat.simulate(c.robot, c.tool, result.trajectory);
   result.coat.counted = vertices_inside_band(result.uv_map.vertex_uv, result.uv_boundary, c.spray.width / 2);
-  result.coat.stats = coat_statistics(mesh, result.coat.thickness, result.coat.counted);
+  result.coat.cell_thickness = cell_coat(mesh, c, result);
+  result.coat.stats = coat_statistics(result.coat.cell_thickness,
+                                      Eigen::VectorXd::Constant(result.coat.cell_thickness.size(), c.du * c.dv),
+                                      result.coat.cell_counted);
   clock.stop("coat");
   report("coat", 1.0);
 

@@ -34,16 +34,31 @@ std::vector<double> trapezoid_weights(const std::vector<double>& time) {
 
 }  // namespace
 
-CoatSimulator::CoatSimulator(const MeshIndex& mesh, int normal_sign, SprayOptions spray, double standoff)
-    : mesh_(mesh), spray_(std::move(spray)), standoff_(standoff) {
+void CoatSimulator::check_options() const {
   std::vector<std::string> problems = spray_.validate();
-  if (!(std::isfinite(standoff) && standoff > 0)) problems.push_back("coat: standoff must be > 0 m");
+  if (!(std::isfinite(standoff_) && standoff_ > 0)) problems.push_back("coat: standoff must be > 0 m");
   if (!problems.empty()) {
     std::string message;
     for (size_t i = 0; i < problems.size(); ++i) message += (i ? "; " : "") + problems[i];
     throw InvalidInputError(message);
   }
+}
+
+CoatSimulator::CoatSimulator(const MeshIndex& mesh, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& points,
+                             const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& normals,
+                             SprayOptions spray, double standoff)
+    : mesh_(mesh), spray_(std::move(spray)), standoff_(standoff), points_(points), normals_(normals) {
+  check_options();
+  if (points.rows() != normals.rows() || !points.allFinite() || !normals.allFinite())
+    throw InvalidInputError("coat: points and normals must be finite and as many");
+  build_grid();
+}
+
+CoatSimulator::CoatSimulator(const MeshIndex& mesh, int normal_sign, SprayOptions spray, double standoff)
+    : mesh_(mesh), spray_(std::move(spray)), standoff_(standoff) {
+  check_options();
   const Vertices& v = mesh.vertices();
+  points_ = v;
   const Faces& f = mesh.faces();
   normals_.setZero(v.rows(), 3);
   for (int i = 0; i < mesh.num_faces(); ++i) {
@@ -54,7 +69,11 @@ CoatSimulator::CoatSimulator(const MeshIndex& mesh, int normal_sign, SprayOption
     const double len = normals_.row(i).norm();
     if (len > 0) normals_.row(i) /= len;
   }
+  build_grid();
+}
 
+void CoatSimulator::build_grid() {
+  const auto& v = points_;
   cell_ = footprint_cutoff(spray_);
   std::vector<std::pair<long long, int>> keyed(static_cast<size_t>(v.rows()));
   for (Eigen::Index i = 0; i < v.rows(); ++i)
@@ -78,7 +97,7 @@ Eigen::VectorXd CoatSimulator::simulate(const std::vector<Eigen::Isometry3d>& tc
     throw InvalidInputError("coat: the spray mask has " + std::to_string(spray.size()) + " entries for " +
                             std::to_string(time.size()) + " samples");
   const std::vector<double> weight = trapezoid_weights(time);
-  const Vertices& v = mesh_.vertices();
+  const auto& v = points_;
   Eigen::VectorXd thickness = Eigen::VectorXd::Zero(v.rows());
   if (spray_.flow == 0.0) return thickness;
   const double cutoff = footprint_cutoff(spray_);
@@ -89,12 +108,15 @@ Eigen::VectorXd CoatSimulator::simulate(const std::vector<Eigen::Isometry3d>& tc
     const Eigen::Isometry3d& pose = tcp[s];
     const Vec3 gun = pose.translation(), axis = pose.linear().col(2);
     Vec3 centre = gun + standoff_ * axis;
-    double reach = standoff_;
+    double reach = standoff_, cos_tilt = 1.0;
     if (const auto hit = mesh_.first_hit(gun, axis, 3.0 * standoff_)) {
       centre = hit->point;
       reach = hit->distance;
+      cos_tilt = std::abs(mesh_.face_normal(hit->face).dot(axis));
     }
-    const double radius = 2.0 * cutoff * std::max(reach, 1e-3 * standoff_) / standoff_;
+    // The footprint on a plane tilted by t stretches by about 1 / cos t; beyond 60 deg, or off the
+    // part, the ball is 2.5 footprints wide.
+    const double radius = 1.25 * cutoff * std::max(reach, 1e-3 * standoff_) / standoff_ / std::max(cos_tilt, 0.5);
     const double r2 = radius * radius;
     const long long lo[3] = {cell_index(centre.x() - radius, cell_), cell_index(centre.y() - radius, cell_),
                              cell_index(centre.z() - radius, cell_)};

@@ -40,17 +40,22 @@ std::vector<char> vertices_inside_band(const Eigen::Matrix<double, Eigen::Dynami
 CoatStats coat_statistics(const MeshIndex& mesh, const Eigen::VectorXd& thickness, const std::vector<char>& counted) {
   const Vertices& v = mesh.vertices();
   const Faces& f = mesh.faces();
-  if (thickness.size() != v.rows() || counted.size() != static_cast<size_t>(v.rows()))
-    throw InvalidInputError("coat_statistics: thickness and counted need one entry per vertex (" +
-                            std::to_string(v.rows()) + ")");
   Eigen::VectorXd area = Eigen::VectorXd::Zero(v.rows());
   for (int i = 0; i < mesh.num_faces(); ++i)
     for (int c = 0; c < 3; ++c) area[f(i, c)] += face_area(v, f, i) / 3.0;
+  return coat_statistics(thickness, area, counted);
+}
+
+CoatStats coat_statistics(const Eigen::VectorXd& thickness, const Eigen::VectorXd& area, const std::vector<char>& counted) {
+  const Eigen::Index n = area.size();
+  if (thickness.size() != n || counted.size() != static_cast<size_t>(n))
+    throw InvalidInputError("coat_statistics: thickness, area and counted need one entry per sample (" +
+                            std::to_string(n) + ")");
   CoatStats s;
   double sum = 0;
   s.min_um = std::numeric_limits<double>::infinity();
   s.max_um = -std::numeric_limits<double>::infinity();
-  for (Eigen::Index i = 0; i < v.rows(); ++i) {
+  for (Eigen::Index i = 0; i < n; ++i) {
     if (!counted[i]) continue;
     s.area_m2 += area[i];
     sum += area[i] * thickness[i];
@@ -60,7 +65,7 @@ CoatStats coat_statistics(const MeshIndex& mesh, const Eigen::VectorXd& thicknes
   if (s.area_m2 <= 0) return CoatStats{};
   s.mean_um = sum / s.area_m2;
   double var = 0, within = 0;
-  for (Eigen::Index i = 0; i < v.rows(); ++i) {
+  for (Eigen::Index i = 0; i < n; ++i) {
     if (!counted[i]) continue;
     const double d = thickness[i] - s.mean_um;
     var += area[i] * d * d;

@@ -79,10 +79,13 @@ struct CoatStats {
   double area_m2 = 0;       ///< counted area, m^2 (a third of each face's area per vertex)
 };
 
-/// The coat left by a plan.
+/// The coat left by a plan. The statistics are taken on the uv grid's cell centres (each du * dv of
+/// area), which sample the surface evenly however coarse the mesh is.
 struct CoatResult {
-  Eigen::VectorXd thickness;   ///< per mesh vertex, micrometres
-  std::vector<char> counted;   ///< per vertex: 1 when it enters the statistics (inside the band), else 0
+  Eigen::VectorXd thickness;       ///< per mesh vertex, micrometres
+  std::vector<char> counted;       ///< per vertex: 1 when inside the band (uv at least spray.width / 2 from the boundary)
+  Eigen::VectorXd cell_thickness;  ///< per grid cell centre, micrometres
+  std::vector<char> cell_counted;  ///< per cell: 1 when its centre is inside the band; these enter `stats`
   CoatStats stats;
 };
 
@@ -92,11 +95,17 @@ class CoatSimulator {
   /// `mesh` in the frame of the poses (world); normals are the winding normals times `normal_sign`
   /// (+1 / -1, the tool side). Throws InvalidInputError for bad spray options or standoff.
   CoatSimulator(const MeshIndex& mesh, int normal_sign, SprayOptions spray, double standoff);
+  /// Deposits at the given points (rows, world frame) with unit normals toward the gun side instead of
+  /// the vertices; `mesh` is still used to find where the spray axis hits.
+  CoatSimulator(const MeshIndex& mesh, const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& points,
+                const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& normals, SprayOptions spray,
+                double standoff);
 
-  /// Thickness per vertex (micrometres): sum over the samples of rate * dt, dt the trapezoid weight
+  /// Thickness per vertex or point (micrometres): sum over the samples of rate * dt, dt the trapezoid weight
   /// of each sample time (s, increasing). `spray`: per sample 1 = spraying, 0 = off; empty = all on.
-  /// Only vertices near the spot are visited: within 2 * footprint_cutoff * l0 / standoff of where the
-  /// axis hits the mesh (l0 = that distance), or of the nominal spot when the axis misses.
+  /// Only points near the spot are visited: within 1.25 * footprint_cutoff * (l0 / standoff) / max(cos t, 0.5)
+  /// of where the axis hits the mesh (l0 = that distance, t = angle between the axis and that face's
+  /// normal), or 2.5 * footprint_cutoff of the nominal spot when the axis misses.
   Eigen::VectorXd simulate(const std::vector<Eigen::Isometry3d>& tcp, const std::vector<double>& time,
                            const std::vector<int>& spray = {}) const;
 
@@ -104,13 +113,15 @@ class CoatSimulator {
   Eigen::VectorXd simulate(const RobotModel& robot, const Eigen::Isometry3d& tool, const Trajectory& trajectory,
                            const std::vector<int>& spray = {}) const;
 
-  const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& vertex_normals() const { return normals_; }
+  const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>& normals() const { return normals_; }
 
  private:
+  void check_options() const;
+  void build_grid();
   const MeshIndex& mesh_;
   SprayOptions spray_;
   double standoff_;
-  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> normals_;
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> points_, normals_;
   double cell_;  // m, edge of the vertex hash grid (the footprint cutoff)
   std::vector<std::pair<long long, std::pair<int, int>>> cells_;  // sorted cell key -> [begin, end) in order_
   std::vector<int> order_;                                        // vertex indices sorted by cell key
@@ -123,5 +134,7 @@ std::vector<char> vertices_inside_band(const Eigen::Matrix<double, Eigen::Dynami
 
 /// Area-weighted statistics of `thickness` (per vertex, micrometres) over the vertices with counted = 1.
 CoatStats coat_statistics(const MeshIndex& mesh, const Eigen::VectorXd& thickness, const std::vector<char>& counted);
+/// The same with an explicit area (m^2) per sample.
+CoatStats coat_statistics(const Eigen::VectorXd& thickness, const Eigen::VectorXd& area, const std::vector<char>& counted);
 
 }  // namespace freecover
