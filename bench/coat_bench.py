@@ -45,13 +45,15 @@ def world_mesh(job, mesh):
     return fc.Mesh(np.asarray(mesh.vertices) @ pose[:3, :3].T + pose[:3, 3], mesh.faces)
 
 
-def median_time(body, repeats: int) -> float:
-    samples = []
+def median_time(body, repeats: int) -> tuple[float, float]:
+    """Median wall and CPU (this process) time of body(), s: on a loaded machine the CPU time is the figure."""
+    wall, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         body()
-        samples.append(time.perf_counter() - t0)
-    return statistics.median(samples)
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def ideal_coat(job, mesh, result) -> dict:
@@ -76,9 +78,11 @@ def ideal_coat(job, mesh, result) -> dict:
             times.append(t + f * length / job.task.speed)
             mask.append(1 if passes[i] == passes[i + 1] else 0)
         t += length / job.task.speed
-    world = world_mesh(job, mesh)
-    thickness = _core.simulate_coat(world, tcp, times, job.spray.options(), job.task.offset, result.normal_sign, mask)
-    return _core.coat_statistics(world, thickness, list(np.asarray(result.coat_counted, dtype=int)))
+    thickness = _core.simulate_coat(world_mesh(job, mesh), tcp, times, job.spray.options(), job.task.offset,
+                                    result.normal_sign, mask, points=np.asarray(result.cell_points),
+                                    normals=np.asarray(result.cell_normals))
+    area = np.full(len(thickness), result.du * result.dv)
+    return _core.coat_statistics(thickness, area, list(np.asarray(result.coat_cell_counted, dtype=int)))
 
 
 def row(name, job, mesh, result) -> str:
@@ -120,14 +124,15 @@ def cylinder(radius: float, height: float, arc_deg: float, step: float) -> fc.Me
 
 GENERATED = {
     # name: (mesh, job text: the surface and placement)
-    "plate 40x30 cm, jittered": (
+    "plate 40x30 cm flat, jittered": (
         lambda: plate(0.40, 0.30, 0.008, 0.3, 1),
-        "surface: {type: SoT, frame: {xyz: [0, 0, 0], rpy_deg: [0, 90, 0]}, tool_side: auto}\n"
-        "mesh: {file: m.ply, units: m, pose: {xyz: [0.45, 0.2, 0.15], rpy_deg: [0, 0, -90]}}\n"),
+        "surface: {type: SoT}\npath: {roll: minimal_change}\n"
+        "mesh: {file: m.ply, units: m, pose: {xyz: [0.3, -0.15, 0.1], rpy_deg: [-90, 0, 0]}}\n"),
     "cylinder r 12 cm, 120 deg": (
         lambda: cylinder(0.12, 0.25, 120, 0.008),
         "surface: {type: SoR, frame: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}, tool_side: normals}\n"
-        "mesh: {file: m.ply, units: m, pose: {xyz: [0.75, 0.0, 0.1], rpy_deg: [0, 0, 120]}}\n"),
+        "path: {roll: minimal_change}\n"
+        "mesh: {file: m.ply, units: m, pose: {xyz: [0.68, 0.0, 0.2], rpy_deg: [0, 0, 120]}}\n"),
 }
 
 
@@ -157,7 +162,7 @@ def speed_rows(repeats: int) -> list[str]:
         spray = job.spray.options()
         s = median_time(lambda: _core.simulate_coat(world, poses, t, spray, config.task.offset, result.normal_sign),
                         repeats)
-        rows.append(f"| vase (arr1), planned trajectory | {len(mesh.faces)} | {len(t)} | {s * 1000:.0f} ms |")
+        rows.append(f"| vase (arr1), planned trajectory | {len(mesh.faces)} | {len(t)} | {s[1] * 1000:.0f} ms | {s[0] * 1000:.0f} ms |")
     # A 100k-face plate, 0.40 x 0.30 m, and a raster of 4,500 samples 1 mm apart at the standoff.
     big = plate(0.40, 0.30, 0.40 / 260, 0.3, 2)
     poses, t = [], []
@@ -172,7 +177,7 @@ def speed_rows(repeats: int) -> list[str]:
             t.append(len(t) * 0.01)
     spray = _core.SprayOptions()
     s = median_time(lambda: _core.simulate_coat(big, poses, t, spray, 0.10, 1), repeats)
-    rows.append(f"| plate 40x30 cm (generated) | {len(big.faces)} | {len(t)} | {s * 1000:.0f} ms |")
+    rows.append(f"| plate 40x30 cm (generated) | {len(big.faces)} | {len(t)} | {s[1] * 1000:.0f} ms | {s[0] * 1000:.0f} ms |")
     return rows
 
 
@@ -186,7 +191,7 @@ def main() -> int:
     args = parser.parse_args()
     print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, load {os.getloadavg()[0]:.1f}, "
           f"{os.cpu_count()} cores, freecover {fc.__version__}")
-    print("\n## Simulation time (median)\n\n| case | faces | samples | simulate_coat |\n|---|---|---|---|")
+    print("\n## Simulation time (median)\n\n| case | faces | samples | simulate_coat CPU | wall |\n|---|---|---|---|---|")
     for line in speed_rows(3 if args.quick else 7):
         print(line, flush=True)
     print("\n## Coat on the bundled jobs (default spray: gaussian, 6 cm, flow 1)\n")

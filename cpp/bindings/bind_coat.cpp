@@ -5,11 +5,15 @@
 
 #include <pybind11/stl.h>
 
+#include <optional>
+
 namespace py = pybind11;
 
 namespace freecover::bindings {
 
 namespace {
+
+using Points = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
 
 py::dict stats_as_dict(const CoatStats& s) {
   return py::dict(py::arg("mean_um") = s.mean_um, py::arg("std_um") = s.std_um, py::arg("cv") = s.cv,
@@ -55,28 +59,33 @@ void bind_coat(py::module_& m) {
   m.def(
       "simulate_coat",
       [](const py::object& mesh, const std::vector<Eigen::Matrix4d>& tcp, const std::vector<double>& time,
-         const SprayOptions& spray, double standoff, int normal_sign, const std::vector<int>& mask) {
+         const SprayOptions& spray, double standoff, int normal_sign, const std::vector<int>& mask,
+         const std::optional<Points>& points, const std::optional<Points>& normals) {
         const auto [vertices, faces] = mesh_arrays(mesh);
         const MeshIndex index(vertices, faces);
         std::vector<Eigen::Isometry3d> poses;
         poses.reserve(tcp.size());
         for (const Eigen::Matrix4d& t : tcp) poses.push_back(to_isometry(t, "tcp pose"));
+        if (points.has_value() != normals.has_value())
+          throw InvalidInputError("simulate_coat: give both points and normals, or neither");
         py::gil_scoped_release release;
+        if (points) return CoatSimulator(index, *points, *normals, spray, standoff).simulate(poses, time, mask);
         return CoatSimulator(index, normal_sign, spray, standoff).simulate(poses, time, mask);
       },
       py::arg("mesh"), py::arg("tcp"), py::arg("time"), py::arg("spray"), py::arg("standoff"),
-      py::arg("normal_sign") = 1, py::arg("mask") = std::vector<int>{},
+      py::arg("normal_sign") = 1, py::arg("mask") = std::vector<int>{}, py::arg("points") = py::none(),
+      py::arg("normals") = py::none(),
       "film thickness per vertex (micrometres) of `mesh` (frame of the poses) sprayed from the TCP poses\n"
-      "(4x4 each) at the sample times (s); mask: per sample 1 = spraying (empty = all on)");
+      "(4x4 each) at the sample times (s); mask: per sample 1 = spraying (empty = all on). With points and\n"
+      "normals ((n, 3), normals toward the gun side) the thickness at those points instead.");
   m.def(
       "coat_statistics",
-      [](const py::object& mesh, const Eigen::VectorXd& thickness, const std::vector<int>& counted) {
-        const auto [vertices, faces] = mesh_arrays(mesh);
+      [](const Eigen::VectorXd& thickness, const Eigen::VectorXd& area, const std::vector<int>& counted) {
         const std::vector<char> flags(counted.begin(), counted.end());
-        return stats_as_dict(coat_statistics(MeshIndex(vertices, faces), thickness, flags));
+        return stats_as_dict(coat_statistics(thickness, area, flags));
       },
-      py::arg("mesh"), py::arg("thickness"), py::arg("counted"),
-      "area-weighted mean_um, std_um, cv, min_um, max_um, within_10pct, area_m2 over the counted vertices");
+      py::arg("thickness"), py::arg("area"), py::arg("counted"),
+      "area-weighted (area in m^2 per sample) mean_um, std_um, cv, min_um, max_um, within_10pct, area_m2 over the counted samples");
 }
 
 }  // namespace freecover::bindings

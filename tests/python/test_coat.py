@@ -120,3 +120,26 @@ def test_plan_writes_a_coat_that_trimesh_reads(tmp_path):
     # No more paint than the gun sprayed: the plate's paint volume is at most flow * duration.
     area = 1e-4 * np.where(np.isclose(np.abs(y), 0.15), 0.5, 1.0) * np.where(np.isclose(z, 0) | np.isclose(z, 0.2), 0.5, 1.0)
     assert float((thickness * area).sum()) <= 2.0 * result.traj_time[-1] * 1.01
+
+
+def test_simulate_coat_at_points_matches_the_vertices_and_statistics_weigh_area():
+    mesh = plate_grid(0.005)  # normals -x
+    gun = np.eye(4)
+    gun[:3, :3] = [[0, 0, 1], [0, 1, 0], [-1, 0, 0]]  # TCP z along +x: onto the plate from x = -0.1
+    poses = []
+    for y in np.linspace(-0.1, 0.1, 201):
+        pose = gun.copy()
+        pose[:3, 3] = [-0.1, y, 0.1]
+        poses.append(pose)
+    times = list(np.arange(len(poses)) * 0.01)
+    spray = _core.SprayOptions()
+    at_vertices = _core.simulate_coat(mesh, poses, times, spray, 0.1)
+    normals = np.tile([-1.0, 0.0, 0.0], (len(mesh.vertices), 1))
+    at_points = _core.simulate_coat(mesh, poses, times, spray, 0.1, points=mesh.vertices, normals=normals)
+    np.testing.assert_allclose(at_points, at_vertices, rtol=1e-9, atol=1e-12)
+    assert at_vertices.max() > 0
+    with pytest.raises(_core.InvalidInputError, match="both points and normals"):
+        _core.simulate_coat(mesh, poses, times, spray, 0.1, points=mesh.vertices)
+    stats = _core.coat_statistics(np.array([1.0, 2.0, 9.0]), np.array([1.0, 3.0, 5.0]), [1, 1, 0])
+    assert stats["mean_um"] == pytest.approx(7.0 / 4.0) and stats["area_m2"] == pytest.approx(4.0)
+    assert stats["within_10pct"] == 0.0  # 1 and 2 are both more than 10 % from 1.75
