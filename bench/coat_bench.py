@@ -124,10 +124,10 @@ def cylinder(radius: float, height: float, arc_deg: float, step: float) -> fc.Me
 
 GENERATED = {
     # name: (mesh, job text: the surface and placement)
-    "plate 40x30 cm flat, jittered": (
-        lambda: plate(0.40, 0.30, 0.008, 0.3, 1),
+    "plate 30x24 cm flat, jittered": (
+        lambda: plate(0.30, 0.24, 0.008, 0.3, 1),
         "surface: {type: SoT}\npath: {roll: minimal_change}\n"
-        "mesh: {file: m.ply, units: m, pose: {xyz: [0.3, -0.15, 0.1], rpy_deg: [-90, 0, 0]}}\n"),
+        "mesh: {file: m.ply, units: m, pose: {xyz: [0.35, -0.12, 0.1], rpy_deg: [-90, 0, 0]}}\n"),
     "cylinder r 12 cm, 120 deg": (
         lambda: cylinder(0.12, 0.25, 120, 0.008),
         "surface: {type: SoR, frame: {xyz: [0, 0, 0], rpy_deg: [0, 0, 0]}, tool_side: normals}\n"
