@@ -114,8 +114,8 @@ void bind_config(py::module_& m) {
       .def_readwrite("timing", &PlannerConfig::timing)
       .def_readwrite("allow_uncovered", &PlannerConfig::allow_uncovered,
                      "plan on when cells lie beyond omega/2 (+ half a cell diagonal) of every pass")
-      .def_readwrite("overshoot", &PlannerConfig::overshoot, "m, each pass's run-out past both ends (0 = none)")
       .def_readwrite("collision", &PlannerConfig::collision)
+      .def_readwrite("spray", &PlannerConfig::spray)
       .def("validate", &PlannerConfig::validate, "every problem with the config, each naming its field")
       .def("to_text", &config_to_text, "the planner-config text file (what a C++ cell controller loads)")
       .def_static("from_text", &config_from_text, py::arg("text"), py::arg("source") = "planner config")
@@ -326,6 +326,26 @@ void bind_result(py::module_& m) {
                                return out;
                              })
       .def_property_readonly("metrics", [](const R& p) { return metrics_as_dict(p.r.metrics); })
+      .def_property_readonly("coat_thickness", [](const R& p) { return p.r.coat.thickness; },
+                             "film thickness per input-mesh vertex, micrometres (empty when not planned)")
+      .def_property_readonly("coat_counted",
+                             [](const R& p) {
+                               return Eigen::VectorXi(Eigen::Map<const Eigen::Matrix<char, Eigen::Dynamic, 1>>(
+                                                          p.r.coat.counted.data(), p.r.coat.counted.size())
+                                                          .cast<int>());
+                             },
+                             "per vertex: 1 when inside the band along the uv boundary")
+      .def_property_readonly("coat_cell_thickness", [](const R& p) { return p.r.coat.cell_thickness; },
+                             "film thickness at each grid cell centre, micrometres (the statistics' samples)")
+      .def_property_readonly("coat_cell_counted",
+                             [](const R& p) {
+                               return Eigen::VectorXi(Eigen::Map<const Eigen::Matrix<char, Eigen::Dynamic, 1>>(
+                                                          p.r.coat.cell_counted.data(), p.r.coat.cell_counted.size())
+                                                          .cast<int>());
+                             },
+                             "per cell: 1 when its centre is inside the band; these enter the coat statistics")
+      .def_property_readonly("coat", [](const R& p) { return coat_stats_as_dict(p.r.coat.stats); },
+                             "mean_um, std_um, cv, min_um, max_um, within_10pct, area_m2")
       .def("__repr__", [](const R& p) {
         return "<PlanResult feasible=" + std::string(p.r.feasible ? "True" : "False") + " cells=" +
                std::to_string(p.r.cells.size()) + " waypoints=" + std::to_string(p.r.waypoints().size()) +

@@ -36,5 +36,6 @@ PYBIND11_MODULE(_core, m) {
   bind_pattern(m);
   bind_path(m);
   bind_collision(m);
+  bind_coat(m);
   bind_planner(m);
 }

@@ -176,7 +176,6 @@ const std::map<std::string, Setter>& setters() {
       {"path.max_joint_step", [](PlannerConfig& c, const Line& l) { c.path.max_joint_step = l.scalar(); }},
       {"timing.sample_period", [](PlannerConfig& c, const Line& l) { c.timing.sample_period = l.scalar(); }},
       {"task.allow_uncovered", [](PlannerConfig& c, const Line& l) { c.allow_uncovered = l.scalar() != 0.0; }},
-      {"spray.overshoot", [](PlannerConfig& c, const Line& l) { c.overshoot = l.scalar(); }},
       {"collision.enabled", [](PlannerConfig& c, const Line& l) { c.collision.enabled = l.scalar() != 0.0; }},
       {"collision.clearance", [](PlannerConfig& c, const Line& l) { c.collision.clearance = l.scalar(); }},
       {"collision.self", [](PlannerConfig& c, const Line& l) { c.collision.self = l.scalar() != 0.0; }},
@@ -188,6 +187,12 @@ const std::map<std::string, Setter>& setters() {
        }},
       {"collision.urdf_dir", [](PlannerConfig& c, const Line& l) { c.collision.urdf_dir = l.word(); }},
       {"collision.package_dir", [](PlannerConfig& c, const Line& l) { c.collision.package_dirs.push_back(l.word()); }},
+      {"spray.profile", [](PlannerConfig& c, const Line& l) { c.spray.profile = l.parsed(spray_profile_from_string); }},
+      {"spray.width", [](PlannerConfig& c, const Line& l) { c.spray.width = l.scalar(); }},
+      {"spray.aspect", [](PlannerConfig& c, const Line& l) { c.spray.aspect = l.scalar(); }},
+      {"spray.beta", [](PlannerConfig& c, const Line& l) { c.spray.beta = l.scalar(); }},
+      {"spray.flow", [](PlannerConfig& c, const Line& l) { c.spray.flow = l.scalar(); }},
+      {"spray.overshoot", [](PlannerConfig& c, const Line& l) { c.spray.overshoot = l.scalar(); }},
   };
   return table;
 }
@@ -315,7 +320,12 @@ std::string config_to_text(const PlannerConfig& c) {
       << "path.max_joint_step " << number(c.path.max_joint_step) << "\n"
       << "timing.sample_period " << number(c.timing.sample_period) << "\n"
       << "task.allow_uncovered " << (c.allow_uncovered ? 1 : 0) << "\n"
-      << "spray.overshoot " << number(c.overshoot) << "\n";
+      << "spray.profile " << to_string(c.spray.profile) << "\n"
+      << "spray.width " << number(c.spray.width) << "\n"
+      << "spray.aspect " << number(c.spray.aspect) << "\n"
+      << "spray.beta " << number(c.spray.beta) << "\n"
+      << "spray.flow " << number(c.spray.flow) << "\n"
+      << "spray.overshoot " << number(c.spray.overshoot) << "\n";
   write_collision(out, c.collision);
   return out.str();
 }

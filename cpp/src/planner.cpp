@@ -249,6 +249,21 @@ std::string describe(const CollisionHit& hit) {
   return out.str();
 }
 
+/// Thickness at the grid's cell centres, and which of them lie inside the band along the boundary
+/// (into result.coat.cell_counted).
+Eigen::VectorXd cell_coat(const MeshIndex& mesh, const PlannerConfig& c, PlanResult& result) {
+  const auto n = static_cast<Eigen::Index>(result.cells.size());
+  Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> points(n, 3), normals(n, 3);
+  Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> uv(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    points.row(i) = result.cells[i].point.transpose();
+    normals.row(i) = result.cells[i].normal.transpose();
+    uv.row(i) = result.cells[i].uv.transpose();
+  }
+  result.coat.cell_counted = vertices_inside_band(uv, result.uv_boundary, c.spray.width / 2);
+  return CoatSimulator(mesh, points, normals, c.spray, c.task.offset).simulate(c.robot, c.tool, result.trajectory);
+}
+
 }  // namespace
 
 ToolSide tool_side_from_string(const std::string& name) {
@@ -316,11 +331,11 @@ std::vector<std::string> PlannerConfig::validate() const {
   if (path.max_smoothing_rounds < 0)
     problems.push_back(field_problem("path.max_smoothing_rounds", ">= 0", path.max_smoothing_rounds));
   require_positive(problems, "timing.sample_period", timing.sample_period);
-  if (!(std::isfinite(overshoot) && overshoot >= 0)) problems.push_back(field_problem("spray.overshoot", ">= 0 m", overshoot));
   if (!(std::isfinite(collision.clearance) && collision.clearance >= 0))
     problems.push_back(field_problem("collision.clearance", ">= 0 m", collision.clearance));
   if (!(std::isfinite(collision.margin) && collision.margin >= 0))
     problems.push_back(field_problem("collision.margin", ">= 0 m (added to the motion margins)", collision.margin));
+  for (const std::string& p : spray.validate()) problems.push_back(p);
   return problems;
 }
 
@@ -384,7 +399,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   clock.start();
   report("pattern", 0.0);
   PatternOptions pattern_options = c.pattern;
-  pattern_options.run_out = c.overshoot;
+  pattern_options.run_out = c.spray.resolved_overshoot();
   result.pattern = PatternPlanner(grid, result.feasibility.edges, pattern_options).plan();
   clock.stop("pattern");
   report("pattern", 1.0);
@@ -418,9 +433,10 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     fail(result, "path", result.path.reason);
     return result;
   }
-  if (c.overshoot > 0) {  // passes run past the part's edge, so the gun is at speed before it reaches the part
+  if (c.spray.resolved_overshoot() > 0) {  // passes run past the part's edge, so the gun is at speed before it reaches the part
     const OvershootResult overshoot =
-        add_overshoot(c.robot, c.tool, result.pattern.waypoints, result.path, c.overshoot, c.path.max_joint_step);
+        add_overshoot(c.robot, c.tool, result.pattern.waypoints, result.path, c.spray.resolved_overshoot(),
+                      c.path.max_joint_step);
     result.pattern.note += overshoot.note;
     if (overshoot.shortened > 0) {  // Stage C counted on the whole run-out: check again with what was reached
       result.pattern.uncovered_cells = uncovered_cells(grid, result.pattern.waypoints, result.pattern.coverage_radius);
@@ -468,6 +484,18 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
       return result;
     }
   }
+
+  clock.start();
+  report("coat", 0.0);
+  const CoatSimulator coat(mesh, result.normal_sign, c.spray, c.task.offset);
+  result.coat.thickness = coat.simulate(c.robot, c.tool, result.trajectory);
+  result.coat.counted = vertices_inside_band(result.uv_map.vertex_uv, result.uv_boundary, c.spray.width / 2);
+  result.coat.cell_thickness = cell_coat(mesh, c, result);
+  result.coat.stats = coat_statistics(result.coat.cell_thickness,
+                                      Eigen::VectorXd::Constant(result.coat.cell_thickness.size(), c.du * c.dv),
+                                      result.coat.cell_counted);
+  clock.stop("coat");
+  report("coat", 1.0);
 
   result.feasible = true;
   return result;

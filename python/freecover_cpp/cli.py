@@ -158,6 +158,8 @@ def _run(args) -> int:
         print(f"freecover: warning: {job.mesh.file.name}: {warning}", file=sys.stderr)
     for warning in config.robot.limit_warnings:
         print(f"freecover: warning: {job.source}: robot.limits: {warning}", file=sys.stderr)
+    for warning in job.warnings:
+        print(f"freecover: warning: {warning}", file=sys.stderr)
     planner = _core.Planner(config)
     progress = ProgressBar(sys.stderr, enabled=not args.quiet)
     try:
@@ -196,6 +198,11 @@ def _print_summary(result, out: Path, speed: float) -> None:
         print(f"path: {result.singularities_found} singularities found, {result.singularities_fixed} fixed; "
               f"max psi {m['max_psi_samples_deg']:.2f} deg on the timed samples; {m['exec_time_min']:.2f} min")
         _print_spot_speed(result, speed)
+    if len(result.coat_thickness):
+        c = result.coat
+        print(f"coat: mean {c['mean_um']:.1f} um, std {c['std_um']:.1f} um (CV {c['cv'] * 100:.0f} %), "
+              f"min {c['min_um']:.1f} max {c['max_um']:.1f} um; {c['within_10pct'] * 100:.0f} % of the area "
+              f"within +-10 % of the mean")
     print(f"outputs: {out}")
 
 
@@ -256,6 +263,7 @@ def describe(job: Job, mesh, config) -> List[str]:
     ]
     lines += [f"warning: {w}" for w in mesh.warnings]
     lines += [f"warning: robot.limits: {w}" for w in robot.limit_warnings]
+    lines += [f"warning: {w}" for w in job.warnings]
     return lines
 
 

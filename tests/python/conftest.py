@@ -86,7 +86,7 @@ def fake_result(stop_after: str = "") -> SimpleNamespace:
         traj_time=np.zeros(0), traj_q=np.zeros((0, 7)), traj_dq=np.zeros((0, 7)), traj_spray=np.zeros(0, dtype=int),
         traj_spot=np.zeros((0, 3)), traj_spot_speed=np.zeros(0), traj_psi=np.zeros(0), traj_offset=np.zeros(0),
         waypoint_time=np.zeros(0),
-        slowdowns=[], metrics={},
+        slowdowns=[], metrics={}, coat_thickness=np.zeros(0), coat_counted=[], coat={},
     )
     result.infeasible_regions = []
     if stop_after == "feasibility":

@@ -76,13 +76,13 @@ def test_allow_uncovered_must_be_a_boolean(plate_job):
 
 
 def test_overshoot_is_half_the_spray_width_unless_given(plate_job):
-    assert jobmod.load_job(plate_job).to_config().overshoot == pytest.approx(0.03)
+    assert jobmod.load_job(plate_job).to_config().spray.overshoot == pytest.approx(0.03)
     plate_job.write_text(plate_job.read_text() + "spray: {width: 0.08}\n")
-    assert jobmod.load_job(plate_job).to_config().overshoot == pytest.approx(0.04)
+    assert jobmod.load_job(plate_job).to_config().spray.overshoot == pytest.approx(0.04)
     plate_job.write_text(plate_job.read_text().replace("{width: 0.08}", "{overshoot: 0.0}"))
     cfg = jobmod.load_job(plate_job).to_config()
-    assert cfg.overshoot == 0.0
-    assert fc.PlannerConfig.from_text(cfg.to_text()).overshoot == 0.0
+    assert cfg.spray.overshoot == 0.0
+    assert fc.PlannerConfig.from_text(cfg.to_text()).spray.overshoot == 0.0
     plate_job.write_text(plate_job.read_text().replace("{overshoot: 0.0}", "{overshoot: -0.01}"))
     with pytest.raises(jobmod.JobError, match=r"spray.overshoot: must be >= 0"):
         jobmod.load_job(plate_job)

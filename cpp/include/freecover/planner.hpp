@@ -3,6 +3,7 @@
 /// The one object a cell controller or the Python driver needs.
 
 #include <freecover/collision/collision_world.hpp>
+#include <freecover/coat/coat_simulator.hpp>
 #include <freecover/error.hpp>
 #include <freecover/feasibility/feasibility_checker.hpp>
 #include <freecover/geometry/mesh.hpp>
@@ -49,8 +50,8 @@ struct PlannerConfig {
   PathOptions path;     ///< offset, max_angle and tool are taken from task/tool above
   TimingOptions timing; ///< speed and tool are taken from above
   bool allow_uncovered = false;  ///< plan on when cells lie beyond omega/2 (+ tolerance) of every pass (else fail)
-  double overshoot = 0.03;       ///< m, each pass's run-out past both of its ends after Stage D (>= 0; 0 = none)
   CollisionOptions collision;  ///< arm, tool body, part and cell obstacles; checked in Stage B and on every timed sample
+  SprayOptions spray;   ///< the gun for the coat simulation; its standoff is task.offset
 
   /// Every problem with the config, each naming its field ("task.offset must be > 0, got -0.1"); empty if valid.
   std::vector<std::string> validate() const;
@@ -82,6 +83,7 @@ struct PlanResult {
   PlanMetrics metrics;
   CollisionHit collision;             ///< set when failed_stage is "collision", or Stage B names colliding bodies
   double collision_margin = 0.0;      ///< m, Stage B's largest pair margin (CollisionWorld::stride_margin; 0 when off)
+  CoatResult coat;                    ///< thickness per input-mesh vertex; statistics leave out a band of spray.width / 2 along the uv boundary
   std::map<std::string, double> timings_s;  ///< per stage, s
 
   const std::vector<Waypoint>& waypoints() const { return pattern.waypoints; }

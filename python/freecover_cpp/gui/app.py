@@ -310,6 +310,7 @@ class GuiServer:
         self._scene.show_pattern(None)
         self._scene.show_tcp_path(None)
         self._scene.show_spot_speed(None, None, None, 1.0)
+        self._scene.show_coat(None)
         self._time.disabled = self._play.disabled = True
 
     def _planned(self, name: str) -> PlanOutcome:
@@ -368,6 +369,8 @@ class GuiServer:
             timed = path and len(result.traj_time) > 0
             self._scene.show_spot_speed(np.asarray(result.traj_spot) if timed else None, np.asarray(result.traj_spot_speed),
                                         np.asarray(result.traj_spray), outcome.job.task.speed, cell)
+            coat = np.asarray(result.coat_thickness)
+            self._scene.show_coat(coat if path and len(coat) else None)
             self._metrics.content = metrics_markdown(outcome.report)
             has_motion = bool(path and result.feasible and len(result.traj_time) > 1)
             self._time.disabled = self._play.disabled = not has_motion
@@ -519,6 +522,9 @@ def metrics_markdown(report: dict) -> str:
               "avg_speed_cm_s": "avg speed (cm/s)", "avg_accel_cm_s2": "avg accel (cm/s²)",
               "exec_time_min": "execution time (min)"}
     rows += [(label, path.get(key)) for key, label in labels.items() if key in path]
+    coat = report.get("coat") or {}
+    rows += [(label, coat.get(key)) for key, label in (("mean_um", "coat mean (um)"), ("cv", "coat CV"),
+                                                        ("within_10pct", "coat area within +-10 %")) if key in coat]
     body = "\n".join(f"| {name} | {_format(value)} |" for name, value in rows)
     return "| metric | value |\n|---|---|\n" + body
 

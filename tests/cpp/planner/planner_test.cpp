@@ -72,7 +72,7 @@ TEST(Planner, CellsBeyondOmegaHalfOfEveryPassFailThePatternStageAndNameTheCells)
 
 TEST(Planner, APlateIsCoveredAndEveryPassRunsOutPastBothEnds) {
   PlateJob job = plate_job(0.40, 0.10);
-  job.config.overshoot = 0.02;
+  job.config.spray.overshoot = 0.02;
   const PlanResult r = Planner(job.config).plan(job.vertices, job.faces);
   ASSERT_TRUE(r.feasible) << r.failed_stage << ": " << r.reason;
   EXPECT_TRUE(r.pattern.uncovered_cells.empty());
