@@ -261,7 +261,8 @@ Eigen::VectorXd cell_coat(const MeshIndex& mesh, const PlannerConfig& c, PlanRes
     uv.row(i) = result.cells[i].uv.transpose();
   }
   result.coat.cell_counted = vertices_inside_band(uv, result.uv_boundary, c.spray.width / 2);
-  return CoatSimulator(mesh, points, normals, c.spray, c.task.offset).simulate(c.robot, c.tool, result.trajectory);
+  return CoatSimulator(mesh, points, normals, c.spray, c.task.offset)
+      .simulate(c.robot, c.tool, result.trajectory, result.trajectory.spray);
 }
 
 }  // namespace
@@ -488,7 +489,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   clock.start();
   report("coat", 0.0);
   const CoatSimulator coat(mesh, result.normal_sign, c.spray, c.task.offset);
-  result.coat.thickness = coat.simulate(c.robot, c.tool, result.trajectory);
+  result.coat.thickness = coat.simulate(c.robot, c.tool, result.trajectory, result.trajectory.spray);  // off on connecting moves
   result.coat.counted = vertices_inside_band(result.uv_map.vertex_uv, result.uv_boundary, c.spray.width / 2);
   result.coat.cell_thickness = cell_coat(mesh, c, result);
   result.coat.stats = coat_statistics(result.coat.cell_thickness,
