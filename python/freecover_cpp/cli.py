@@ -110,6 +110,7 @@ def _parser() -> argparse.ArgumentParser:
 
     examples = commands.add_parser("examples", help="list the bundled example jobs")
     examples.set_defaults(handler=_examples)
+    _add_scale_out_commands(commands)
     return parser
 
 
@@ -249,3 +250,73 @@ def _examples(args) -> int:
     for example in EXAMPLES:
         print(f"{example.description(1)} (also {example.name}/arr2, {example.name}/arr3)")
     return EXIT_OK
+
+
+# --- place and batch: many plans side by side (placement.py, batch.py) -------------------------
+
+
+def _add_scale_out_commands(commands) -> None:
+    place = commands.add_parser("place", help="search where to put the part so that the job plans end to end")
+    _add_job_arguments(place)
+    place.add_argument("--out", type=Path, help="output directory (default: the job's output + '_place')")
+    batch = commands.add_parser("batch", help="plan (or place) many jobs, one output directory each")
+    batch.add_argument("inputs", nargs="+", type=Path, metavar="JOB.yaml|DIR", help="job files, or directories of them")
+    batch.add_argument("--out", type=Path, default=Path("out") / "batch", help="output directory (default: out/batch)")
+    batch.add_argument("--place", action="store_true", help="search each job's placement instead of planning it as given")
+    batch.add_argument("--max-jobs", type=int, metavar="N", help="stop after N jobs (rerun to go on)")
+    place.add_argument("--max-candidates", type=int, metavar="N", help="stop after N candidates (rerun to go on)")
+    for sub in (place, batch):
+        sub.add_argument("--ray", metavar="auto|ADDRESS", help="run on a Ray cluster instead of the local cores")
+        sub.add_argument("--workers", type=int, metavar="N", help="local threads (default: every core)")
+        sub.add_argument("--force", action="store_true", help="replace an existing output directory")
+        sub.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    place.set_defaults(handler=_place)
+    batch.set_defaults(handler=_batch)
+
+
+def _place(args) -> int:
+    from . import placement
+
+    job = load_job(_job_path(args))
+    out = args.out if args.out is not None else job.output.with_name(
+        (args.example.replace("/", "_") if args.example else job.output.name) + "_place")
+    engine = placement.make_engine(args.ray, args.workers)
+    try:
+        rows = placement.place(job, out, engine, force=args.force, quiet=args.quiet, max_candidates=args.max_candidates)
+    except placement.StopSearch as stop:
+        _error(str(stop))
+        return EXIT_INTERRUPTED
+    feasible = [r for r in rows if r["outcome"] == "feasible"]
+    if not args.quiet:
+        print(f"candidates: {len(rows)}, {len(feasible)} plan end to end")
+        if feasible:
+            b = feasible[0]
+            print(f"best: x {b['x']:g} m, y {b['y']:g} m, z {b['z']:g} m, yaw {b['yaw_deg']:g} deg; "
+                  f"{b['exec_time_min']:.2f} min, margin {b['min_margin_deg']:.1f} deg, "
+                  f"peak dq/dq_max {b['peak_dq_fraction']:.2f}, {b['singularities_fixed']} singularities fixed")
+            print(placement.describe_score(b))
+        print(f"outputs: {Path(out).absolute()}")
+    if not feasible:
+        _error("no candidate placement plans end to end (placements.csv says why for each)")
+        return EXIT_INFEASIBLE
+    return EXIT_OK
+
+
+def _batch(args) -> int:
+    from . import batch, placement
+
+    paths = batch.collect_jobs(args.inputs)
+    engine = placement.make_engine(args.ray, args.workers)
+    if args.out.exists() and not (args.out / batch.JOURNAL).exists():
+        check_target(args.out, args.force)
+    try:
+        rows = batch.run_batch(paths, args.out, engine, place=args.place, quiet=args.quiet, max_jobs=args.max_jobs)
+    except placement.StopSearch as stop:
+        _error(str(stop))
+        return EXIT_INTERRUPTED
+    bad = [r for r in rows if r["outcome"] != "feasible"]
+    if not args.quiet:
+        print(f"jobs: {len(rows)}, {len(rows) - len(bad)} planned end to end; summary: {args.out / 'summary.csv'}")
+    for r in bad:
+        print(f"freecover: infeasible: {r['job']} ({r['stage']}): {r['reason']}", file=sys.stderr)
+    return EXIT_INFEASIBLE if bad else EXIT_OK

@@ -130,6 +130,20 @@ class TimingSpec:
 
 
 @dataclass(frozen=True)
+class PlacementSpec:
+    """The ranges `place` searches (robot base frame, m and deg); None = the search's default.
+    x, y place the centre of the part's bounding box, z (or one of heights) its lowest point;
+    yaw_deg turns the part, as given, about the vertical through that centre."""
+
+    x: Optional[Tuple[float, float]] = None
+    y: Optional[Tuple[float, float]] = None
+    z: Optional[Tuple[float, float]] = None
+    heights: Optional[Tuple[float, ...]] = None
+    yaw_deg: Optional[Tuple[float, float]] = None
+    step: Optional[Tuple[float, float, float, float]] = None  # dx, dy, dz (m), dyaw (deg): coarse steps
+
+
+@dataclass(frozen=True)
 class Job:
     """A parsed, validated job.yaml with every default filled in."""
 
@@ -144,6 +158,7 @@ class Job:
     timing: TimingSpec
     output: Path  # absolute
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)  # key path -> line
+    placement: Optional[PlacementSpec] = None  # the `placement:` section, for `place`
 
     def error(self, key: str, message: str) -> JobError:
         """A JobError pointing at `key` (a dotted path) in the job file."""
@@ -248,6 +263,7 @@ class Job:
             "path": dataclasses.asdict(self.path_options),
             "timing": dataclasses.asdict(self.timing),
             "output": rel(self.output),
+            **({} if self.placement is None else {"placement": _placement_dict(self.placement)}),
         }
 
     def with_output(self, output: os.PathLike) -> "Job":
@@ -455,7 +471,7 @@ def load_job(path: os.PathLike) -> Job:
         raise JobError(f"{source}:{root.line}: the job file is not a mapping of sections (mesh, surface, ...), "
                        f"it is {root.describe()}")
     sections = root.mapping(
-        ("mesh", "surface", "robot", "task", "feasibility", "path", "timing", "output"), required=("mesh", "surface")
+        ("mesh", "surface", "robot", "task", "feasibility", "path", "timing", "output", "placement"), required=("mesh", "surface")
     )
     base = job_path.parent
     output = sections["output"].string(None)
@@ -471,6 +487,7 @@ def load_job(path: os.PathLike) -> Job:
         timing=_parse_timing(sections["timing"]),
         output=(base / output).resolve() if output is not None else (base / "out" / job_path.stem).resolve(),
         lines=lines,
+        placement=None if sections["placement"].is_null else _parse_placement(sections["placement"]),
     )
 
 
@@ -593,3 +610,31 @@ def _parse_path(node: _Node) -> PathSpec:
 def _parse_timing(node: _Node) -> TimingSpec:
     keys = node.mapping(("sample_period",))
     return TimingSpec(sample_period=keys["sample_period"].positive(TimingSpec.sample_period, "s"))
+
+
+def _parse_placement(node: _Node) -> PlacementSpec:
+    keys = node.mapping(("x", "y", "z", "heights", "yaw_deg", "step"))
+    if not keys["z"].is_null and not keys["heights"].is_null:
+        raise keys["heights"].fail("give either placement.z (a range) or placement.heights (a list), not both")
+    ranges = {}
+    for name, unit in (("x", "m"), ("y", "m"), ("z", "m"), ("yaw_deg", "deg")):
+        if not keys[name].is_null:
+            lo, hi = keys[name].numbers(None, 2, unit)
+            if lo > hi:
+                raise keys[name].fail(f"expected [low, high] with low <= high, got [{_fmt(lo)}, {_fmt(hi)}]")
+            ranges[name] = (lo, hi)
+    heights = None
+    if not keys["heights"].is_null:
+        heights = keys["heights"].numbers(None, None, "m")
+        if not heights:
+            raise keys["heights"].fail("expected at least one height (m)")
+    step = None
+    if not keys["step"].is_null:
+        step = keys["step"].numbers(None, 4, "m, m, m, deg")
+        if min(step) <= 0:
+            raise keys["step"].fail(f"steps must be > 0, got {', '.join(_fmt(s) for s in step)}")
+    return PlacementSpec(heights=heights, step=step, **ranges)
+
+
+def _placement_dict(spec: PlacementSpec) -> Dict[str, Any]:
+    return {k: list(v) for k, v in dataclasses.asdict(spec).items() if v is not None}

@@ -155,6 +155,27 @@ def test_save_job_then_run_gives_the_report_the_interface_showed(gui, tmp_path: 
     assert from_gui == from_run
 
 
+def test_find_placement_shows_the_region_and_a_click_moves_the_part(tmp_path: Path):
+    from test_placement import PLACEMENT, cone_job
+
+    server = start(str(cone_job(tmp_path, xyz="xyz: [1.55, 0, 0.005]", extra=PLACEMENT)), port=0)
+    try:
+        assert server.plan_path().startswith("**Infeasible**")
+        message = server.find_placement()
+        panel = server._placement
+        assert panel.rows and f"{len(panel.rows)} of " in message, message
+        assert len(panel._dots) == len(panel.rows) and panel.choice.options[0].startswith("1: ")
+        best = panel.rows[0]
+        pose = server.move_to_placement(0)
+        assert np.allclose(pose, server.session.mesh_pose())
+        world = np.asarray(server.session.mesh().vertices) @ pose[:3, :3].T + pose[:3, 3]
+        assert np.allclose([(world[:, 0].min() + world[:, 0].max()) / 2, world[:, 2].min()], [best["x"], best["z"]], atol=1e-5)
+        assert server.plan_path().startswith("Planned:")
+        assert server.last_report()["path"]["exec_time_min"] == pytest.approx(best["exec_time_min"], rel=1e-6)
+    finally:
+        server.stop()
+
+
 def test_the_robot_plays_the_trajectory(gui):
     gui.plan_path()
     result = gui._outcome.result

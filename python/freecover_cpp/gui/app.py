@@ -20,6 +20,7 @@ import viser
 from .._core import InvalidInputError
 from ..job import PATTERN_KINDS, SURFACE_TYPES, TOOL_SIDES, UNIT_SCALE
 from .curve_check import CurveDiagnosis
+from .placement_panel import PlacementPanel
 from .robot_view import RobotView
 from .scene import GRID_COLOR, SceneView, component_colors, status_colors
 from .session import PlanOutcome, Session, plan_inputs
@@ -136,6 +137,7 @@ class GuiServer:
                 button.on_click(self._guarded(lambda _, name=name: self._start_action(name)))
             self._progress = gui.add_progress_bar(0.0, visible=False)
             self._status = gui.add_markdown("")
+        self._placement = PlacementPanel(self)
         with gui.add_folder("Results"):
             self._color_by = gui.add_dropdown("colour cells by", ("component", "reachability"))
             self._color_by.on_update(self._guarded(lambda _: self._draw_outcome()))
@@ -463,6 +465,14 @@ class GuiServer:
 
     def plan_path(self) -> str:
         return self._start_action("Plan path").result()
+
+    def find_placement(self) -> str:
+        """Runs the placement search (the "Find placement" button) and shows the feasible region."""
+        return self._placement.start().result()
+
+    def move_to_placement(self, index: int) -> np.ndarray:
+        """Moves the part to the index-th best placement found (clicking its dot); returns the mesh pose."""
+        return self._placement.move_to(index)
 
     def save_job(self, path: str | Path) -> Path:
         """Writes the edited job (Session.save) where `run` reproduces it; returns the file written.
