@@ -77,8 +77,8 @@ def main() -> None:
     args = parser.parse_args()
     load_before = os.getloadavg()[0]
     lines = [
-        "| surface | start | wall (s) | candidates | feasible | cand/s/core | best_job plans | best score | arr. 1 score | best >= arr. 1 |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| surface | start | wall (s) | CPU (s) | CPU / 2 cores (s) | candidates | feasible | cand/s/core | best_job plans | best score | arr. 1 score | best >= arr. 1 |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for example in examples.EXAMPLES:
         if args.only and example.name not in args.only:
@@ -90,16 +90,16 @@ def main() -> None:
             bad = spoiled(job, how)
             with tempfile.TemporaryDirectory() as folder:
                 out = Path(folder) / "place"
-                start = time.perf_counter()
+                start, cpu_start = time.perf_counter(), time.process_time()
                 rows = placement.place(bad, out, placement.ThreadEngine(args.workers))
-                wall = time.perf_counter() - start
+                wall, cpu = time.perf_counter() - start, time.process_time() - cpu_start
                 feasible = [r for r in rows if r["outcome"] == "feasible"]
                 ok = (out / "best_job.yaml").exists() and replans(out / "best_job.yaml")
             best = feasible[0]["score"] if feasible else None
             better = "yes" if best is not None and ref_score is not None and best >= ref_score - 1e-9 else "no"
             fmt = lambda v: "-" if v is None else f"{v:.3f}"
-            lines.append(f"| {example.name} | {how} | {wall:.1f} | {len(rows)} | {len(feasible)} | "
-                         f"{len(rows) / wall / args.workers:.2f} | {'yes' if ok else 'no'} | {fmt(best)} | "
+            lines.append(f"| {example.name} | {how} | {wall:.1f} | {cpu:.1f} | {cpu / args.workers:.1f} | {len(rows)} | "
+                         f"{len(feasible)} | {len(rows) / cpu:.2f} | {'yes' if ok else 'no'} | {fmt(best)} | "
                          f"{fmt(ref_score)} | {better} |")
             print(lines[-1], flush=True)
     header = [
@@ -110,7 +110,9 @@ def main() -> None:
         "",
         "Each row starts `place` (default ranges: x 0.35-0.8 m, y +-0.4 m, the height as given, yaw every",
         "45 deg, then two rounds refining around the best three) from arrangement 1 spoiled as named.",
-        "cand/s/core counts every candidate, the ones the reach bound rejects without planning too.",
+        "cand/s/core = candidates / CPU seconds (all threads of the process), counting the ones the reach",
+        "bound rejects without planning too. On a shared, loaded machine the wall time says little; CPU / 2",
+        "cores is what the search takes on 2 idle cores (the candidates are independent and run on both).",
         "The score (higher is better) is the one `place` prints: "
         + ", ".join(f"{w:g} x {k}" for k, w in placement.WEIGHTS.items()) + ".",
         "",

@@ -321,7 +321,10 @@ class RayEngine:
         self.ray = ray
         self.chunk = chunk
         if not ray.is_initialized():
-            ray.init(address=address, include_dashboard=False, log_to_driver=False)
+            try:
+                ray.init(address=address, include_dashboard=False, log_to_driver=False)
+            except ConnectionError as exc:
+                raise _core.InvalidInputError(f"--ray {address}: no Ray cluster there ({exc})") from None
         self._task = ray.remote(_call_many)
 
     def run(self, fn: Callable, shared: Any, items: Sequence[Any]):
