@@ -28,6 +28,12 @@ from freecover_cpp import examples, placement
 from freecover_cpp.job import Pose, load_job
 
 
+# One bad start per surface (two each would not fit this session's shared machine): two moved away,
+# two turned around. Both kinds are in `spoiled`; `--both` runs both for every surface.
+STARTS = {"curvy": ("moved 0.9 m away",), "cone": ("turned its back",), "vase": ("moved 0.9 m away",),
+          "corner": ("turned its back",)}
+
+
 def spoiled(job, how: str):
     """arrangement 1 moved 0.9 m away, or turned its back to the robot."""
     pose = job.mesh.pose
@@ -73,6 +79,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--only", nargs="*", help="surfaces to run (default: all four)")
+    parser.add_argument("--both", action="store_true", help="both bad starts for every surface")
     parser.add_argument("--out", default=str(Path(__file__).parent / "results" / "placement.md"))
     args = parser.parse_args()
     load_before = os.getloadavg()[0]
@@ -86,7 +93,7 @@ def main() -> None:
         job = load_job(example.job(1))
         reference = arrangement_row(job)
         ref_score = reference.get("score")
-        for how in ("moved 0.9 m away", "turned its back"):
+        for how in (("moved 0.9 m away", "turned its back") if args.both else STARTS[example.name]):
             bad = spoiled(job, how)
             with tempfile.TemporaryDirectory() as folder:
                 out = Path(folder) / "place"
@@ -109,7 +116,8 @@ def main() -> None:
         f"Date: {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC. Load average before the run: {load_before:.1f}.",
         "",
         "Each row starts `place` (default ranges: x 0.35-0.8 m, y +-0.4 m, the height as given, yaw every",
-        "45 deg, then two rounds refining around the best three) from arrangement 1 spoiled as named.",
+        "60 deg on a 0.15 x 0.2 m grid, then two rounds of one-axis moves at half steps around the best",
+        "three) from arrangement 1 spoiled as named (`--both` runs both spoilings for every surface).",
         "cand/s/core = candidates / CPU seconds (all threads of the process), counting the ones the reach",
         "bound rejects without planning too. On a shared, loaded machine the wall time says little; CPU / 2",
         "cores is what the search takes on 2 idle cores (the candidates are independent and run on both).",

@@ -61,14 +61,15 @@ class SearchSpace:
         return [Candidate(x, y, z, yaw, 0) for yaw, z, x, y in itertools.product(yaws, zs, xs, ys)]
 
     def neighbours(self, c: "Candidate", level: int) -> List["Candidate"]:
-        """The candidates around c at the steps of `level` (step / 2**level), inside the ranges."""
+        """The candidates one step of `level` (step / 2**level) from c along each axis (x, y, z when
+        it is a range, yaw), inside the ranges: a pattern search, 2 per axis instead of 3**4 - 1."""
         h = [s / 2**level for s in self.step]
-        dz = (-h[2], 0.0, h[2]) if self.z is not None else (0.0,)
+        moves = [(0.0, 0.0, 0.0, sign * h[3]) for sign in (-1, 1)]
+        moves += [(0.0, 0.0, sign * h[2], 0.0) for sign in (-1, 1)] if self.z is not None else []
+        moves += [(sign * h[0], 0.0, 0.0, 0.0) for sign in (-1, 1)] + [(0.0, sign * h[1], 0.0, 0.0) for sign in (-1, 1)]
         out = []
-        for dyaw, ddz, ddx, ddy in itertools.product((-h[3], 0.0, h[3]), dz, (-h[0], 0.0, h[0]), (-h[1], 0.0, h[1])):
-            if dyaw == ddz == ddx == ddy == 0.0:
-                continue
-            n = Candidate(_r(c.x + ddx), _r(c.y + ddy), _r(c.z + ddz), _wrap(c.yaw_deg + dyaw), level)
+        for dx, dy, dz, dyaw in moves:
+            n = Candidate(_r(c.x + dx), _r(c.y + dy), _r(c.z + dz), _wrap(c.yaw_deg + dyaw), level)
             if self.contains(n):
                 out.append(n)
         return out
@@ -127,8 +128,8 @@ def reach_bound(robot, tool_xyz: Sequence[float]) -> Tuple[np.ndarray, float]:
 def default_space(job: Job, vertices: np.ndarray, robot) -> SearchSpace:
     """The job's `placement:` ranges, with the defaults for what it leaves out: the arm's comfortable
     workspace in x and y (in front of it, from 0.3 to 0.75 of its reach bound, and +-0.35 of it to
-    the sides: x 0.35-0.8 m, y +-0.4 m for the Panda), the height as given, any yaw, coarse steps of
-    0.1 m and 45 deg."""
+    the sides: x 0.35-0.8 m, y +-0.4 m for the Panda), the height as given, any yaw; coarse steps of
+    0.15 m in x, 0.2 m in y, 0.1 m in z and 60 deg (4 x 5 x 6 = 120 candidates for the Panda)."""
     spec = job.placement or PlacementSpec()
     _, reach = reach_bound(robot, job.robot.tool.xyz)
     round5 = lambda v: round(v * 20.0) / 20.0
@@ -140,7 +141,7 @@ def default_space(job: Job, vertices: np.ndarray, robot) -> SearchSpace:
         z=spec.z,
         heights=tuple(heights),
         yaw_deg=spec.yaw_deg or (-180.0, 180.0),
-        step=spec.step or (0.1, 0.1, 0.1, 45.0),
+        step=spec.step or (0.15, 0.2, 0.1, 60.0),
     )
 
 

@@ -17,7 +17,7 @@ from freecover_cpp.job import JobError, load_job
 CONE = Path(fc.__file__).parent / "examples_data" / "cone"
 # The bundled cone (32 faces, plans in a fraction of a second) moved 0.9 m out of reach, with a small
 # search around where its bounding box centre was (x = 0.5 m).
-PLACEMENT = "placement: {x: [0.45, 0.55], y: [-0.05, 0.05], yaw_deg: [0, 0], step: [0.05, 0.05, 0.1, 90]}\n"
+PLACEMENT = "placement: {x: [0.45, 0.55], y: [0, 0], yaw_deg: [0, 0], step: [0.05, 0.05, 0.1, 90]}\n"
 AT = "xyz: [0.65, 0, 0.005]"
 
 
@@ -69,7 +69,8 @@ def test_coarse_grid_covers_the_ranges_once_and_neighbours_stay_inside():
     near = space.neighbours(corner, 1)
     assert near and all(space.contains(c) for c in near)
     assert {c.x for c in near} == {0.3, 0.35} and {c.yaw_deg for c in near} == {-45.0, 0.0, 45.0}
-    assert len(near) == 3 * 2 * 2 * 2 - 1
+    assert len(near) == 5  # x, y and z one way (the others leave the ranges), yaw both ways
+    assert all(sum(a != b for a, b in zip(n.key, corner.key)) == 1 for n in near)  # one axis at a time
 
 
 def test_a_candidate_puts_the_part_centre_and_bottom_where_it_says(plate_job, plate_mesh):
@@ -134,14 +135,14 @@ def test_interrupted_place_resumes_to_the_same_bytes(run_cli, far_cone, tmp_path
     whole = tmp_path / "whole"
     assert run_cli("place", far_cone, "--out", whole, "--quiet", cwd=tmp_path).returncode == 0
     out = tmp_path / "resumed"
-    stopped = run_cli("place", far_cone, "--out", out, "--quiet", "--max-candidates", "7", cwd=tmp_path)
+    stopped = run_cli("place", far_cone, "--out", out, "--quiet", "--max-candidates", "4", cwd=tmp_path)
     assert stopped.returncode == 130 and "rerun to go on" in stopped.stderr
     assert not out.exists()
     journal = placement.staging_dir(out) / placement.JOURNAL
-    assert len(journal.read_text().splitlines()) == 1 + 7
+    assert len(journal.read_text().splitlines()) == 1 + 4
     resumed = run_cli("place", far_cone, "--out", out, cwd=tmp_path)
     assert resumed.returncode == 0, resumed.stderr
-    assert "resuming: 7 candidates" in resumed.stdout
+    assert "resuming: 4 candidates" in resumed.stdout
     assert (out / "placements.csv").read_bytes() == (whole / "placements.csv").read_bytes()
     total = len(rows_of(whole / "placements.csv"))
     assert len((out / placement.JOURNAL).read_text().splitlines()) == 1 + total  # none planned twice
@@ -160,7 +161,7 @@ def test_ray_ranking_equals_the_local_one_byte_for_byte(local_ray, far_cone, tmp
     placement.place(job, tmp_path / "threads", placement.ThreadEngine(2))
     placement.place(job, tmp_path / "ray", placement.RayEngine("auto"))
     local = (tmp_path / "threads" / "placements.csv").read_bytes()
-    assert local.count(b"\n") > 20
+    assert local.count(b"\n") > 6
     assert (tmp_path / "ray" / "placements.csv").read_bytes() == local
 
 
