@@ -223,7 +223,7 @@ def score_terms(row: Dict[str, Any]) -> Dict[str, float]:
 def describe_score(row: Dict[str, Any]) -> str:
     """The score of a feasible row, term by term."""
     names = {"time": "-exec_time_min", "margin": f"min(margin_deg, {MARGIN_SATURATION_DEG:g})/{MARGIN_SATURATION_DEG:g}",
-             "velocity": "1 - peak dq/dq_max", "singularities": "-singularities_fixed", "coat": "-coat_cv"}
+             "velocity": "(1 - peak dq/dq_max)", "singularities": "-singularities_fixed", "coat": "-coat_cv"}
     parts = [f"{WEIGHTS[k]:g} * {names[k]} ({v:+.3f})" for k, v in score_terms(row).items()]
     return f"score {row['score']:.4f} = " + " + ".join(parts)
 
