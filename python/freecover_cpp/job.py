@@ -250,6 +250,20 @@ class SpraySpec:
 
 
 @dataclass(frozen=True)
+class PlacementSpec:
+    """The ranges `place` searches (robot base frame, m and deg); None = the search's default.
+    x, y place the centre of the part's bounding box, z (or one of heights) its lowest point;
+    yaw_deg turns the part, as given, about the vertical through that centre."""
+
+    x: Optional[Tuple[float, float]] = None
+    y: Optional[Tuple[float, float]] = None
+    z: Optional[Tuple[float, float]] = None
+    heights: Optional[Tuple[float, ...]] = None
+    yaw_deg: Optional[Tuple[float, float]] = None
+    step: Optional[Tuple[float, float, float, float]] = None  # dx, dy, dz (m), dyaw (deg): coarse steps
+
+
+@dataclass(frozen=True)
 class Job:
     """A parsed, validated job.yaml with every default filled in."""
 
@@ -268,6 +282,7 @@ class Job:
     obstacles: Tuple[BodySpec, ...] = ()  # cell.obstacles, robot base frame
     warnings: Tuple[str, ...] = ()  # "file:line: key: ..." for things that run but look wrong
     lines: Mapping[str, int] = field(default_factory=dict, compare=False, repr=False)  # key path -> line
+    placement: Optional[PlacementSpec] = None  # the `placement:` section, for `place`
 
     def error(self, key: str, message: str) -> JobError:
         """A JobError pointing at `key` (a dotted path) in the job file."""
@@ -439,6 +454,7 @@ class Job:
             "cell": {"obstacles": [b.as_dict(rel) for b in self.obstacles]},
             "spray": {**dataclasses.asdict(self.spray), "overshoot": "auto" if self.spray.overshoot is None else self.spray.overshoot},
             "output": rel(self.output),
+            **({} if self.placement is None else {"placement": _placement_dict(self.placement)}),
         }
 
     def with_output(self, output: os.PathLike) -> "Job":
@@ -654,7 +670,8 @@ def load_job(path: os.PathLike) -> Job:
         raise JobError(f"{source}:{root.line}: the job file is not a mapping of sections (mesh, surface, ...), "
                        f"it is {root.describe()}")
     sections = root.mapping(
-        ("mesh", "surface", "robot", "task", "feasibility", "path", "timing", "spray", "collision", "cell", "output"),
+        ("mesh", "surface", "robot", "task", "feasibility", "path", "timing", "spray", "collision", "cell", "output",
+         "placement"),
         required=("mesh", "surface"),
     )
     base = job_path.parent
@@ -678,6 +695,7 @@ def load_job(path: os.PathLike) -> Job:
         spray=spray,
         warnings=warnings,
         lines=lines,
+        placement=None if sections["placement"].is_null else _parse_placement(sections["placement"]),
     )
 
 
@@ -962,3 +980,31 @@ def _parse_cell(node: _Node, base: Path) -> Tuple[BodySpec, ...]:
             raise child.fail(f"obstacle name '{body.name}' is used twice")
         bodies.append(body)
     return tuple(bodies)
+
+
+def _parse_placement(node: _Node) -> PlacementSpec:
+    keys = node.mapping(("x", "y", "z", "heights", "yaw_deg", "step"))
+    if not keys["z"].is_null and not keys["heights"].is_null:
+        raise keys["heights"].fail("give either placement.z (a range) or placement.heights (a list), not both")
+    ranges = {}
+    for name, unit in (("x", "m"), ("y", "m"), ("z", "m"), ("yaw_deg", "deg")):
+        if not keys[name].is_null:
+            lo, hi = keys[name].numbers(None, 2, unit)
+            if lo > hi:
+                raise keys[name].fail(f"expected [low, high] with low <= high, got [{_fmt(lo)}, {_fmt(hi)}]")
+            ranges[name] = (lo, hi)
+    heights = None
+    if not keys["heights"].is_null:
+        heights = keys["heights"].numbers(None, None, "m")
+        if not heights:
+            raise keys["heights"].fail("expected at least one height (m)")
+    step = None
+    if not keys["step"].is_null:
+        step = keys["step"].numbers(None, 4, "m, m, m, deg")
+        if min(step) <= 0:
+            raise keys["step"].fail(f"steps must be > 0, got {', '.join(_fmt(s) for s in step)}")
+    return PlacementSpec(heights=heights, step=step, **ranges)
+
+
+def _placement_dict(spec: PlacementSpec) -> Dict[str, Any]:
+    return {k: list(v) for k, v in dataclasses.asdict(spec).items() if v is not None}

@@ -134,6 +134,9 @@ class ContinuationRun {
     for (int candidate : start_candidates(constraints_, home_, start_cell, kStartCandidates)) {
       if (std::optional<Eigen::VectorXd> q = start_node(candidate)) {
         r.start_cell = candidate;
+        // The posture the IK is pulled toward from here on: the arm's at the start cell (the job's start
+        // configuration may hold the tool quite otherwise, e.g. pointing down for a part facing the robot).
+        home_ = *q;
         grow(candidate, std::move(*q), sets_.add());
         break;
       }

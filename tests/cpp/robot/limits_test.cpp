@@ -112,7 +112,7 @@ TEST(Limits, TimedTrajectoryKeepsTheDefaultAndTheScaledLimitsOnEverySample) {
   for (const RobotModel& robot : {defaults, defaults.with_scaled_limits(0.5, 0.5, 0.5)}) {
     TimingOptions timing;
     timing.speed = 0.5;  // fast enough that the rate limits bind
-    const Trajectory tr = time_trajectory(robot, wavy_path(robot), timing);
+    const Trajectory tr = time_trajectory(robot, wavy_path(robot), {}, timing);
     const SampledPeaks peaks = sampled_peaks(tr);
     expect_within(peaks.velocity, robot.limits().velocity, "velocity");
     expect_within(peaks.acceleration, robot.limits().acceleration, "acceleration");
