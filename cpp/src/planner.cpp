@@ -466,12 +466,18 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   report("timing", 1.0);
   // The path keeps its waypoints inside the position limits and within alpha and the standoff; the
   // curve between them must too (a Stage D failure: the timed trajectory is the path's output).
+  if (!result.trajectory.fault.empty()) {
+    fail(result, "path", "timed trajectory: " + result.trajectory.fault);
+    return result;
+  }
   if (result.metrics.min_joint_limit_margin < 0) {
     fail(result, "path", position_limit_message(c.robot, result.trajectory));
     return result;
   }
+  std::vector<int> off_part;
+  for (const Waypoint& w : result.pattern.waypoints) off_part.push_back(w.off_part ? 1 : 0);
   const std::string sample_fault =
-      check_samples(result.trajectory, c.task.offset, constraints.offset_tolerance(), c.task.max_angle);
+      check_samples(result.trajectory, c.task.offset, constraints.offset_tolerance(), c.task.max_angle, off_part);
   if (!sample_fault.empty()) {
     fail(result, "path", "timed trajectory: " + sample_fault);
     return result;

@@ -34,7 +34,10 @@ namespace {
 // nodes, which swings past a knot where a joint turns back from a limit it held over several cells
 // (0.02 rad past the knot measured on the bundled cone and vase).
 constexpr double kLimitMargin = 0.03;
-constexpr double kConeShare = 0.98;    // of alpha: the tilt a node may take (the aim is on the face whose normal counts)
+// Of alpha: the tilt a node may take. The timed trajectory between two nodes bows off the straight joint
+// motion Stage B checked, and its tilt with it: 0.2-0.5 deg measured on the bundled jobs with nodes at
+// 0.98 alpha, so 15 % of alpha is kept for it.
+constexpr double kConeShare = 0.85;
 // Shares of kConeShare * alpha tried in turn where the tool axis cannot lie on the normal: the IK's pull
 // toward the posture moves the tilt anywhere inside the cone, so the smallest cone that works keeps it low.
 constexpr double kConeSteps[] = {0.25, 0.5, 1.0};
@@ -472,7 +475,8 @@ class ContinuationRun {
   }
 
   void explain_unreachable(UnreachableRegion& region) const {
-    region.kind = "no_configuration_within_alpha";
+    region.kind = result_.cause[region.cells.front()] == ConstraintViolation::Collision ? "collision"
+                                                                                       : "no_configuration_within_alpha";
     int seeds = std::numeric_limits<int>::max();
     const Attempts* closest = &attempts_[region.cells.front()];
     for (int cell : region.cells) {
@@ -532,7 +536,7 @@ class ContinuationRun {
       region.uv_max = region.uv_max.cwiseMax(grid_.cell(cell).uv + half);
     }
     std::ostringstream text;
-    const bool cut_off = region.kind == "not_connected";
+    const bool cut_off = region.status != CellStatus::NoIk;
     text << region.cells.size() << " of " << grid_.size() << " cells "
          << (cut_off ? "cut off (reachable, not connected to the start)" : "unreachable (no IK)") << ": u "
          << format_m(region.uv_min.x()) << "-" << format_m(region.uv_max.x()) << " m, v "
@@ -542,7 +546,8 @@ class ContinuationRun {
       text << region.blocking;
     } else {
       text << (region.cause == ConstraintViolation::JointLimits ? "the joint limits forbid the pose there"
-                                                                 : "the part is out of the arm's reach there")
+               : region.cause == ConstraintViolation::Collision ? "every configuration found there collides"
+                                                                : "the part is out of the arm's reach there")
            << " (no IK within " << format_deg(kConeShare * constraints_.task().max_angle) << " of the normal from "
            << static_cast<int>(region.evidence.at("ik_seeds_per_cell_min")) << " or more seeds per cell; closest: "
            << region.blocking << ")";

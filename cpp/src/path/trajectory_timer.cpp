@@ -6,6 +6,7 @@
 #include "path/toppra.hpp"
 
 #include <algorithm>
+#include <sstream>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -20,6 +21,10 @@ constexpr double kMinKnotStep = 1e-9;       // m: closer knots are one (a repeat
 constexpr double kJerkWindowFactor = 1.25;  // filter width over 2 a_max / j_max of the joint that needs the widest
 constexpr int kMaxRescaleRounds = 10;       // local limit lowering; then a uniform slowdown
 constexpr double kRescaleMargin = 1.02;     // lower 2 % beyond the excess so the rounds settle
+// The uniform slowdown's tries and its largest factor: an excess that does not shrink as time stretches
+// (a kink the sampled differences see at any speed) must end in a fault, not a loop.
+constexpr int kMaxStretches = 20;
+constexpr double kMaxStretch = 100.0;
 constexpr double kLimitSlack = 1e-9;        // relative round-off accepted when the samples are checked
 constexpr double kOnSpeedBand = 0.05;       // +-5 %: the spot is on speed
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
@@ -62,6 +67,8 @@ struct Excess {
   double ratio;  // value / limit, > 1
 };
 
+const char* rate_name(int order) { return order == 1 ? "velocity" : order == 2 ? "acceleration" : "jerk"; }
+
 class Timer {
  public:
   Timer(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints, const std::vector<int>& spray,
@@ -70,6 +77,13 @@ class Timer {
         standoff_(standoff_spot(options.offset)), knots_(make_knots(joints, spray)),
         curve_(knots_.s, knots_.values), width_(filter_width()) {
     make_grid();
+  }
+
+  std::string describe(const Excess& e, const Trajectory& t) const {
+    std::ostringstream text;
+    text << "the " << rate_name(e.order) << " limit is exceeded " << e.ratio << "x at t = "
+         << t.time[static_cast<std::size_t>(e.sample)] << " s (sample " << e.sample << ") even slowed down uniformly";
+    return text.str();
   }
 
   Trajectory run() {
@@ -90,11 +104,17 @@ class Timer {
       // Uniform time scaling keeps the path and scales every derivative, so the largest excess
       // sets the factor (the stretched samples fall elsewhere, so they are checked again).
       double factor = 1.0;
-      for (std::vector<Excess> left = excess; !left.empty(); left = excesses(out)) {
-        for (const Excess& e : left) factor = std::max(factor, std::pow(e.ratio, 1.0 / e.order) * kRescaleMargin);
+      std::vector<Excess> left = excess;
+      for (int stretch = 0; !left.empty() && stretch < kMaxStretches; ++stretch, left = excesses(out)) {
+        // The excess is measured on the samples already stretched by `factor`: stretch further by it.
+        double more = 1.0;
+        for (const Excess& e : left) more = std::max(more, std::pow(e.ratio, 1.0 / e.order) * kRescaleMargin);
+        factor *= more;
+        if (!std::isfinite(factor) || factor > kMaxStretch) break;
         out = sample(law, factor);
       }
       out.stretch = factor;
+      if (!left.empty()) out.fault = describe(left.front(), out);
       break;
     }
     out.rescale_rounds = rounds;
@@ -415,12 +435,21 @@ Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::Vec
   return Timer(robot, joints, spray, options, spot).run();
 }
 
-std::string check_samples(const Trajectory& t, double offset, double tolerance, double max_angle) {
+std::string check_samples(const Trajectory& t, double offset, double tolerance, double max_angle,
+                          const std::vector<int>& off_part) {
   std::string first;
   size_t bad = 0;
+  const auto run_out = [&](size_t k) {  // a sample next to a waypoint past the part's edge
+    if (off_part.empty()) return false;
+    const auto it = std::upper_bound(t.waypoint_time.begin(), t.waypoint_time.end(), t.time[k]);
+    const size_t before = static_cast<size_t>(std::max<std::ptrdiff_t>(0, it - t.waypoint_time.begin() - 1));
+    const size_t after = std::min(before + 1, off_part.size() - 1);
+    return off_part[std::min(before, off_part.size() - 1)] != 0 || off_part[after] != 0;
+  };
   for (size_t k = 0; k < t.time.size(); ++k) {
     std::string what;
     if (!std::isfinite(t.offset[k])) continue;  // off the part (past an edge): nothing to hold there
+    if (run_out(k)) continue;
     if (std::abs(t.offset[k] - offset) > tolerance)
       what = format("the tool axis meets the surface at %.1f mm, outside the standoff %.1f +- %.1f mm", 1e3 * t.offset[k],
                     1e3 * offset, 1e3 * tolerance);

@@ -84,7 +84,9 @@ TEST(Planner, APlateIsCoveredAndEveryPassRunsOutPastBothEnds) {
       EXPECT_FALSE(w.connecting);
     }
   EXPECT_EQ(static_cast<int>(off_part_of_pass.size()), r.pattern.passes);
-  for (const auto& [pass, count] : off_part_of_pass) EXPECT_EQ(count, 2) << pass;  // one 2 cm step at each end
+  // At least one step at each end; the steps follow the spacing of the pass's last two waypoints, which
+  // sit where their cells' nodes aim (off the centre near the edge of reach), so there may be more.
+  for (const auto& [pass, count] : off_part_of_pass) EXPECT_GE(count, 2) << pass;
   ASSERT_EQ(r.path.joints.size(), r.waypoints().size());
   for (std::size_t i = 1; i < r.path.joints.size(); ++i)
     EXPECT_LE((r.path.joints[i] - r.path.joints[i - 1]).cwiseAbs().maxCoeff(), job.config.path.max_joint_step);

@@ -46,6 +46,7 @@ struct Trajectory {
   double min_on_pass = 0.0;          ///< m/s, lowest spot speed on the passes, start from rest and final stop left out
   int rescale_rounds = 0;            ///< times the limits were lowered locally before every sample held
   double stretch = 1.0;              ///< uniform slowdown applied at the end (1: none)
+  std::string fault;                 ///< non-empty when some sample still exceeds a rate limit (which, where)
   double duration() const { return time.empty() ? 0.0 : time.back(); }
 };
 
@@ -65,7 +66,10 @@ Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::Vec
 /// The first sample where the tool axis meets the surface farther than tolerance (m) from offset
 /// (m), or tilts more than max_angle (rad) from -normal: names the time and the waypoints around it
 /// and counts the others. Samples whose axis misses the part (past an edge) are not judged here
-/// (PlanMetrics::samples_off_surface counts them). Empty when every sample holds.
-std::string check_samples(const Trajectory& trajectory, double offset, double tolerance, double max_angle);
+/// (PlanMetrics::samples_off_surface counts them), nor are samples next to a waypoint whose
+/// `off_part[i]` is nonzero (a pass's run-out past the part's edge: the orientation is held there and the
+/// axis may graze the edge; empty = every waypoint on the part). Empty when every sample holds.
+std::string check_samples(const Trajectory& trajectory, double offset, double tolerance, double max_angle,
+                          const std::vector<int>& off_part = {});
 
 }  // namespace freecover
