@@ -100,7 +100,7 @@ OUTPUT_FILES = {"report.json", "uv_grid.csv", "waypoints.csv", "trajectory.csv",
                 "planner_config.txt", "coat.ply", "coat.png"}
 
 
-@pytest.mark.parametrize("name", ["cone", "corner", "vase"])  # vase: the README's main job
+@pytest.mark.parametrize("name", ["cone", "curvy", "vase"])  # vase: the README's main job
 def test_run_example_plans_and_writes_everything(run_cli, tmp_path, name):
     process = run_cli("run", "--example", name, cwd=tmp_path)
     assert process.returncode == 0, process.stderr
@@ -115,16 +115,25 @@ def test_run_example_plans_and_writes_everything(run_cli, tmp_path, name):
     assert "freecover: feasibility ..." in process.stderr  # stage lines, stderr is not a terminal
 
 
-def test_a_trajectory_that_leans_over_alpha_between_waypoints_exits_3_and_says_where(run_cli, tmp_path):
-    # curvy (68 faces): crossing its steeper face edges the tool axis leans over alpha = 10 deg
-    # from the face it hits, although every waypoint is within alpha.
+def test_curvy_holds_alpha_on_every_timed_sample(run_cli, tmp_path):
+    # curvy has 68 faces, some edges steeper than 2 alpha: alpha is judged against the surface normal
+    # interpolated over the faces (a faceted mesh stands for a smooth part), so the timed trajectory
+    # keeps it between waypoints too, and the summary says so.
     process = run_cli("run", "--example", "curvy", cwd=tmp_path)
-    assert process.returncode == 3, process.stderr
-    reason = process.stderr.strip().splitlines()[-1]
-    assert re.search(r"infeasible \(path\): timed trajectory: at t = [0-9.]+ s \(waypoints \d+-\d+\) the tool axis "
-                     r"tilts [0-9.]+ deg from the surface normal, over max_angle 10.00 deg", reason), reason
+    assert process.returncode == 0, process.stderr
     report = json.loads((tmp_path / "out" / "curvy" / "report.json").read_text())
-    assert report["feasible"] is False and report["path"]["max_psi_samples_deg"] > 10
+    assert report["feasible"] is True and report["path"]["max_psi_samples_deg"] <= 10 + 1e-9
+
+
+def test_the_corner_is_infeasible_where_the_wrist_meets_the_part_and_says_so(run_cli, tmp_path):
+    # With the default collision model (the builtin Panda's capsules, the tool body, the part) the wrist
+    # comes too near the corner's walls: exit 3, a region of kind "collision" naming the bodies.
+    process = run_cli("run", "--example", "corner", cwd=tmp_path)
+    assert process.returncode == 3, process.stderr
+    report = json.loads((tmp_path / "out" / "corner" / "report.json").read_text())
+    assert report["feasible"] is False
+    kinds = {region["kind"] for region in report["infeasible_regions"]}
+    assert "collision" in kinds, report["infeasible_regions"]
 
 
 def test_same_job_gives_identical_outputs_and_force_replaces(run_cli, tmp_path):

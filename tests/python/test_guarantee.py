@@ -17,7 +17,12 @@ def _plan(name: str, arrangement: int):
     example = next(e for e in EXAMPLES if e.name == name)
     job = load_job(example.job(arrangement))
     mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
-    return job, fc.Planner(job.to_config(mesh)).plan(mesh)
+    config = job.to_config(mesh)
+    # The arm's kinematic reach and continuity, as issue 13 states its target. With the default collision
+    # model the corner's three arrangements are infeasible of kind "collision" (the wrist capsule within
+    # about 1 mm of the walls): test_cli checks that verdict.
+    config.collision.enabled = False
+    return job, fc.Planner(config).plan(mesh)
 
 
 @pytest.fixture(scope="module")
