@@ -41,14 +41,18 @@ def test_feasible_stage_b_means_stage_d_plans_along_g(bundled, key):
             assert region["evidence"], region
         return
     assert result.failed_stage not in ("path", "timing"), result.reason
-    # Stage D is the walk on G the pattern takes: each waypoint's configuration is its cell's node.
-    cells = np.asarray(result.wp_cell)
-    np.testing.assert_array_equal(np.asarray(result.joints), np.asarray(result.cell_q)[cells])
+    # Stage D is the walk on G the pattern takes: each waypoint's configuration is its cell's node (the
+    # run-outs past the part's edge, off_part, extend the passes after Stage D and have no cell).
+    on_part = np.asarray(result.wp_off_part) == 0
+    cells = np.asarray(result.wp_cell)[on_part]
+    np.testing.assert_array_equal(np.asarray(result.joints)[on_part], np.asarray(result.cell_q)[cells])
     edges = {tuple(sorted(e)) for e in np.asarray(result.edges).tolist()}
     for a, b in zip(cells[:-1], cells[1:]):
         assert a == b or tuple(sorted((int(a), int(b)))) in edges
-    # Any waypoint, the first included, may tilt within alpha (never beyond it).
-    assert np.max(np.degrees(result.psi)) <= job.task.max_angle_deg + 1e-9
+    # Any waypoint, the first included, may tilt within alpha (never beyond it); the planner has judged
+    # every timed sample on the part too (a tilt over alpha there fails the plan at the path stage).
+    assert np.max(np.degrees(np.asarray(result.psi)[on_part])) <= job.task.max_angle_deg + 1e-9
+    assert result.feasible, result.reason
 
 
 def test_at_most_one_bundled_arrangement_is_infeasible(bundled):
