@@ -131,4 +131,6 @@ def test_plate_is_covered_and_every_pass_runs_out_past_both_ends(run_cli, tmp_pa
         assert np.allclose(h[:, 2], 0.1, atol=1e-6)  # in the plate's plane, past one of its edges
         x, y = h[:, 0] - 0.4, h[:, 1]
         beyond = np.maximum(np.maximum(-x, x - 0.16), np.abs(y) - 0.06)  # m past the nearest edge
-        assert np.all(beyond > 0) and np.all(beyond <= 0.01 + 1e-6)  # 2 cm on from an end cell's centre
+        # 2 cm on from where the pass's end node aims: the end cell's centre, or up to 0.4 of a cell inside
+        # it toward the pass where the centre had no configuration, so a run-out may end on the edge itself.
+        assert np.all(beyond >= -1e-6) and np.all(beyond <= 0.01 + 1e-6)

@@ -128,6 +128,7 @@ def test_a_raster_that_fails_forwards_is_planned_backwards_and_stays_consistent(
     mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
     config = job.to_config(mesh)
     config.feasibility.variant = "ik_walk"
+    config.collision.enabled = False  # Algorithm 3's retry is under test, not the corner's wrist clearance
     result = fc.Planner(config).plan(mesh)
     # Stage D plans it (the timed samples between the waypoints are judged after it, against alpha).
     assert result.failed_waypoint == -1 and not result.path_reason, result.reason
