@@ -94,7 +94,8 @@ TEST(CollisionPlanner, ACollisionRejectsOnePostureAndLeavesAnotherOverTheSameCel
   Eigen::VectorXd b = a.q;
   b[6] += 2.0;
   ASSERT_TRUE(robot.within_limits(b));
-  const auto& link7 = builtin_collision_bodies(robot).back();  // panda_link7#1, the side housing
+  const auto bodies = builtin_collision_bodies(robot);
+  const auto& link7 = bodies.back();  // panda_link7#1, the side housing
   ASSERT_EQ(link7.second.name, "panda_link7#1");
   const Eigen::Vector3d side_a = (robot.joint_frames(a.q)[6] * link7.second.pose).translation();
   const Eigen::Vector3d side_b = (robot.joint_frames(b)[6] * link7.second.pose).translation();
