@@ -376,31 +376,13 @@ class ContinuationRun {
     return seeds;
   }
 
-  /// For each cell, the nearest cell (in grid steps) that has a node, or -1.
-  std::vector<int> nearest_reached() const {
-    std::vector<int> nearest(grid_.size(), -1);
-    std::deque<int> queue;
-    for (int i = 0; i < grid_.size(); ++i)
-      if (node_[i]) {
-        nearest[i] = i;
-        queue.push_back(i);
-      }
-    while (!queue.empty()) {
-      const int cell = queue.front();
-      queue.pop_front();
-      for (int n : grid_.neighbours(cell, false))
-        if (nearest[n] < 0) {
-          nearest[n] = nearest[cell];
-          queue.push_back(n);
-        }
-    }
-    return nearest;
-  }
 
   /// IK from diverse seeds at every cell still without a node, aiming at its centre, then (from the
   /// nearest reached cell's node) at points toward each of its four sides; a success grows a further set.
   void rescue() {
-    const std::vector<int> nearest = nearest_reached();
+    std::vector<bool> reached(grid_.size());
+    for (int cell = 0; cell < grid_.size(); ++cell) reached[cell] = node_[cell].has_value();
+    const std::vector<int> nearest = detail::nearest_reached(grid_, reached);
     for (int cell = 0; cell < grid_.size(); ++cell) {
       if (node_[cell] || cancelled()) continue;
       std::optional<Eigen::VectorXd> q;
@@ -599,6 +581,26 @@ class ContinuationRun {
 };
 
 }  // namespace
+
+std::vector<int> nearest_reached(const UvGrid& grid, const std::vector<bool>& reached) {
+  std::vector<int> nearest(grid.size(), -1);
+  std::deque<int> queue;
+  for (int i = 0; i < grid.size(); ++i)
+    if (reached[i]) {
+      nearest[i] = i;
+      queue.push_back(i);
+    }
+  while (!queue.empty()) {
+    const int cell = queue.front();
+    queue.pop_front();
+    for (int n : grid.neighbours(cell, false))
+      if (nearest[n] < 0) {
+        nearest[n] = nearest[cell];
+        queue.push_back(n);
+      }
+  }
+  return nearest;
+}
 
 std::string format_m(double value) {
   char buffer[32];

@@ -18,6 +18,9 @@ FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, c
 std::vector<int> start_candidates(const TaskConstraintEvaluator& constraints, const Eigen::VectorXd& q_start,
                                   int start_cell, int count);
 
+/// For each cell, the nearest cell (in 4-neighbour grid steps) for which `reached` is true, or -1.
+std::vector<int> nearest_reached(const UvGrid& grid, const std::vector<bool>& reached);
+
 /// "0.42": metres with two decimals, for messages.
 std::string format_m(double value);
 

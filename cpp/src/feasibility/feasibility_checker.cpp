@@ -379,30 +379,12 @@ class FeasibilityRun {
       progress_("feasibility", static_cast<double>(reached_) / grid_.size());
   }
 
-  /// For each cell, the nearest cell (in grid steps) that has a configuration, or -1.
-  std::vector<int> nearest_reached() const {
-    std::vector<int> nearest(grid_.size(), -1);
-    std::deque<int> queue;
-    for (int i = 0; i < grid_.size(); ++i)
-      if (result_.component[i] >= 0) {
-        nearest[i] = i;
-        queue.push_back(i);
-      }
-    while (!queue.empty()) {
-      const int cell = queue.front();
-      queue.pop_front();
-      for (int n : grid_.neighbours(cell, false))
-        if (nearest[n] < 0) {
-          nearest[n] = nearest[cell];
-          queue.push_back(n);
-        }
-    }
-    return nearest;
-  }
 
   /// An independent IK at every cell outside component 0, seeded from the nearest reached cell.
   void classify_unconnected() {
-    const std::vector<int> nearest = nearest_reached();
+    std::vector<bool> reached(grid_.size());
+    for (int cell = 0; cell < grid_.size(); ++cell) reached[cell] = result_.component[cell] >= 0;
+    const std::vector<int> nearest = detail::nearest_reached(grid_, reached);
     for (int cell = 0; cell < grid_.size(); ++cell) {
       if (result_.component[cell] >= 0) continue;
       const Eigen::VectorXd seed = nearest[cell] >= 0 ? search_.configuration(lattice_[nearest[cell]]) : q_start_;
