@@ -7,7 +7,8 @@
 #   scripts/sanitize.sh -R geometry     # extra arguments go to ctest
 #
 # Environment: CMAKE_BUILD_PARALLEL_LEVEL (default 2), FREECOVER_SANITIZE_BUILD_TYPE
-# (default RelWithDebInfo: -O2 -g keeps CGAL fast enough while stack traces keep file:line).
+# (default RelWithDebInfo, with -g1: -O2 keeps CGAL fast enough, and line tables alone keep file:line
+# in stack traces at a fraction of full debug info's compile and link time).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS=${CMAKE_BUILD_PARALLEL_LEVEL:-2}
@@ -21,7 +22,7 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 start=$(date +%s)
 echo "==> configure ($BUILD_TYPE, ASan + UBSan) in $BUILD_DIR"
 cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" -DFREECOVER_SANITIZE=ON -DFREECOVER_TESTS=ON \
-  -DFREECOVER_PYTHON=OFF -DFREECOVER_BENCH=OFF >/dev/null
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DFREECOVER_PYTHON=OFF -DFREECOVER_BENCH=OFF >/dev/null
 echo "==> build (-j$JOBS)"
 cmake --build "$BUILD_DIR" -j "$JOBS"
 built=$(date +%s)

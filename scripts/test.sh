@@ -3,7 +3,12 @@
 # project, and pytest against the installed package.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-FREECOVER_EXTRA_APT="chromium chromium-driver ${FREECOVER_EXTRA_APT:-}" scripts/setup.sh
+# ccache lets the GoogleTest build reuse the library objects the pip build just compiled (same
+# flags, paths made relative to the clone): one Release compile of the core instead of two.
+FREECOVER_EXTRA_APT="chromium chromium-driver ccache ${FREECOVER_EXTRA_APT:-}"
+export CCACHE_BASEDIR="$PWD" CCACHE_DIR=${CCACHE_DIR:-$PWD/build/ccache}
+export CMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER:-ccache}
+FREECOVER_EXTRA_APT="$FREECOVER_EXTRA_APT" scripts/setup.sh
 JOBS=${CMAKE_BUILD_PARALLEL_LEVEL:-2}
 
 echo "==> C++ build and GoogleTest"

@@ -1,6 +1,11 @@
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 CONFIG REQUIRED)
 
+# pybind11 adds -flto to Release modules unless this is defined. The hot code lives in the static
+# library, which is not LTO-compiled anyway, so LTO over the thin binding units buys nothing and its
+# link took minutes of the 2-core CI run.
+set(CMAKE_INTERPROCEDURAL_OPTIMIZATION OFF)
+
 pybind11_add_module(_core MODULE
   module.cpp
   bind_geometry.cpp
