@@ -14,6 +14,15 @@ import pytest
 # the generated test corpus (tests/corpus) is a plain package next to this folder
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+def one_error_line(process) -> str:
+    """The single stderr line of a bad-input run."""
+    lines = process.stderr.strip().splitlines()
+    assert process.returncode == 2, process.stderr
+    assert len(lines) == 1, process.stderr
+    assert "Traceback" not in process.stderr
+    return lines[0]
+
+
 PLATE_JOB = """\
 mesh:
   file: plate.obj

@@ -8,17 +8,9 @@ import re
 
 import pytest
 
+from conftest import one_error_line
 from freecover_cpp.cli import ProgressBar
 from freecover_cpp.examples import get_example
-
-
-def one_error_line(process) -> str:
-    """The single stderr line of a bad-input run."""
-    lines = process.stderr.strip().splitlines()
-    assert process.returncode == 2, process.stderr
-    assert len(lines) == 1, process.stderr
-    assert "Traceback" not in process.stderr
-    return lines[0]
 
 
 def test_examples_lists_the_four_surfaces(run_cli, tmp_path):

@@ -17,7 +17,7 @@ import freecover_cpp as fc
 from freecover_cpp.examples import example_job
 from freecover_cpp.job import JobError, dump_job, load_job
 
-from conftest import PLATE_JOB
+from conftest import PLATE_JOB, one_error_line
 
 THIRD_PARTY = Path(__file__).resolve().parents[1] / "data" / "robots" / "panda_third_party.urdf"
 READY = "[0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]"
@@ -30,14 +30,6 @@ def urdf_job(folder: Path, urdf_text: str, extra: str = "", tip: str = "panda_li
     job.write_text(PLATE_JOB + f"robot:\n  urdf: arm.urdf\n  base_link: panda_link0\n  tip_link: {tip}\n"
                    f"  start: {READY}\n" + extra)
     return job
-
-
-def one_error_line(process) -> str:
-    lines = process.stderr.strip().splitlines()
-    assert process.returncode == 2, process.stderr
-    assert len(lines) == 1, process.stderr
-    assert "Traceback" not in process.stderr
-    return lines[0]
 
 
 def builtin_limits_job(folder: Path, limits: str) -> Path:
