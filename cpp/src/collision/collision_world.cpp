@@ -10,6 +10,7 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 #include <fcl/narrowphase/distance.h>
+#include <fcl/narrowphase/detail/primitive_shape_algorithm/capsule_capsule.h>
 
 #include <algorithm>
 #include <cmath>
@@ -25,15 +26,11 @@ constexpr int kStatic = -1;  // anchor of the base frame (= world) and of the pa
 
 enum class Role { Link, Tool, Part, Obstacle };
 
-std::shared_ptr<fcl::CollisionGeometryd> geometry_of(const CollisionShape& s) {
-  switch (s.kind) {
-    case CollisionShape::Kind::Box: return std::make_shared<fcl::Boxd>(s.box.x(), s.box.y(), s.box.z());
-    case CollisionShape::Kind::Sphere: return std::make_shared<fcl::Sphered>(s.radius);
-    case CollisionShape::Kind::Cylinder: return std::make_shared<fcl::Cylinderd>(s.radius, s.length);
-    case CollisionShape::Kind::Capsule: return std::make_shared<fcl::Capsuled>(s.radius, s.length);
-    case CollisionShape::Kind::Mesh: break;
-  }
-  auto mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+/// A mesh's bounding volume tree: OBBRSS for distances, OBB for FCL's collide (whose OBB bound of a
+/// capsule is closed-form, where OBBRSS fits one from sample points at every query).
+template <class BV>
+std::shared_ptr<fcl::CollisionGeometryd> mesh_model(const CollisionShape& s) {
+  auto mesh = std::make_shared<fcl::BVHModel<BV>>();
   std::vector<fcl::Vector3d> points(static_cast<std::size_t>(s.vertices.rows()));
   for (Eigen::Index i = 0; i < s.vertices.rows(); ++i) points[static_cast<std::size_t>(i)] = s.vertices.row(i).transpose();
   std::vector<fcl::Triangle> triangles(static_cast<std::size_t>(s.faces.rows()));
@@ -44,6 +41,17 @@ std::shared_ptr<fcl::CollisionGeometryd> geometry_of(const CollisionShape& s) {
   mesh->endModel();
   mesh->computeLocalAABB();
   return mesh;
+}
+
+std::shared_ptr<fcl::CollisionGeometryd> geometry_of(const CollisionShape& s) {
+  switch (s.kind) {
+    case CollisionShape::Kind::Box: return std::make_shared<fcl::Boxd>(s.box.x(), s.box.y(), s.box.z());
+    case CollisionShape::Kind::Sphere: return std::make_shared<fcl::Sphered>(s.radius);
+    case CollisionShape::Kind::Cylinder: return std::make_shared<fcl::Cylinderd>(s.radius, s.length);
+    case CollisionShape::Kind::Capsule: return std::make_shared<fcl::Capsuled>(s.radius, s.length);
+    case CollisionShape::Kind::Mesh: break;
+  }
+  return mesh_model<fcl::OBBRSSd>(s);
 }
 
 /// A bounding sphere of the shape in its own frame: centre and radius, m.
@@ -60,6 +68,38 @@ std::pair<Eigen::Vector3d, double> bounding_sphere(const CollisionShape& s) {
   return {centre, (s.vertices.rowwise() - centre.transpose()).rowwise().norm().maxCoeff()};
 }
 
+/// A capsule around a shape: its segment runs along z of `frame` (shape frame) for +-half_length.
+struct Swept {
+  Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
+  double half_length = 0.0;
+  double radius = 0.0;
+  bool exact = false;  // the shape is this capsule (a capsule or a sphere)
+};
+
+Swept swept_of(const CollisionShape& s) {
+  Swept w;
+  switch (s.kind) {
+    case CollisionShape::Kind::Sphere: return {w.frame, 0.0, s.radius, true};
+    case CollisionShape::Kind::Capsule: return {w.frame, 0.5 * s.length, s.radius, true};
+    case CollisionShape::Kind::Cylinder: return {w.frame, 0.5 * s.length, s.radius, false};
+    case CollisionShape::Kind::Box: {  // along the longest side, around the other two
+      Eigen::Index k = 0;
+      s.box.maxCoeff(&k);
+      Eigen::Vector3d half = 0.5 * s.box;
+      w.half_length = half[k];
+      half[k] = 0.0;
+      w.radius = half.norm();
+      if (k != 2) w.frame.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), Eigen::Vector3d::Unit(k)).toRotationMatrix();
+      return w;
+    }
+    case CollisionShape::Kind::Mesh: break;
+  }
+  const auto [centre, radius] = bounding_sphere(s);
+  w.frame.translation() = centre;
+  w.radius = radius;
+  return w;
+}
+
 struct Body {
   std::string name;
   std::string owner;  // link, "tool", "part" or the obstacle's name
@@ -70,6 +110,8 @@ struct Body {
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();  // bounding sphere, body frame
   double radius = 0.0;
   Eigen::AlignedBox3d world_box;  // static bodies only
+  Swept swept;                     // the capsule around it, body frame
+  std::shared_ptr<fcl::CollisionGeometryd> obb_tree;  // a static mesh's OBB tree for collide(), else null
 };
 
 struct Pair {
@@ -90,6 +132,7 @@ struct CollisionWorld::Impl {
   std::vector<Pair> pairs;
   Eigen::VectorXd lever;  // per joint: bound on the distance from its axis to any moving body point, m
   double extra_margin = 0.0;  // CollisionOptions::margin
+  std::vector<std::pair<std::string, std::string>> touching;  // self pairs dropped as always in contact
 
   std::vector<Eigen::Isometry3d> poses(const Eigen::VectorXd& q) const {
     const std::vector<Eigen::Isometry3d> frames = robot.joint_frames(q);
@@ -121,6 +164,47 @@ struct CollisionWorld::Impl {
     return -penetration(p, pose);
   }
 
+  /// Is the pair nearer than `threshold` (m)? Exact. The capsules around the bodies answer most pairs in
+  /// closed form (a capsule grown by the threshold is again a capsule), so FCL's distance search, the
+  /// costly part, only runs for a cylinder, box or mesh within reach of the other body.
+  bool within(const Pair& p, const std::vector<Eigen::Isometry3d>& pose, double threshold) const {
+    if (bound_distance(p, pose) >= threshold) return false;
+    const Body& a = bodies[static_cast<std::size_t>(p.a)];
+    const Body& b = bodies[static_cast<std::size_t>(p.b)];
+    const Eigen::Isometry3d sa = pose[static_cast<std::size_t>(p.a)] * a.swept.frame;
+    if (b.anchor != kStatic) {
+      const Eigen::Isometry3d sb = pose[static_cast<std::size_t>(p.b)] * b.swept.frame;
+      const Eigen::Vector3d za = a.swept.half_length * sa.linear().col(2), zb = b.swept.half_length * sb.linear().col(2);
+      double s = 0.0, t = 0.0;
+      Eigen::Vector3d ca, cb;
+      const double between = std::sqrt(fcl::detail::closestPtSegmentSegment<double>(
+          sa.translation() - za, sa.translation() + za, sb.translation() - zb, sb.translation() + zb, &s, &t, &ca, &cb));
+      if (between - a.swept.radius - b.swept.radius >= threshold) return false;
+      if (a.swept.exact && b.swept.exact) return true;
+    } else {
+      if (!grown_touches(a.swept, sa, b, pose[static_cast<std::size_t>(p.b)], threshold)) return false;
+      if (a.swept.exact) return true;
+    }
+    return distance(p, pose, threshold) < threshold;
+  }
+
+  /// Does the capsule `swept` at `at`, grown by `grow` (m), touch the static body `b`?
+  static bool grown_touches(const Swept& swept, const Eigen::Isometry3d& at, const Body& b, const Eigen::Isometry3d& b_pose,
+                            double grow) {
+    const double r = swept.radius + grow;
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    const fcl::CollisionGeometryd* other = b.obb_tree ? b.obb_tree.get() : b.geometry.get();
+    if (swept.half_length > 0) {
+      const fcl::Capsuled grown(r, 2 * swept.half_length);
+      fcl::collide(other, b_pose, &grown, at, request, result);
+    } else {
+      const fcl::Sphered grown(r);
+      fcl::collide(other, b_pose, &grown, at, request, result);
+    }
+    return result.isCollision();
+  }
+
   bool collides(const Pair& p, const std::vector<Eigen::Isometry3d>& pose) const {
     fcl::CollisionRequestd request;
     fcl::CollisionResultd result;
@@ -147,7 +231,7 @@ struct CollisionWorld::Impl {
     double worst_excess = kInf;  // distance - threshold of the reported pair
     for (const Pair& p : pairs) {
       const double threshold = p.threshold + margin_of(p);
-      if (bound_distance(p, pose) >= threshold) continue;
+      if (!within(p, pose, threshold)) continue;
       const double d = distance(p, pose, threshold);
       if (d >= threshold || d - threshold >= worst_excess) continue;
       worst_excess = d - threshold;
@@ -169,6 +253,8 @@ struct CollisionWorld::Impl {
   void add(Body body, const CollisionShape& shape) {
     body.geometry = geometry_of(shape);
     std::tie(body.centre, body.radius) = bounding_sphere(shape);
+    body.swept = swept_of(shape);
+    if (body.anchor == kStatic && shape.kind == CollisionShape::Kind::Mesh) body.obb_tree = mesh_model<fcl::OBBd>(shape);
     if (body.anchor == kStatic) {
       const fcl::AABBd& local = body.geometry->aabb_local;
       body.world_box = Eigen::AlignedBox3d();
@@ -231,6 +317,60 @@ bool is_mount(const CollisionWorld::Impl& w, const Pair& p) {
   return true;
 }
 
+/// Point k >= 1 of the Halton sequence in `base`, in [0, 1): samples spread without a seed.
+double halton(int k, int base) {
+  double f = 1.0, r = 0.0;
+  for (; k > 0; k /= base) {
+    f /= base;
+    r += f * (k % base);
+  }
+  return r;
+}
+
+/// Configuration k of a deterministic spread over the joint ranges (a joint without limits: one turn).
+Eigen::VectorXd spread_configuration(const RobotModel& robot, int k) {
+  constexpr int kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53};
+  const JointLimits& lim = robot.limits();
+  Eigen::VectorXd q(robot.dof());
+  for (int i = 0; i < robot.dof(); ++i) {
+    const bool bounded = std::isfinite(lim.lower[i]) && std::isfinite(lim.upper[i]);
+    const double lo = bounded ? lim.lower[i] : -kPi, hi = bounded ? lim.upper[i] : kPi;
+    q[i] = lo + (hi - lo) * halton(k, kPrimes[i % 16]);  // an arm of more than 16 joints repeats a base
+  }
+  return q;
+}
+
+/// Drops the self pairs in collision at (almost) every configuration: shapes that overlap across the joints
+/// between them (a wrist's stacked cylinders in a third-party URDF), which no motion can separate. MoveIt's
+/// setup assistant finds them the same way: it samples random configurations and disables the pairs in
+/// collision in at least 95 % of them. Only pairs colliding at the first sample are followed.
+void drop_always_touching(CollisionWorld::Impl& w) {
+  constexpr int kSamples = 400;
+  constexpr double kAlwaysFraction = 0.95;  // MoveIt setup assistant's default min_collision_fraction
+  constexpr int kMisses = static_cast<int>((1.0 - kAlwaysFraction) * kSamples);
+  std::vector<std::size_t> candidates;
+  std::vector<Eigen::Isometry3d> pose = w.poses(spread_configuration(w.robot, 1));
+  for (std::size_t i = 0; i < w.pairs.size(); ++i) {
+    const Pair& p = w.pairs[i];
+    if (w.bodies[static_cast<std::size_t>(p.b)].anchor != kStatic && w.collides(p, pose)) candidates.push_back(i);
+  }
+  std::vector<int> misses(candidates.size(), 0);
+  for (int k = 2; k <= kSamples && !candidates.empty(); ++k) {
+    pose = w.poses(spread_configuration(w.robot, k));
+    for (std::size_t c = 0; c < candidates.size(); ++c)
+      if (misses[c] <= kMisses && !w.collides(w.pairs[candidates[c]], pose)) ++misses[c];
+  }
+  std::vector<bool> drop(w.pairs.size(), false);
+  for (std::size_t c = 0; c < candidates.size(); ++c)
+    if (misses[c] <= kMisses) drop[candidates[c]] = true;
+  std::vector<Pair> kept;
+  for (std::size_t i = 0; i < w.pairs.size(); ++i) {
+    if (!drop[i]) kept.push_back(w.pairs[i]);
+    else w.touching.emplace_back(w.bodies[static_cast<std::size_t>(w.pairs[i].a)].name, w.bodies[static_cast<std::size_t>(w.pairs[i].b)].name);
+  }
+  w.pairs = std::move(kept);
+}
+
 void add_pairs(CollisionWorld::Impl& w, const CollisionOptions& options) {
   std::vector<std::pair<std::string, std::string>> allowed_pairs = builtin_allowed_pairs(w.robot);
   allowed_pairs.insert(allowed_pairs.end(), options.allowed_pairs.begin(), options.allowed_pairs.end());
@@ -251,6 +391,8 @@ void add_pairs(CollisionWorld::Impl& w, const CollisionOptions& options) {
       if (is_mount(w, p)) continue;
       w.pairs.push_back(p);
     }
+  // The builtin Panda's list is MoveIt's, found by the same sampling; a URDF arm gets its own.
+  if (options.self && builtin_allowed_pairs(w.robot).empty()) drop_always_touching(w);
 }
 
 /// Per joint i, a bound R_i on the distance from its axis to any point of `body` when the joint moves it
@@ -306,7 +448,7 @@ void add_levers(CollisionWorld::Impl& w) {
 
 CollisionWorld::CollisionWorld(const RobotModel& robot, const Vertices& part_vertices, const Faces& part_faces,
                                const CollisionOptions& options)
-    : impl_(std::make_unique<Impl>(Impl{robot, {}, {}, {}})) {
+    : impl_(std::make_unique<Impl>(Impl{robot, {}, {}, {}, 0.0, {}})) {
   if (!(std::isfinite(options.clearance) && options.clearance >= 0))
     throw InvalidInputError("collision.clearance must be >= 0 m, got " + std::to_string(options.clearance));
   if (!(std::isfinite(options.margin) && options.margin >= 0))
@@ -380,6 +522,8 @@ double CollisionWorld::stride_margin(double joint_step) const {
   for (const Pair& p : impl_->pairs) worst = std::max(worst, 0.5 * joint_step * p.lever.sum());
   return impl_->extra_margin + worst;
 }
+
+std::vector<std::pair<std::string, std::string>> CollisionWorld::touching_pairs() const { return impl_->touching; }
 
 std::vector<std::string> CollisionWorld::body_names() const {
   std::vector<std::string> names;

@@ -1,13 +1,19 @@
 // The collision world on its own: the builtin Panda's capsules, self-collision, URDF shapes and mesh paths.
 #include "feasibility/plate_scene.hpp"
+#include "robot/robot_test_util.hpp"
 
 #include <freecover/collision/collision_world.hpp>
 #include <freecover/error.hpp>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <random>
+#include <regex>
+#include <sstream>
 
 namespace freecover {
 namespace {
@@ -138,6 +144,98 @@ TEST(CollisionWorld, TheStrideMarginBoundsHowFarAnyBodyPointMoves) {
   CollisionOptions padded = self_only();
   padded.margin = nearest.distance;
   EXPECT_TRUE(CollisionWorld(panda, kNoVertices, kNoFaces, padded).check_motion(q, dq).colliding);
+}
+
+// check() answers most pairs from the capsules around the bodies and runs FCL's distance search only for the
+// rest; it must agree with the full distances of closest() for every kind of body: capsules, the tool's
+// cylinder, a box, a mesh obstacle and the part.
+TEST(CollisionWorld, CheckAgreesWithTheFullDistanceSearch) {
+  const RobotModel panda = RobotModel::builtin("panda");
+  Vertices v;
+  Faces f;
+  Eigen::Isometry3d plate = Eigen::Isometry3d::Identity();
+  plate.translation() = Eigen::Vector3d(0.3, -0.3, 0.1);
+  test::plate_mesh(plate, 0.4, 0.6, 6, 6, v, f);
+  CollisionOptions o;
+  o.tool_body = CollisionBody{"tool", CollisionShape::make_cylinder(0.02, 0.10), Eigen::Isometry3d::Identity()};
+  o.tool_body->pose.translation() = Eigen::Vector3d(0, 0, 0.05);
+  CollisionBody box{"box", CollisionShape::make_box({0.1, 0.3, 0.2}), Eigen::Isometry3d::Identity()};
+  box.pose = Eigen::Translation3d(0.0, 0.5, 0.5) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitX());
+  Vertices wall_v;
+  Faces wall_f;
+  test::plate_mesh(Eigen::Translation3d(-0.5, -0.3, 0.2) * Eigen::AngleAxisd(kPi / 2, Eigen::Vector3d::UnitY()), 0.5, 0.6, 3, 3,
+                   wall_v, wall_f);
+  o.obstacles = {box, CollisionBody{"wall", CollisionShape::make_mesh(wall_v, wall_f), Eigen::Isometry3d::Identity()}};
+  const CollisionWorld world(panda, v, f, o);
+  std::mt19937 rng(5);
+  int colliding = 0, free = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::VectorXd q = test::random_configuration(panda, rng);
+    const CollisionCheck nearest = world.closest(q);
+    for (const double margin : {0.0, 0.03}) {
+      const double excess = nearest.distance - nearest.threshold - margin;  // < 0: some pair is too near
+      if (std::abs(excess) < 1e-6) continue;  // on the boundary either answer is right
+      const CollisionCheck c = world.check(q, margin);
+      EXPECT_EQ(c.colliding, excess < 0) << k << " " << margin << " " << nearest.body_a << " " << nearest.body_b;
+      (c.colliding ? colliding : free)++;
+    }
+  }
+  EXPECT_GT(colliding, 50);  // both answers are exercised
+  EXPECT_GT(free, 50);
+}
+
+/// The third-party Panda URDF with the collision model example-robot-data ships (panda_collision.urdf):
+/// franka_description's capsules grown by a safety distance, each written as a cylinder and two spheres.
+std::string panda_with_grown_capsules(double safety) {
+  std::ifstream in(std::string(FREECOVER_SOURCE_DIR) + "/tests/data/robots/panda_third_party.urdf");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text = std::regex_replace(text, std::regex("<collision>.*?</collision>"), "");
+  const auto origin = [](const Eigen::Isometry3d& pose) {
+    const Eigen::Vector3d ypr = pose.linear().eulerAngles(2, 1, 0);
+    std::ostringstream out;
+    out << "<origin xyz=\"" << pose.translation().transpose() << "\" rpy=\"" << ypr[2] << " " << ypr[1] << " " << ypr[0] << "\"/>";
+    return out.str();
+  };
+  for (const auto& [link, body] : builtin_collision_bodies(RobotModel::builtin("panda"))) {
+    const double r = body.shape.radius + safety, half = 0.5 * body.shape.length;
+    std::ostringstream xml;
+    xml << "<collision>" << origin(body.pose) << "<geometry><cylinder radius=\"" << r << "\" length=\"" << 2 * half
+        << "\"/></geometry></collision>";
+    for (const double end : {-half, half})
+      xml << "<collision>" << origin(body.pose * Eigen::Translation3d(0, 0, end)) << "<geometry><sphere radius=\"" << r
+          << "\"/></geometry></collision>";
+    const std::string tag = "<link name=\"" + link + "\">";
+    const std::size_t at = text.find(tag);
+    text.insert(at + tag.size(), xml.str());
+  }
+  return text;
+}
+
+// Grown by 30 mm (example-robot-data's panda_collision.urdf), shapes two joints apart overlap at every
+// configuration: panda_link1's top sphere (0.05 m below the shoulder centre) and panda_link3's lower one
+// (0.096 m out along the upper arm) are at most 0.146 m apart, less than their radii's sum, 0.18 m. Such a
+// pair is found and left out (the builtin Panda's MoveIt list has it too); a real self-collision is still reported.
+TEST(CollisionWorld, AUrdfArmsAlwaysTouchingPairsAreLeftOutAndTheOthersStillChecked) {
+  const RobotModel robot = RobotModel::from_urdf_string(panda_with_grown_capsules(0.03), "panda_link0", "panda_link8");
+  const CollisionWorld world(robot, kNoVertices, kNoFaces, self_only());
+  const auto touching = world.touching_pairs();
+  EXPECT_EQ(std::count(touching.begin(), touching.end(), std::make_pair<std::string, std::string>("panda_link1#2", "panda_link3#1")), 1);
+  for (const auto& [a, b] : touching) {  // every one two or more joints apart, none of the arm's far ends
+    EXPECT_NE(world.owner_of(a), "panda_link7") << a << " " << b;
+    EXPECT_NE(world.owner_of(b), "panda_link7") << a << " " << b;
+  }
+  const auto checked = world.checked_pairs();
+  for (const auto& pair : touching) EXPECT_EQ(std::count(checked.begin(), checked.end(), pair), 0) << pair.first;
+  // The ready pose is free; folded onto itself the arm still collides, in a pair that does not always touch.
+  const CollisionCheck ready = world.check(ready_configuration());
+  EXPECT_FALSE(ready.colliding) << ready.body_a << " " << ready.body_b;
+  Eigen::VectorXd folded(7);
+  folded << 0.0, 1.5, 0.0, -3.0, 0.0, 0.0, 0.0;
+  const CollisionCheck c = world.check(folded);
+  ASSERT_TRUE(c.colliding);
+  EXPECT_EQ(std::count(touching.begin(), touching.end(), std::make_pair(c.body_a, c.body_b)), 0);
+  // The builtin Panda keeps MoveIt's list and computes none.
+  EXPECT_TRUE(CollisionWorld(RobotModel::builtin("panda"), kNoVertices, kNoFaces, self_only()).touching_pairs().empty());
 }
 
 /// A folder holding pkg/meshes/cube.stl (a 0.1 m cube) and pkg/urdf/robot.urdf using it twice.

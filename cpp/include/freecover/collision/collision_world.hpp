@@ -45,7 +45,8 @@ struct CollisionOptions {
   bool enabled = true;
   double clearance = 0.01;  ///< m, least distance between the tool body and the part (the spray cone is no body)
   bool self = true;         ///< check the arm's links (and the tool) against each other
-  /// Pairs never checked, by body or link name (like an SRDF's disable_collisions); adjacent links never are.
+  /// Pairs never checked, by body or link name (like an SRDF's disable_collisions). Adjacent links never are,
+  /// nor (URDF arms) the pairs that collide at nearly every configuration (CollisionWorld::touching_pairs).
   std::vector<std::pair<std::string, std::string>> allowed_pairs;
   double margin = 0.0;      ///< m, added to every pair by check_motion on top of the motion margin
   std::optional<CollisionBody> tool_body;  ///< in the tip frame (name "tool"); none = no tool body
@@ -95,6 +96,9 @@ class CollisionWorld {
   std::vector<std::string> body_names() const;
   /// The pairs checked, by body name.
   std::vector<std::pair<std::string, std::string>> checked_pairs() const;
+  /// Self pairs of a URDF arm left unchecked because they collide at nearly every configuration (in 95 % or
+  /// more of 400 spread samples, as MoveIt's setup assistant decides), by body name; empty for the builtin Panda.
+  std::vector<std::pair<std::string, std::string>> touching_pairs() const;
   /// The link (or "tool", "part", an obstacle's name) a body belongs to.
   const std::string& owner_of(const std::string& body) const;
 
