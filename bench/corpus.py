@@ -111,15 +111,21 @@ def _run_case_args(args) -> dict:
     return run_case(*args)
 
 
+def clip(text: str, limit: int) -> str:
+    """`text` on one line, cut to `limit` characters at a word boundary with "..." marking the cut (a cut
+    inside a word would leave "4.324 m" of "4.324 mm")."""
+    text = " ".join(text.split())
+    if len(text) <= limit:
+        return text
+    return text[: limit - 3].rsplit(" ", 1)[0].rstrip(",;:") + "..."
+
+
 def outcome(row: dict) -> str:
     if row["feasible"]:
         return "planned"
     if row["failed_stage"] == "input":
-        return " ".join(row["reason"].split())[:110]
-    reason = " ".join(row["reason"].split())
-    if len(reason) > 90:
-        reason = reason[:87] + "..."
-    return f"infeasible ({row['failed_stage']}): {reason}"
+        return clip(row["reason"], 110)
+    return f"infeasible ({row['failed_stage']}): {clip(row['reason'], 90)}"
 
 
 def ladder_text(row: dict) -> str:
@@ -200,7 +206,7 @@ def main() -> int:
         for row in results:
             rows.append(row)
             lr = row["ladder"]
-            print(f"{row['case']:42s} cells {row['cells']:4d} {outcome(row)[:60]:60s} {row['plan_s']:6.2f}s "
+            print(f"{row['case']:42s} cells {row['cells']:4d} {clip(outcome(row), 60):60s} {row['plan_s']:6.2f}s "
                   f"IK-unreach {100 * row['ik_unreachable']:3.0f}% ({row['ik_s']:.0f}s) ladder {ladder_text(row)}"
                   f"{' (%.0fs)' % lr['time_s'] if lr else ''}", flush=True)
             write_markdown(rows, args.out, started, load_before, "(still running)")
