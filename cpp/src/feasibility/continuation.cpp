@@ -49,6 +49,10 @@ constexpr int kStartCandidates = 16;
 // away from its seed, is no continuation (and a failing one would cost 300 iterations).
 constexpr int kLocalIterations = 40;
 constexpr int kProgressEveryCells = 64;
+// rad: turns of the last joint tried where a configuration collides, so the wrist rolls its housing away
+// (the spray is symmetric about the tool axis). The small ones keep an edge to the neighbour's node
+// within max_joint_step; the large ones start a posture a further component grows from.
+constexpr double kCollisionRolls[] = {0.3, -0.3, 1.2, -1.2, 2.4, -2.4};
 constexpr double kPi = 3.14159265358979323846;
 
 /// How the straight line between two configurations fared.
@@ -211,11 +215,31 @@ class ContinuationRun {
     }
     const ConstraintCheck check = constraints_.check(solved.q);
     if (check.ok() && check.cell == cell) return solved.q;
+    if (check.violation == ConstraintViolation::Collision)
+      if (std::optional<Eigen::VectorXd> rolled = roll_away(cell, target, solved.q, ik)) return rolled;
     a.position_error = 0;
     a.orientation_error = 0;
     a.violation = check.ok() ? ConstraintViolation::OutsideGrid : check.violation;
     a.reason = std::string("the IK meets the pose but the configuration fails the task check (") +
                to_string(a.violation) + ")";
+    return std::nullopt;
+  }
+
+  /// A configuration that collides, rolled about the tool axis: the IK for the same aim from `q` with its
+  /// last joint turned by each of kCollisionRolls (seed and posture), the first that passes the task check.
+  std::optional<Eigen::VectorXd> roll_away(int cell, const Eigen::Isometry3d& target, const Eigen::VectorXd& q, IkOptions ik) {
+    const int last = robot_.dof() - 1;
+    const JointLimits& limits = robot_.limits();
+    for (const double roll : kCollisionRolls) {
+      Eigen::VectorXd seed = q;
+      seed[last] = std::clamp(q[last] + roll, limits.lower[last], limits.upper[last]);
+      if (std::abs(seed[last] - q[last]) < 0.5 * std::abs(roll)) continue;  // the limit leaves no such roll
+      ik.posture = seed;
+      const IkResult solved = solve_ik(robot_, target, seed, ik);
+      if (!solved.success) continue;
+      const ConstraintCheck check = constraints_.check(solved.q);
+      if (check.ok() && check.cell == cell) return solved.q;
+    }
     return std::nullopt;
   }
 

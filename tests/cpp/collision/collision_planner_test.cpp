@@ -112,6 +112,41 @@ TEST(CollisionPlanner, ACollisionRejectsOnePostureAndLeavesAnotherOverTheSameCel
   EXPECT_EQ(ok_b.cell, scene.constraints->check(a.q).cell);  // the same cell, reached in posture B
 }
 
+/// The job's part in the world frame (what the planner's collision world holds).
+Vertices world_vertices(const PlateJob& job) {
+  Vertices v(job.vertices.rows(), 3);
+  for (Eigen::Index i = 0; i < job.vertices.rows(); ++i)
+    v.row(i) = (job.config.mesh_pose * Eigen::Vector3d(job.vertices.row(i).transpose())).transpose();
+  return v;
+}
+
+// Stage B's first posture over a cell collides (a post stands where its wrist housing is): the search rolls
+// the wrist about the tool axis and plans, and no timed sample comes nearer than its threshold.
+TEST(CollisionPlanner, WhereTheFirstPostureHitsAPostTheSearchRollsTheWristAndPlans) {
+  PlateJob job = plate_with_tool();
+  const RobotModel& robot = job.config.robot;
+  const PlanResult plain = Planner(job.config).plan(job.vertices, job.faces);
+  ASSERT_TRUE(plain.feasible) << plain.reason;
+  const int cell = plain.feasibility.start_cell;
+  const Eigen::VectorXd first = plain.feasibility.cell_q[static_cast<size_t>(cell)];
+  const auto bodies = builtin_collision_bodies(robot);
+  const CollisionBody& housing = bodies.back().second;  // panda_link7#1, 0.095 m from the wrist axis
+  ASSERT_EQ(housing.name, "panda_link7#1");
+  const Eigen::Vector3d post = robot.joint_frames(first)[6] * housing.pose * Eigen::Vector3d(0, 0, 0.045);
+  job.config.collision.obstacles.push_back(box("post", {0.02, 0.02, 0.02}, post));
+  const CollisionWorld world(robot, world_vertices(job), job.faces, job.config.collision);
+  const Eigen::VectorXd step = Eigen::VectorXd::Constant(robot.dof(), job.config.feasibility.step);
+  ASSERT_TRUE(world.check_motion(first, step).colliding);  // the first posture is no longer allowed
+  const PlanResult r = Planner(job.config).plan(job.vertices, job.faces);
+  ASSERT_TRUE(r.feasible) << r.failed_stage << ": " << r.reason;
+  const Eigen::VectorXd& now = r.feasibility.cell_q[static_cast<size_t>(cell)];
+  EXPECT_GT(std::abs(now[6] - first[6]), 0.2) << "the node over the post's cell is rolled";
+  for (Eigen::Index k = 0; k < r.trajectory.q.rows(); k += 5) {
+    const CollisionCheck c = world.closest(r.trajectory.q.row(k).transpose());
+    EXPECT_GE(c.distance, c.threshold) << k << " " << c.body_a << " " << c.body_b;
+  }
+}
+
 TEST(CollisionPlanner, TheConfigTextRoundTripsTheCollisionSettingsAndBodies) {
   PlateJob job = plate_with_tool();
   CollisionOptions& c = job.config.collision;
