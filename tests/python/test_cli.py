@@ -125,15 +125,15 @@ def test_curvy_holds_alpha_on_every_timed_sample(run_cli, tmp_path):
     assert report["feasible"] is True and report["path"]["max_psi_samples_deg"] <= 10 + 1e-9
 
 
-def test_the_corner_is_infeasible_where_the_wrist_meets_the_part_and_says_so(run_cli, tmp_path):
-    # With the default collision model (the builtin Panda's capsules, the tool body, the part) the wrist
-    # comes too near the corner's walls: exit 3, a region of kind "collision" naming the bodies.
+def test_the_corner_plans_with_its_wrist_rolled_away_from_the_walls(run_cli, tmp_path):
+    # With the default collision model (the builtin Panda's capsules, the tool body, the part) the first
+    # posture's wrist housing meets the walls near the rounded corner; Stage B rolls the wrist about the
+    # tool axis there, and every timed sample keeps its distance (the planner checks them: exit 0).
     process = run_cli("run", "--example", "corner", cwd=tmp_path)
-    assert process.returncode == 3, process.stderr
+    assert process.returncode == 0, process.stderr
     report = json.loads((tmp_path / "out" / "corner" / "report.json").read_text())
-    assert report["feasible"] is False
-    kinds = {region["kind"] for region in report["infeasible_regions"]}
-    assert "collision" in kinds, report["infeasible_regions"]
+    assert report["feasible"] is True, report.get("reason")
+    assert report["job"]["collision"]["enabled"] is True
 
 
 def test_same_job_gives_identical_outputs_and_force_replaces(run_cli, tmp_path):

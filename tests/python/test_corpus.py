@@ -244,3 +244,20 @@ def test_placements_put_the_working_side_as_asked():
         want = [0, 0, 1] if name == "face_up" else -np.array([*placement.centre[:2], 0]) / np.hypot(*placement.centre[:2])
         assert facing @ np.asarray(want, float) > 0.99
         np.testing.assert_allclose(r @ shape.vertices.mean(0) + xyz, placement.centre, atol=1e-9)
+
+
+def test_the_corpus_table_cuts_a_reason_at_a_word_boundary():
+    """bench/corpus.py shortens reasons for its table; a cut inside "4.324 mm" read as "4.324 m..."."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("bench_corpus", Path(__file__).resolve().parents[2] / "bench" / "corpus.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    reason = ("collision: panda_link6 and part at waypoint 158 (t = 32.34 s): they come within 4.324 mm, "
+              "less than the 5.1 mm required")
+    text = bench.outcome({"feasible": False, "failed_stage": "collision", "reason": reason})
+    assert text.startswith("infeasible (collision): collision: panda_link6 and part")
+    assert text.endswith("...") and len(text) <= len("infeasible (collision): ") + 90
+    shown = text[len("infeasible (collision): "):-3]
+    assert reason.startswith(shown) and reason[len(shown)] == " "  # whole words only
+    assert "4.324 m" not in text or "4.324 mm" in text
+    assert bench.clip("short enough", 90) == "short enough"

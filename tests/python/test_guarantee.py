@@ -19,8 +19,7 @@ def _plan(name: str, arrangement: int):
     mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
     config = job.to_config(mesh)
     # The arm's kinematic reach and continuity, as issue 13 states its target. With the default collision
-    # model the corner's three arrangements are infeasible of kind "collision" (the wrist capsule within
-    # about 1 mm of the walls): test_cli checks that verdict.
+    # model corner/arr1 plans (test_cli), arr2 and arr3 pass Stage B and fail the timed samples' check.
     config.collision.enabled = False
     return job, fc.Planner(config).plan(mesh)
 
