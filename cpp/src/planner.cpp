@@ -434,7 +434,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     fail(result, "path", result.path.reason);
     return result;
   }
-  if (c.spray.resolved_overshoot() > 0) {  // passes run past the part's edge, so the gun is at speed before it reaches the part
+  {  // passes run past the part's edge, so the gun is at speed before it reaches the part
     const OvershootResult overshoot =
         add_overshoot(c.robot, c.tool, result.pattern.waypoints, result.path, c.spray.resolved_overshoot(),
                       c.path.max_joint_step);

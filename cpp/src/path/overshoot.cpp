@@ -66,6 +66,7 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
     x.face = -1;
     x.connecting = false;
     x.off_part = true;
+    x.run_out = 0.0;
     x.point = w.point + d * along;
     x.uv = w.uv + d * uv_per_m;
     ext.waypoints.push_back(x);
@@ -98,20 +99,23 @@ OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& 
   if (!(std::isfinite(overshoot) && overshoot >= 0))
     throw InvalidInputError("add_overshoot: overshoot must be >= 0 m, got " + std::to_string(overshoot));
   OvershootResult out;
-  if (overshoot == 0 || m == 0) return out;
+  const auto needs_run_out = [&](const Waypoint& w) { return w.run_out > 0; };
+  if (overshoot == 0 && std::none_of(waypoints.begin(), waypoints.end(), needs_run_out)) return out;
+  // Each end runs out by the overshoot, or farther where Stage C asked for it (Waypoint::run_out).
+  const auto length = [&](int end) { return std::max(overshoot, waypoints[end].run_out); };
 
   // Extensions before (lead-in) and after (run-out) each waypoint that starts or ends a pass.
   std::vector<Extension> before(m), after(m);
   std::ostringstream note;
   int listed = 0;
-  auto record = [&](const Extension& e, int pass, const char* which) {
+  auto record = [&](const Extension& e, int end, const char* which) {
     ++out.ends;
     out.added += static_cast<int>(e.joints.size());
     if (e.stopped.empty()) return;
     ++out.shortened;
     if (listed++ < static_cast<int>(kListedEnds))
-      note << "pass " << pass << " " << which << ": overshoot " << e.length << " of " << overshoot << " m ("
-           << e.stopped << "). ";
+      note << "pass " << waypoints[end].pass << " " << which << ": overshoot " << e.length << " of " << length(end)
+           << " m (" << e.stopped << "). ";
   };
   for (int s = 0; s < m;) {
     if (!on_pass(waypoints[s])) {
@@ -122,15 +126,15 @@ OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& 
     while (e + 1 < m && on_pass(waypoints[e + 1]) && waypoints[e + 1].pass == waypoints[s].pass) ++e;
     // Only where the spray stops: at the path's ends and next to a connecting move (a spiral's turns
     // run on into each other).
-    if (e > s && (s == 0 || waypoints[s - 1].connecting)) {
+    if (e > s && (s == 0 || waypoints[s - 1].connecting) && length(s) > 0) {
       before[s] = extend(robot, tool, waypoints, path, s, std::min(e, s + kTangentChord), s > 0 ? s - 1 : -1,
-                         overshoot, max_joint_step);
-      record(before[s], waypoints[s].pass, "start");
+                         length(s), max_joint_step);
+      record(before[s], s, "start");
     }
-    if (e > s && (e + 1 == m || waypoints[e + 1].connecting)) {
+    if (e > s && (e + 1 == m || waypoints[e + 1].connecting) && length(e) > 0) {
       after[e] = extend(robot, tool, waypoints, path, e, std::max(s, e - kTangentChord), e + 1 < m ? e + 1 : -1,
-                        overshoot, max_joint_step);
-      record(after[e], waypoints[e].pass, "end");
+                        length(e), max_joint_step);
+      record(after[e], e, "end");
     }
     s = e + 1;
   }
@@ -163,8 +167,7 @@ OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& 
   path = std::move(new_path);
   if (out.shortened > 0) {
     std::ostringstream head;
-    head << out.shortened << " of " << out.ends << " pass ends have a shorter overshoot than " << overshoot
-         << " m: ";
+    head << out.shortened << " of " << out.ends << " pass ends have a shorter overshoot than asked: ";
     out.note = head.str() + note.str();
   }
   return out;

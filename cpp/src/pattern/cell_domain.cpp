@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace freecover::pattern_detail {
@@ -302,13 +303,11 @@ double distance_to_polyline(const Eigen::Vector2d& p, const std::vector<Eigen::V
   return best;
 }
 
-std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<Step>& steps, double run_out) {
-  constexpr std::size_t kTangentCells = 2;  // cells back from a run's end over which its direction is taken
-  std::vector<Segment> out;
-  auto extend = [&](int end, int inner) {
-    const Eigen::Vector2d d = domain.uv(end) - domain.uv(inner);
-    if (run_out > 0 && d.norm() > 0) out.emplace_back(domain.uv(end), domain.uv(end) + run_out * d.normalized());
-  };
+namespace {
+
+// Calls run(s, e) for each maximal run steps[s..e] of on-pass steps of one pass (none connecting).
+template <class F>
+void for_each_run(const std::vector<Step>& steps, F run) {
   for (std::size_t s = 0; s < steps.size();) {
     if (steps[s].connecting) {
       ++s;
@@ -316,14 +315,68 @@ std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<S
     }
     std::size_t e = s;
     while (e + 1 < steps.size() && !steps[e + 1].connecting && steps[e + 1].pass == steps[s].pass) ++e;
-    if (e == s) out.emplace_back(domain.uv(steps[s].cell), domain.uv(steps[s].cell));
-    for (std::size_t i = s; i < e; ++i) out.emplace_back(domain.uv(steps[i].cell), domain.uv(steps[i + 1].cell));
-    if (e > s && (s == 0 || steps[s - 1].connecting)) extend(steps[s].cell, steps[s + std::min(e - s, kTangentCells)].cell);
-    if (e > s && (e + 1 == steps.size() || steps[e + 1].connecting))
-      extend(steps[e].cell, steps[e - std::min(e - s, kTangentCells)].cell);
+    run(s, e);
     s = e + 1;
   }
+}
+
+}  // namespace
+
+std::vector<PassEnd> pass_ends(const CellDomain& domain, const std::vector<Step>& steps, double run_out) {
+  constexpr std::size_t kTangentCells = 2;  // cells back from a run's end over which its direction is taken
+  std::vector<PassEnd> out;
+  auto add = [&](std::size_t end, std::size_t inner) {
+    const Eigen::Vector2d d = domain.uv(steps[end].cell) - domain.uv(steps[inner].cell);
+    if (d.norm() > 0) out.push_back({end, d.normalized(), run_out});
+  };
+  for_each_run(steps, [&](std::size_t s, std::size_t e) {
+    if (e == s) return;
+    if (s == 0 || steps[s - 1].connecting) add(s, s + std::min(e - s, kTangentCells));
+    if (e + 1 == steps.size() || steps[e + 1].connecting) add(e, e - std::min(e - s, kTangentCells));
+  });
   return out;
+}
+
+void extend_ends_to_cover(const CellDomain& domain, const std::vector<Step>& steps, double radius,
+                          double max_length, std::vector<PassEnd>& ends) {
+  for (int cell : uncovered_cells(domain, pass_segments(domain, steps, ends), radius)) {
+    double best = std::numeric_limits<double>::infinity();
+    PassEnd* chosen = nullptr;
+    for (PassEnd& end : ends) {
+      const Eigen::Vector2d rel = domain.uv(cell) - domain.uv(steps[end.step].cell);
+      const double along = rel.dot(end.direction);
+      const double slack2 = radius * radius - (rel.squaredNorm() - along * along);  // radius^2 - across^2
+      if (along <= 0 || slack2 <= 0) continue;
+      const double need = along - std::sqrt(slack2);  // the shortest run-out that comes within radius of the cell
+      if (need <= end.length) {  // an end lengthened for an earlier cell reaches this one too
+        chosen = nullptr;
+        break;
+      }
+      if (need < best) {
+        best = need;
+        chosen = &end;
+      }
+    }
+    if (chosen && best <= max_length) chosen->length = best;
+  }
+}
+
+std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<Step>& steps,
+                                   const std::vector<PassEnd>& ends) {
+  std::vector<Segment> out;
+  for_each_run(steps, [&](std::size_t s, std::size_t e) {
+    if (e == s) out.emplace_back(domain.uv(steps[s].cell), domain.uv(steps[s].cell));
+    for (std::size_t i = s; i < e; ++i) out.emplace_back(domain.uv(steps[i].cell), domain.uv(steps[i + 1].cell));
+  });
+  for (const PassEnd& end : ends) {
+    const Eigen::Vector2d& p = domain.uv(steps[end.step].cell);
+    if (end.length > 0) out.emplace_back(p, p + end.length * end.direction);
+  }
+  return out;
+}
+
+std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<Step>& steps, double run_out) {
+  return pass_segments(domain, steps, pass_ends(domain, steps, run_out));
 }
 
 std::vector<int> uncovered_cells(const CellDomain& domain, const std::vector<Segment>& segments, double radius) {

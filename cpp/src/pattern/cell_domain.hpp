@@ -124,10 +124,28 @@ double distance_to_polyline(const Eigen::Vector2d& p, const std::vector<Eigen::V
 /// A straight stretch sprayed on, uv, m (a point when both ends agree).
 using Segment = std::pair<Eigen::Vector2d, Eigen::Vector2d>;
 
-/// The on-pass segments of `steps`: two consecutive steps of one pass, neither connecting (a lone
-/// on-pass step is a point). With `run_out` > 0, each run of two or more such steps also gets its
-/// lead-in and run-out, `run_out` m on along its end direction (over up to its last three cells), at
-/// each end where the spray stops (the sequence's ends, next to a connecting step), as add_overshoot does.
+/// Where the spray stops at one end of a pass and its run-out (or, at a pass's start, lead-in) beyond.
+struct PassEnd {
+  std::size_t step = 0;                                   ///< index of the pass's end step in the sequence
+  Eigen::Vector2d direction = Eigen::Vector2d::UnitX();   ///< unit, uv, outward along the pass's end direction
+  double length = 0.0;                                    ///< m the run-out reaches past the end cell's centre
+};
+
+/// The ends of the runs of two or more on-pass steps (two consecutive steps of one pass, neither
+/// connecting) where the spray stops: the sequence's ends and next to a connecting step, as add_overshoot
+/// extends them. Direction over up to the run's last three cells, length `run_out` m.
+std::vector<PassEnd> pass_ends(const CellDomain& domain, const std::vector<Step>& steps, double run_out);
+
+/// Lengthens ends along their own line so that every cell that some end could cover does: for each cell
+/// farther than `radius` from the segments, the end needing the shortest run-out to come within `radius`
+/// of it gets that run-out, if it is at most `max_length` m.
+void extend_ends_to_cover(const CellDomain& domain, const std::vector<Step>& steps, double radius,
+                          double max_length, std::vector<PassEnd>& ends);
+
+/// The on-pass segments of `steps` (a lone on-pass step is a point) and the run-out of each end.
+std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<Step>& steps,
+                                   const std::vector<PassEnd>& ends);
+/// The same with every end's run-out `run_out` m (pass_ends).
 std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<Step>& steps, double run_out);
 
 /// Active cells farther than `radius` from every segment, ascending.

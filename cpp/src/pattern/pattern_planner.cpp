@@ -18,6 +18,10 @@ using pattern_detail::LineScan;
 using pattern_detail::Step;
 
 constexpr double kPi = 3.14159265358979323846;
+// A pass end runs out at most this many spacings farther than the overshoot to cover the cells beside it:
+// enough for a boundary down to about 1 in 2 against the scan lines, whose rows jut out about
+// spacing / slope between two lines; a longer jut (a spur) stays uncovered and is reported.
+constexpr double kMaxExtraRunOut = 2.0;
 
 double degrees(double rad) { return rad * 180.0 / kPi; }
 
@@ -221,9 +225,20 @@ PatternResult PatternPlanner::plan() const {
   result.waypoints.reserve(steps.size());
   for (const Step& s : steps) result.waypoints.push_back(to_waypoint(grid_, s));
   result.coverage_radius = 0.5 * options_.spacing + coverage_tolerance(grid_.du(), grid_.dv());
-  result.uncovered_cells = pattern_detail::uncovered_cells(
-      domain, pattern_detail::pass_segments(domain, steps, options_.run_out), result.coverage_radius);
+  std::vector<pattern_detail::PassEnd> ends = pattern_detail::pass_ends(domain, steps, options_.run_out);
+  pattern_detail::extend_ends_to_cover(domain, steps, result.coverage_radius,
+                                       options_.run_out + kMaxExtraRunOut * options_.spacing, ends);
+  for (const pattern_detail::PassEnd& end : ends) {
+    result.waypoints[end.step].run_out = end.length;
+    if (end.length > options_.run_out) ++result.extended_ends;
+  }
+  result.uncovered_cells = pattern_detail::uncovered_cells(domain, pattern_detail::pass_segments(domain, steps, ends),
+                                                           result.coverage_radius);
   result.uncovered = static_cast<int>(result.uncovered_cells.size());
+  if (result.extended_ends > 0)
+    result.note += std::to_string(result.extended_ends) +
+                   " pass ends run out farther than the overshoot, along their own line, to cover the cells beside "
+                   "them at a ragged boundary. ";
   result.excluded = domain.size() - domain.num_active();
   if (result.detours > 0)
     result.note += std::to_string(result.detours) +

@@ -154,6 +154,34 @@ TEST(Overshoot, PassesThatRunOnIntoEachOtherAreExtendedOnlyAtThePathsEnds) {
   expect_continuous(robot, o, p);
 }
 
+TEST(Overshoot, AnEndThatAsksForALongerRunOutGetsItAlongItsLine) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  for (double overshoot : {0.03, 0.0}) {
+    SCOPED_TRACE("overshoot " + std::to_string(overshoot));
+    Planned p = planned(robot, o);
+    ASSERT_TRUE(p.path.feasible) << p.path.reason;
+    // The last waypoint of the first pass (its end at y = +-0.10) asks for 7 cm.
+    std::size_t end = 0;
+    while (end + 1 < p.waypoints.size() && !p.waypoints[end + 1].connecting) ++end;
+    p.waypoints[end].run_out = 0.07;
+    const Eigen::Vector3d end_point = p.waypoints[end].point;
+    const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, overshoot, o.max_joint_step);
+    EXPECT_EQ(r.shortened, 0) << r.note;
+    EXPECT_EQ(r.ends, overshoot > 0 ? 6 : 1);
+    EXPECT_EQ(r.added, (overshoot > 0 ? 15 : 0) + 7);  // 1 cm steps
+    expect_continuous(robot, o, p);
+    double farthest = 0.0;
+    for (const Waypoint& w : p.waypoints)
+      if (w.off_part && w.pass == 0) {
+        EXPECT_EQ(w.run_out, 0.0);
+        EXPECT_NEAR(w.point.x(), end_point.x(), 1e-9);
+        farthest = std::max(farthest, std::abs(w.point.y()) - std::abs(end_point.y()));
+      }
+    EXPECT_NEAR(farthest, 0.07, 1e-9);
+  }
+}
+
 TEST(Overshoot, ZeroIsNoChangeAndBadInputThrows) {
   const RobotModel robot = RobotModel::builtin("panda");
   const PathOptions o = nozzle_options();

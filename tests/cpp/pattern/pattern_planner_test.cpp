@@ -299,6 +299,81 @@ TEST(PatternPlanner, SpiralFitsADiscAndNotARectangle) {
   EXPECT_NE(r.reason.find("does not fit"), std::string::npos) << r.reason;
 }
 
+// Distance from p to the segment a-b.
+double segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d ab = b - a;
+  const double t = ab.squaredNorm() > 0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+  return (a + t * ab - p).norm();
+}
+
+// Cells of the grid farther than `radius` from the sprayed stretches of `waypoints`: consecutive on-pass
+// waypoints of one pass, and past each end where the spray stops, a run-out along the chord over the
+// pass's last three waypoints, as long as the end asks (Waypoint::run_out) or at least `run_out`.
+std::vector<int> cells_beyond(const UvGrid& grid, const std::vector<Waypoint>& w, double radius, double run_out) {
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> sprayed;
+  for (std::size_t s = 0; s < w.size();) {
+    if (w[s].connecting) {
+      ++s;
+      continue;
+    }
+    std::size_t e = s;
+    while (e + 1 < w.size() && !w[e + 1].connecting && w[e + 1].pass == w[s].pass) ++e;
+    for (std::size_t i = s; i <= e; ++i) sprayed.emplace_back(w[i].uv, w[std::min(i + 1, e)].uv);
+    const auto run = [&](std::size_t end, std::size_t inner) {
+      const Eigen::Vector2d d = (w[end].uv - w[inner].uv).normalized();
+      sprayed.emplace_back(w[end].uv, w[end].uv + std::max(run_out, w[end].run_out) * d);
+    };
+    if (e > s) {
+      run(s, std::min(e, s + 2));
+      run(e, e - std::min<std::size_t>(e - s, 2));
+    }
+    s = e + 1;
+  }
+  std::vector<int> out;
+  for (int c = 0; c < grid.size(); ++c) {
+    double nearest = INFINITY;
+    for (const auto& [a, b] : sprayed) nearest = std::min(nearest, segment_distance(grid.cell(c).uv, a, b));
+    if (nearest > radius + 1e-12) out.push_back(c);
+  }
+  return out;
+}
+
+TEST(PatternPlanner, ARaggedBoundaryIsCoveredByRunningPassesOnAlongTheirOwnLine) {
+  // A plate of 1 cm squares, 24 rows of 0.30-0.39 m (for lines along u) or 40 columns of 0.20-0.29 m
+  // (along v), each length a fixed pseudo-random draw: rows between two scan lines jut past both,
+  // farther than the overshoot reaches.
+  unsigned state = 11;
+  auto draw = [&] {
+    state = state * 1103515245u + 12345u;
+    return static_cast<int>((state >> 16) % 10);
+  };
+  for (double deg : {0.0, 90.0}) {
+    SCOPED_TRACE(std::to_string(deg) + " deg");
+    std::vector<int> end(40);
+    for (int& e : end) e = deg == 0.0 ? 30 + draw() : 20 + draw();
+    const Scene s = flat_scene(deg == 0.0 ? 0.5 : 0.4, deg == 0.0 ? 0.24 : 0.34, kCell, [&](double x, double y) {
+      const int i = static_cast<int>(x / kCell), j = static_cast<int>(y / kCell);
+      return deg == 0.0 ? i <= end[j] : j <= end[i];
+    });
+    PatternOptions o;
+    o.spacing = kSpacing;
+    o.direction = deg * kDeg;
+    o.run_out = 0.03;
+    const PatternResult r = plan(*s.grid, o);
+    ASSERT_TRUE(r.ok) << r.reason;
+    EXPECT_NEAR(r.direction, deg * kDeg, 1e-12) << r.note;
+    // The overshoot alone leaves cells of the juts uncovered; the lengthened run-outs cover every cell.
+    std::vector<Waypoint> without = r.waypoints;
+    for (Waypoint& w : without) w.run_out = 0.0;
+    EXPECT_FALSE(cells_beyond(*s.grid, without, r.coverage_radius, o.run_out).empty());
+    EXPECT_TRUE(r.uncovered_cells.empty());
+    EXPECT_TRUE(cells_beyond(*s.grid, r.waypoints, r.coverage_radius, o.run_out).empty());
+    EXPECT_GT(r.extended_ends, 0);
+    EXPECT_NE(r.note.find("run out farther than the overshoot"), std::string::npos) << r.note;
+    for (const Waypoint& w : r.waypoints) EXPECT_LE(w.run_out, o.run_out + 2 * o.spacing + 1e-12);
+  }
+}
+
 TEST(PatternPlanner, RejectsBadInput) {
   const Scene s = flat_scene(0.1, 0.1, 0.05, [](double, double) { return true; });
   PatternOptions o;

@@ -392,6 +392,75 @@ TEST(Coverage, DiscsAreCoveredWithTheRunOutInEveryAxisDirection) {
   }
 }
 
+// A 0.40 x 0.24 m body whose rows end raggedly on the right (zero to six cells out, a fixed pseudo-random
+// draw per row) and whose columns end raggedly at the top: rows between two scan lines jut past both.
+CellDomain ragged(unsigned seed) {
+  std::vector<int> right(24), top(40);
+  unsigned state = seed;
+  auto draw = [&] {
+    state = state * 1103515245u + 12345u;
+    return static_cast<int>((state >> 16) % 7);
+  };
+  for (int& r : right) r = 32 + draw();
+  for (int& t : top) t = 17 + draw();
+  return make(cells_where(0.40, 0.24, kCell, [&](double u, double v) {
+    const int j = static_cast<int>(u / kCell), k = static_cast<int>(v / kCell);
+    return j <= right[k] && k <= top[j];
+  }));
+}
+
+TEST(Coverage, PassEndsRunOutAlongTheirOwnLineToCoverARaggedBoundary) {
+  const double radius = 0.5 * kSpacing + 0.5 * std::hypot(kCell, kCell), run_out = 0.03;
+  int missed_before = 0;
+  for (unsigned seed : {1u, 2u, 3u, 4u, 5u, 6u}) {
+    const CellDomain d = ragged(seed);
+    for (double deg : {0.0, 90.0}) {
+      SCOPED_TRACE("seed " + std::to_string(seed) + ", " + std::to_string(deg) + " deg");
+      const RasterSteps r = raster_steps(d, scan_direction(d, kSpacing, deg * kDeg));
+      std::vector<PassEnd> ends = pass_ends(d, r.steps, run_out);
+      missed_before += static_cast<int>(uncovered_cells(d, pass_segments(d, r.steps, ends), radius).size());
+      extend_ends_to_cover(d, r.steps, radius, run_out + 2 * kSpacing, ends);
+      EXPECT_TRUE(uncovered_cells(d, pass_segments(d, r.steps, ends), radius).empty());
+      for (const PassEnd& end : ends) {
+        EXPECT_GE(end.length, run_out);
+        EXPECT_LE(end.length, run_out + 2 * kSpacing);
+        // Along the pass's own scan line: u for 0 deg, v for 90 deg.
+        EXPECT_NEAR(std::abs(end.direction.dot(deg == 0.0 ? Eigen::Vector2d::UnitX() : Eigen::Vector2d::UnitY())),
+                    1.0, 1e-12);
+      }
+      // The lengthened run-outs are what covers: a brute-force check over every cell agrees.
+      for (int c = 0; c < d.size(); ++c) {
+        if (!d.active(c)) continue;
+        double nearest = INFINITY;
+        for (const Segment& seg : pass_segments(d, r.steps, ends))
+          nearest = std::min(nearest, distance_to_polyline(d.uv(c), {seg.first, seg.second}));
+        EXPECT_LE(nearest, radius + 1e-12) << "cell " << c;
+      }
+    }
+  }
+  EXPECT_GT(missed_before, 0);  // the default run-out alone leaves cells of the juts uncovered
+}
+
+TEST(Coverage, ASpurLongerThanTheLongestRunOutStaysUncovered) {
+  // The spur of ANarrowSpurBetweenTwoPassesIsReported, 0.2 m long: the pass on row 7 may run out at most
+  // 2 spacings past the overshoot, which covers the spur's first cells and no more.
+  const CellDomain d = make(cells_where(0.60, 0.20, kCell, [](double u, double v) {
+    return u < 0.40 || (v > 0.08 && v < 0.09);
+  }));
+  const RasterSteps r = raster_steps(d, scan_direction(d, kSpacing, 0.0));
+  const double radius = 0.5 * kSpacing + 0.5 * std::hypot(kCell, kCell), run_out = 0.03;
+  std::vector<PassEnd> ends = pass_ends(d, r.steps, run_out);
+  const std::vector<int> before = uncovered_cells(d, pass_segments(d, r.steps, ends), radius);
+  extend_ends_to_cover(d, r.steps, radius, run_out + 2 * kSpacing, ends);
+  const std::vector<int> after = uncovered_cells(d, pass_segments(d, r.steps, ends), radius);
+  ASSERT_FALSE(after.empty());
+  EXPECT_LT(after.size(), before.size());
+  for (int c : after) {
+    EXPECT_EQ(d.grid_position(c).y(), 8);
+    EXPECT_GT(d.uv(c).x(), 0.40 + run_out + 2 * kSpacing);
+  }
+}
+
 TEST(CellDomain, RejectsAnEdgeOutsideTheGrid) {
   const auto jk = cells_where(0.05, 0.05, kCell, [](double, double) { return true; });
   EXPECT_THROW(CellDomain(jk, kCell, kCell, Eigen::Vector2d::Zero(), {{0, 99}}), InvalidInputError);

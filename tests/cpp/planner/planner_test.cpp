@@ -34,14 +34,14 @@ TEST(Planner, PlansAPlateInFrontOfTheRobotEndToEnd) {
 }
 
 // A 0.22 x 0.30 m plate (x = u, the sweep; y = v from the S_f origin at its corner y = -0.15) with a
-// 2 cm tab, x in [0.08, 0.10], running on 0.10 m past its edge y = 0.15: the tab's row 4 lies between
+// 2 cm tab, x in [0.08, 0.10], running on `tab` m past its edge y = 0.15: the tab's row 4 lies between
 // the scan lines (along v, 2 cm cells, 4 cm apart) on rows 3 and 5 of 0..10, which end with the plate.
-PlateJob tab_job() {
+PlateJob tab_job(double tab) {
   PlateJob job = plate_job(0.40, 0.10);
   const double xs[] = {0.0, 0.08, 0.10, 0.22};
   job.vertices.resize(10, 3);
-  job.vertices << xs[0], -0.15, 0, xs[0], 0.15, 0, xs[1], -0.15, 0, xs[1], 0.15, 0, xs[1], 0.25, 0,  //
-      xs[2], -0.15, 0, xs[2], 0.15, 0, xs[2], 0.25, 0, xs[3], -0.15, 0, xs[3], 0.15, 0;
+  job.vertices << xs[0], -0.15, 0, xs[0], 0.15, 0, xs[1], -0.15, 0, xs[1], 0.15, 0, xs[1], 0.15 + tab, 0,  //
+      xs[2], -0.15, 0, xs[2], 0.15, 0, xs[2], 0.15 + tab, 0, xs[3], -0.15, 0, xs[3], 0.15, 0;
   job.faces.resize(8, 3);
   job.faces << 0, 2, 3, 0, 3, 1, 2, 5, 6, 2, 6, 3, 3, 6, 7, 3, 7, 4, 5, 8, 9, 5, 9, 6;  // normals +z
   job.config.surface_frame.translation() = Eigen::Vector3d(0, -0.15, 0);
@@ -49,8 +49,24 @@ PlateJob tab_job() {
   return job;
 }
 
+TEST(Planner, ATabBesideAPassIsCoveredByThatPassRunningOnAlongItsLine) {
+  const PlateJob job = tab_job(0.10);
+  const PlanResult r = Planner(job.config).plan(job.vertices, job.faces);
+  ASSERT_NE(r.failed_stage, "pattern") << r.reason;
+  EXPECT_TRUE(r.pattern.uncovered_cells.empty());
+  EXPECT_GT(r.pattern.extended_ends, 0);
+  ASSERT_TRUE(r.feasible) << r.failed_stage << ": " << r.reason;
+  // A pass beside the tab (u = 0.07 or 0.11) runs out along v past the plate's edge (v = 0.30) to
+  // within the coverage radius of the tab's last cell (v = 0.39), farther than the overshoot.
+  double reach = 0.0;
+  for (const Waypoint& w : r.waypoints())
+    if (w.off_part && std::abs(std::abs(w.uv.x() - 0.09) - 0.02) < 0.005) reach = std::max(reach, w.uv.y());
+  EXPECT_GE(reach, 0.39 - r.pattern.coverage_radius);
+  EXPECT_GT(reach, 0.29 + job.config.spray.resolved_overshoot());
+}
+
 TEST(Planner, CellsBeyondOmegaHalfOfEveryPassFailThePatternStageAndNameTheCells) {
-  PlateJob job = tab_job();
+  PlateJob job = tab_job(0.20);  // a spur: farther than a pass end may run out (the overshoot + 2 spacings)
   const PlanResult r = Planner(job.config).plan(job.vertices, job.faces);
   ASSERT_FALSE(r.feasible);
   EXPECT_EQ(r.failed_stage, "pattern");
@@ -58,7 +74,7 @@ TEST(Planner, CellsBeyondOmegaHalfOfEveryPassFailThePatternStageAndNameTheCells)
   EXPECT_EQ(r.pattern.uncovered, static_cast<int>(r.pattern.uncovered_cells.size()));
   for (int c : r.pattern.uncovered_cells) {
     EXPECT_NEAR(r.cells[c].uv.x(), 0.09, 1e-9);  // the tab's row
-    EXPECT_GT(r.cells[c].uv.y(), 0.30 + 0.03);   // past the plate's edge by more than the run-out
+    EXPECT_GT(r.cells[c].uv.y(), 0.30 + 0.03 + 2 * 0.04);  // past the plate's edge by more than the longest run-out
   }
   EXPECT_NE(r.reason.find(std::to_string(r.pattern.uncovered) + " cells lie farther than"), std::string::npos) << r.reason;
   EXPECT_NE(r.reason.find("(j, k) = ("), std::string::npos) << r.reason;

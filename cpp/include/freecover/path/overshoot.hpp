@@ -20,7 +20,7 @@ struct OvershootResult {
 };
 
 /// Extends every pass (a maximal run of two or more consecutive waypoints of one pass, none connecting)
-/// by `overshoot` m at each end where the spray stops (the path's first or last waypoint, or next to a
+/// by `overshoot` m, or the end waypoint's Waypoint::run_out where that is longer, at each end where the spray stops (the path's first or last waypoint, or next to a
 /// connecting move; not between a spiral's turns): the TCP continues along the pass's end tangent (the chord over its last three
 /// waypoints, projected onto the surface's tangent plane there), orientation held, in steps no longer
 /// than the pass's own last step. Each configuration comes from IK seeded with the previous one; an

@@ -22,7 +22,8 @@ struct PatternOptions {
   std::optional<double> direction;          ///< raster start direction, rad from the +u axis; nullopt = auto
   double direction_step = 3.14159265358979323846 / 36.0;  ///< rad between tried start directions (5 deg)
   double run_out = 0.0;  ///< m, the overshoot the path will add past both ends of each pass (add_overshoot),
-                         ///< sprayed and so counted in the coverage check, along the pass's end direction in uv
+                         ///< sprayed and so counted in the coverage check, along the pass's end direction in uv;
+                         ///< an end is lengthened by up to 2 spacings more where that covers cells beside it (Waypoint::run_out)
 };
 
 /// One waypoint of the pattern UV and its Cartesian image H.
@@ -38,6 +39,10 @@ struct Waypoint {
   bool connecting = false;       ///< on a move from one pass to the next (it carries that next pass's number)
   bool off_part = false;         ///< a pass's overshoot past the part's edge (cell = -1, spray on): spot-speed,
                                  ///< tilt and coverage checks skip it
+  /// On a pass end where the spray stops: m (in uv, = on the surface) its run-out or lead-in must reach
+  /// past it along the pass, at least PatternOptions::run_out; longer where Stage C needs it to cover a
+  /// ragged boundary's cells beside the pass's line. 0 elsewhere.
+  double run_out = 0.0;
 };
 
 /// Added to omega / 2 in the coverage check, m: half a cell diagonal. Waypoints sit at cell centres, and
@@ -68,7 +73,9 @@ struct PatternResult {
   int uncovered = 0;               ///< = uncovered_cells.size()
   std::vector<int> uncovered_cells;///< grid cells farther than coverage_radius from every on-pass segment
                                    ///< (consecutive waypoints of one pass, neither connecting, and the
-                                   ///< passes' run-out of PatternOptions::run_out), ascending
+                                   ///< passes' run-out of Waypoint::run_out), ascending
+  int extended_ends = 0;           ///< pass ends whose run-out was lengthened beyond PatternOptions::run_out
+                                   ///< to cover cells beside their line
   double coverage_radius = 0.0;    ///< m: omega / 2 + coverage_tolerance(du, dv)
   int excluded = 0;                ///< cells outside G's largest connected component, left out of the pattern
   std::vector<DirectionCheck> direction_checks;  ///< raster start directions tested, in order (up to the first valid one)
