@@ -54,8 +54,9 @@ void bind_coat(py::module_& m) {
   m.def("footprint_cutoff", &footprint_cutoff, py::arg("spray"), "radius where the profile is neglected, m");
   m.def("predicted_ripple", &predicted_ripple, py::arg("spray"), py::arg("spacing"),
         "(max - min) / (2 mean) of the coat of straight parallel passes `spacing` m apart on a plane");
-  m.def("flat_coat_spacing", &flat_coat_spacing, py::arg("spray"), py::arg("ripple") = 0.02,
-        "the largest pass spacing (m) whose predicted ripple stays within `ripple`");
+  m.def("flat_coat_spacing", &flat_coat_spacing, py::arg("spray"), py::arg("ripple") = 0.02, py::arg("pitch") = 0.0,
+        "the widest pass spacing (m) whose predicted ripple stays within `ripple` (within +-5 % of it too); "
+        "with pitch > 0 (m) a multiple of it");
   m.def(
       "simulate_coat",
       [](const py::object& mesh, const std::vector<Eigen::Matrix4d>& tcp, const std::vector<double>& time,

@@ -872,13 +872,17 @@ def _parse_spray(node: _Node) -> SpraySpec:
 def _spray_spacing(task: TaskSpec, spray: SpraySpec, task_node: _Node, source: str,
                    lines: Mapping[str, int]) -> Tuple[TaskSpec, Tuple[str, ...]]:
     """The pass spacing: when task.pattern.spacing is not given, the widest one whose predicted coat
-    ripple stays within FLAT_COAT_RIPPLE (rounded down to the millimetre, at least one cell); a given
-    spacing whose ripple exceeds STRIPE_RIPPLE gives a warning."""
+    ripple stays within FLAT_COAT_RIPPLE (also for spacings 5 % off it); with square cells a whole
+    number of rows, as a raster along a grid axis keeps it, else rounded down to the millimetre, at
+    least one cell. A given spacing whose ripple exceeds STRIPE_RIPPLE gives a warning."""
     key = "task.pattern.spacing"
     options = spray.options()
     if math.isnan(task.pattern.spacing):
-        derived = math.floor(_core.flat_coat_spacing(options, FLAT_COAT_RIPPLE) * 1000) / 1000
-        spacing = max(derived, min(task.cell))
+        du, dv = task.cell
+        if du == dv:
+            spacing = _core.flat_coat_spacing(options, FLAT_COAT_RIPPLE, du)
+        else:
+            spacing = max(math.floor(_core.flat_coat_spacing(options, FLAT_COAT_RIPPLE) * 1000) / 1000, min(du, dv))
         task = dataclasses.replace(task, pattern=dataclasses.replace(task.pattern, spacing=spacing))
     ripple = _core.predicted_ripple(options, task.pattern.spacing)
     if ripple <= STRIPE_RIPPLE:
@@ -888,7 +892,7 @@ def _spray_spacing(task: TaskSpec, spray: SpraySpec, task_node: _Node, source: s
     return task, (
         f"{source}:{line}: {key}: {_fmt(task.pattern.spacing)} m leaves stripes: predicted coat ripple "
         f"+-{ripple * 100:.0f} % for a {spray.profile} spray {_fmt(spray.width)} m wide "
-        f"(+-{FLAT_COAT_RIPPLE * 100:g} % at {flat * 1000:.1f} mm or less)",
+        f"(+-{FLAT_COAT_RIPPLE * 100:g} % at {flat * 1000:.1f} mm)",
     )
 
 

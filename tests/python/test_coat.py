@@ -54,8 +54,11 @@ def test_spray_defaults_and_auto_overshoot(plate_job):
 def test_default_spacing_is_the_flat_coat_spacing(plate_job, profile):
     with_spray(plate_job, f"  profile: {profile}\n  width: 0.1\n", spacing="")  # flat spacing > the 2 cm cells
     job = load_job(plate_job)
-    flat = _core.flat_coat_spacing(job.spray.options(), FLAT_COAT_RIPPLE)
-    assert job.task.pattern.spacing == pytest.approx(math.floor(flat * 1000) / 1000)
+    cell = job.task.cell[0]
+    assert job.task.cell == (cell, cell)
+    # Whole rows of the square cells, as a raster along a grid axis keeps the spacing.
+    assert job.task.pattern.spacing == pytest.approx(_core.flat_coat_spacing(job.spray.options(), FLAT_COAT_RIPPLE, cell))
+    assert job.task.pattern.spacing / cell == pytest.approx(round(job.task.pattern.spacing / cell))
     assert _core.predicted_ripple(job.spray.options(), job.task.pattern.spacing) <= FLAT_COAT_RIPPLE
     assert job.warnings == ()
     # The resolved job writes the spacing out, so a dumped job reads back the same.

@@ -17,6 +17,10 @@ const double kGaussianWidthSigmas = std::sqrt(-2.0 * std::log(1.0 - kGaussianWid
 // The Gaussian is cut where it falls below 1e-3 of its peak (99.9 % of the flux inside).
 const double kGaussianCutoffSigmas = std::sqrt(2.0 * std::log(1000.0));
 
+// A derived spacing must stay flat for spacings this much (relative) wider or narrower: the footprint
+// grows and shrinks by about that much with the standoff within its tolerance and a tilt within alpha.
+constexpr double kSpacingTolerance = 0.05;
+
 double gaussian_sigma(const SprayOptions& s) { return s.width / (2.0 * kGaussianWidthSigmas); }
 
 std::string problem(const std::string& field, const std::string& rule, double value) {
@@ -94,18 +98,25 @@ double deposition_rate(const SprayOptions& s, double standoff, const Eigen::Isom
   return f * scale * scale * cos_gamma * l / z;
 }
 
-double predicted_ripple(const SprayOptions& s, double spacing) {
-  if (!(spacing > 0)) throw InvalidInputError("predicted_ripple: spacing must be > 0 m");
-  constexpr int kSamples = 64;      // across one period
-  constexpr int kQuadrature = 2000; // for the profile's integral
+namespace {
+
+// Integral of the cross-profile over the line, for the ripple's mean.
+double cross_profile_integral(const SprayOptions& s) {
+  constexpr int kQuadrature = 2000;
   const double reach = footprint_cutoff(s) / std::max(1.0, s.aspect) * std::min(1.0, s.aspect);
-  // Normalise the cross-profile to unit integral, so the mean coat is 1 / spacing.
   double integral = 0;
   const double h = 2.0 * reach / kQuadrature;
   for (int i = 0; i <= kQuadrature; ++i) {
     const double w = (i == 0 || i == kQuadrature) ? 0.5 : 1.0;
     integral += w * cross_profile(s, -reach + i * h) * h;
   }
+  return integral;
+}
+
+// (max - min) / (2 mean) of the summed cross-profiles `spacing` apart, the profile's integral given.
+double ripple_of(const SprayOptions& s, double spacing, double integral) {
+  constexpr int kSamples = 64;  // across one period
+  const double reach = footprint_cutoff(s) / std::max(1.0, s.aspect) * std::min(1.0, s.aspect);
   const int passes = static_cast<int>(std::ceil(reach / spacing)) + 1;
   double lo = std::numeric_limits<double>::infinity(), hi = 0;
   for (int i = 0; i < kSamples; ++i) {
@@ -115,19 +126,38 @@ double predicted_ripple(const SprayOptions& s, double spacing) {
     lo = std::min(lo, sum);
     hi = std::max(hi, sum);
   }
-  const double mean = integral / spacing;
-  return (hi - lo) / (2.0 * mean);
+  return (hi - lo) / (2.0 * integral / spacing);
 }
 
-double flat_coat_spacing(const SprayOptions& s, double ripple) {
+}  // namespace
+
+double predicted_ripple(const SprayOptions& s, double spacing) {
+  if (!(spacing > 0)) throw InvalidInputError("predicted_ripple: spacing must be > 0 m");
+  return ripple_of(s, spacing, cross_profile_integral(s));
+}
+
+double flat_coat_spacing(const SprayOptions& s, double ripple, double pitch) {
   if (!(ripple > 0)) throw InvalidInputError("flat_coat_spacing: ripple must be > 0");
-  const double step = s.width / 1000.0;
-  double best = step;
-  for (double spacing = step; spacing <= 2.0 * s.width; spacing += step) {
-    if (predicted_ripple(s, spacing) > ripple) break;
-    best = spacing;
-  }
-  return best;
+  if (!(std::isfinite(pitch) && pitch >= 0)) throw InvalidInputError("flat_coat_spacing: pitch must be >= 0 m");
+  // The ripple on a fine ladder of spacings up to two widths (and the tolerance beyond), once.
+  const double step = s.width / 1000.0, integral = cross_profile_integral(s);
+  const double widest = 2.0 * s.width;
+  std::vector<double> ladder;  // ladder[i]: the ripple at (i + 1) * step
+  for (int i = 0; i * step <= widest * (1 + kSpacingTolerance); ++i) ladder.push_back(ripple_of(s, (i + 1) * step, integral));
+  // A spacing qualifies when every spacing within the tolerance of it keeps the ripple within bounds.
+  const auto flat = [&](double spacing) {
+    if (ripple_of(s, spacing, integral) > ripple) return false;
+    const int lo = static_cast<int>(std::ceil(spacing * (1 - kSpacingTolerance) / step)) - 1;
+    const int hi = static_cast<int>(std::floor(spacing * (1 + kSpacingTolerance) / step)) - 1;
+    for (int i = std::max(lo, 0); i <= std::min(hi, static_cast<int>(ladder.size()) - 1); ++i)
+      if (ladder[i] > ripple) return false;
+    return true;
+  };
+  const double unit = pitch > 0 ? pitch : step;
+  double best = 0.0;
+  for (int k = 1; k * unit <= widest + 1e-12; ++k)  // all of them: a beta profile's ripple is not monotone
+    if (flat(k * unit)) best = k * unit;
+  return best > 0 ? best : unit;
 }
 
 }  // namespace freecover

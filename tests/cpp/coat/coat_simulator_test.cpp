@@ -132,9 +132,42 @@ TEST(SprayModel, GaussianRippleMatchesThePoissonSum) {
     const double expected = 2 * std::exp(-2 * kPi * kPi * sigma * sigma / (spacing * spacing));
     EXPECT_NEAR(predicted_ripple(s, spacing), expected, 0.03 * expected + 1e-4) << spacing;
   }
+  // The widest spacing flat to +-2 % also 5 % off it (the Gaussian's ripple grows with the spacing).
   const double flat = flat_coat_spacing(s, 0.02);
-  EXPECT_LE(predicted_ripple(s, flat), 0.02);
-  EXPECT_GT(predicted_ripple(s, flat + s.width / 500), 0.02);
+  for (const double f : {0.95, 1.0, 1.05}) EXPECT_LE(predicted_ripple(s, flat * f), 0.02) << f;
+  EXPECT_GT(predicted_ripple(s, (flat + s.width / 500) * 1.05), 0.02);
+  // On 1 cm rows: the widest whole number of rows that is flat.
+  const double rows = flat_coat_spacing(s, 0.02, 0.01);
+  EXPECT_NEAR(rows, 0.01 * std::floor(flat / 0.01 + 1e-9), 1e-12);
+}
+
+// Whether `spacing` and every multiple of width / 1000 within +-5 % of it keep the predicted ripple within
+// `ripple` (brute force, one predicted_ripple each).
+bool flat_within_tolerance(const SprayOptions& s, double spacing, double ripple) {
+  const double step = s.width / 1000;
+  if (predicted_ripple(s, spacing) > ripple) return false;
+  for (int k = static_cast<int>(std::ceil(spacing * 0.95 / step)); k <= static_cast<int>(std::floor(spacing * 1.05 / step)); ++k)
+    if (predicted_ripple(s, k * step) > ripple) return false;
+  return true;
+}
+
+TEST(SprayModel, DerivedSpacingIsTheWidestFlatOneForEveryProfile) {
+  // A beta profile's ripple is not monotone in the spacing (it rises, falls and rises again): every
+  // spacing up to two widths is a candidate, and the widest flat one (also 5 % off it) is taken.
+  for (const double beta : {0.0, 2.0, 3.0, 5.0}) {  // 0: Gaussian
+    SprayOptions s;
+    s.profile = beta > 0 ? SprayProfile::Beta : SprayProfile::Gaussian;
+    s.beta = std::max(beta, 1.0);
+    for (const double pitch : {0.0, 0.005, 0.01}) {
+      SCOPED_TRACE("beta " + std::to_string(beta) + ", pitch " + std::to_string(pitch));
+      const double flat = flat_coat_spacing(s, 0.02, pitch);
+      if (pitch > 0) EXPECT_NEAR(flat / pitch, std::round(flat / pitch), 1e-9);
+      EXPECT_TRUE(flat_within_tolerance(s, flat, 0.02));
+      const double unit = pitch > 0 ? pitch : s.width / 100;
+      for (double wider = (std::floor(flat / unit + 1e-9) + 1) * unit; wider <= 2 * s.width; wider += unit)
+        EXPECT_FALSE(flat_within_tolerance(s, wider, 0.02)) << wider;
+    }
+  }
 }
 
 TEST(SprayModel, BadOptionsNameTheirField) {

@@ -108,6 +108,22 @@ TEST(Planner, APlateIsCoveredAndEveryPassRunsOutPastBothEnds) {
     EXPECT_LE((r.path.joints[i] - r.path.joints[i - 1]).cwiseAbs().maxCoeff(), job.config.path.max_joint_step);
 }
 
+TEST(Planner, ThePassSpacingDerivedFromTheSprayLaysAFlatCoatOnAPlate) {
+  // A 0.30 x 0.24 m plate, 1 cm cells, the default 6 cm Gaussian gun, the spacing the spray model says
+  // is flat (whole rows): 95 % of the area inside the band of half a spray width along the boundary
+  // lies within +-10 % of the mean, as the issue asks of every job.
+  PlateJob job = plate_job(0.36, 0.10, 0.30, 0.24, 0.01);
+  job.config.pattern.spacing = flat_coat_spacing(job.config.spray, 0.02, 0.01);
+  const PlanResult r = Planner(job.config).plan(job.vertices, job.faces);
+  ASSERT_TRUE(r.feasible) << r.failed_stage << ": " << r.reason;
+  const CoatStats& coat = r.coat.stats;
+  EXPECT_GE(coat.within_10pct, 0.95) << "mean " << coat.mean_um << " um, cv " << coat.cv << ", min " << coat.min_um
+                                     << ", max " << coat.max_um << ", spacing " << job.config.pattern.spacing;
+  // The mean is what the flow lays at the set speed over that spacing.
+  EXPECT_NEAR(coat.mean_um, job.config.spray.flow / (job.config.speed * job.config.pattern.spacing),
+              0.05 * coat.mean_um);
+}
+
 TEST(Planner, APartOutOfReachIsAResultWithAReasonNotAnException) {
   const PlateJob job = plate_job(1.9, 0.10);
   const PlanResult r = Planner(job.config).plan(job.vertices, job.faces);

@@ -68,9 +68,13 @@ double deposition_rate(const SprayOptions& spray, double standoff, const Eigen::
 /// cross-profile is taken across the narrower footprint axis.
 double predicted_ripple(const SprayOptions& spray, double spacing);
 
-/// The largest pass spacing (m) whose predicted ripple stays within `ripple` (fraction, e.g. 0.02 =
-/// +-2 %), found by scanning up from small spacings in steps of width / 1000.
-double flat_coat_spacing(const SprayOptions& spray, double ripple = 0.02);
+/// The widest pass spacing (m, up to two spray widths) whose predicted ripple stays within `ripple`
+/// (fraction, e.g. 0.02 = +-2 %) for every spacing within +-5 % of it (the footprint's change with the
+/// standoff tolerance and the tilt), all of the range scanned (a beta profile's ripple is not monotone:
+/// past its first bump lie spacings that flatten the sum). With `pitch` > 0 (m, the cells' row pitch: a
+/// raster along a grid axis rounds its spacing down to whole rows) only multiples of `pitch` count, else
+/// steps of width / 1000. None qualifying: the smallest candidate.
+double flat_coat_spacing(const SprayOptions& spray, double ripple = 0.02, double pitch = 0.0);
 
 /// Area-weighted statistics of the thickness over the counted vertices (micrometres).
 struct CoatStats {
