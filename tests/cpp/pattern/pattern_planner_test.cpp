@@ -6,6 +6,7 @@
 #include <freecover/surface/uv_grid.hpp>
 #include <freecover/surface/uv_map.hpp>
 
+#include "pattern/pattern_test_util.hpp"
 #include "surface/analytic_surfaces.hpp"
 
 #include <gtest/gtest.h>
@@ -342,15 +343,11 @@ TEST(PatternPlanner, ARaggedBoundaryIsCoveredByRunningPassesOnAlongTheirOwnLine)
   // A plate of 1 cm squares, 24 rows of 0.30-0.39 m (for lines along u) or 40 columns of 0.20-0.29 m
   // (along v), each length a fixed pseudo-random draw: rows between two scan lines jut past both,
   // farther than the overshoot reaches.
-  unsigned state = 11;
-  auto draw = [&] {
-    state = state * 1103515245u + 12345u;
-    return static_cast<int>((state >> 16) % 10);
-  };
+  pattern_test::Draws draw{11};
   for (double deg : {0.0, 90.0}) {
     SCOPED_TRACE(std::to_string(deg) + " deg");
     std::vector<int> end(40);
-    for (int& e : end) e = deg == 0.0 ? 30 + draw() : 20 + draw();
+    for (int& e : end) e = (deg == 0.0 ? 30 : 20) + draw(10);
     const Scene s = flat_scene(deg == 0.0 ? 0.5 : 0.4, deg == 0.0 ? 0.24 : 0.34, kCell, [&](double x, double y) {
       const int i = static_cast<int>(x / kCell), j = static_cast<int>(y / kCell);
       return deg == 0.0 ? i <= end[j] : j <= end[i];

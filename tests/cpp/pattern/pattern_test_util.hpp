@@ -13,6 +13,16 @@
 
 namespace freecover::pattern_test {
 
+/// A fixed pseudo-random draw (a linear congruential generator): the same sequence on every platform.
+struct Draws {
+  unsigned state;
+  /// The next draw in [0, n).
+  int operator()(int n) {
+    state = state * 1103515245u + 12345u;
+    return static_cast<int>((state >> 16) % static_cast<unsigned>(n));
+  }
+};
+
 /// Grid positions of the cells of a du x dv grid over [0, width] x [0, height] whose centres satisfy `inside`.
 inline std::vector<Eigen::Vector2i> cells_where(double width, double height, double cell,
                                                 const std::function<bool(double u, double v)>& inside) {

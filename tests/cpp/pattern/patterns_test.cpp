@@ -230,14 +230,10 @@ TEST(Spiral, DoesNotFitALongRectangle) {
 // pseudo-random draw per row), with a 0.04 x 0.03 m hole and a concave notch cut into the top edge.
 CellDomain jagged(unsigned seed) {
   std::vector<int> left(20), right(20);
-  unsigned state = seed;
-  auto draw = [&] {
-    state = state * 1103515245u + 12345u;
-    return static_cast<int>((state >> 16) % 4);
-  };
+  pattern_test::Draws draw{seed};
   for (int k = 0; k < 20; ++k) {
-    left[k] = 2 + draw();
-    right[k] = 36 + draw();
+    left[k] = 2 + draw(4);
+    right[k] = 36 + draw(4);
   }
   return make(cells_where(0.40, 0.20, kCell, [&](double u, double v) {
     const int j = static_cast<int>(u / kCell), k = static_cast<int>(v / kCell);
@@ -396,13 +392,9 @@ TEST(Coverage, DiscsAreCoveredWithTheRunOutInEveryAxisDirection) {
 // draw per row) and whose columns end raggedly at the top: rows between two scan lines jut past both.
 CellDomain ragged(unsigned seed) {
   std::vector<int> right(24), top(40);
-  unsigned state = seed;
-  auto draw = [&] {
-    state = state * 1103515245u + 12345u;
-    return static_cast<int>((state >> 16) % 7);
-  };
-  for (int& r : right) r = 32 + draw();
-  for (int& t : top) t = 17 + draw();
+  pattern_test::Draws draw{seed};
+  for (int& r : right) r = 32 + draw(7);
+  for (int& t : top) t = 17 + draw(7);
   return make(cells_where(0.40, 0.24, kCell, [&](double u, double v) {
     const int j = static_cast<int>(u / kCell), k = static_cast<int>(v / kCell);
     return j <= right[k] && k <= top[j];
