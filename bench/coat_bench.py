@@ -1,7 +1,8 @@
 """Coat simulation: its speed (the vase's planned trajectory, a 100k-face plate) and the coat it
-predicts (share of area within +-10 % of the mean) on the bundled jobs and on generated surfaces.
+predicts (share of area within +-10 % of the mean) on the bundled jobs, on the corpus cases that plan
+and on generated surfaces, each at the job's own spacing and at the one derived from the spray.
 
-    .venv/bin/python bench/coat_bench.py [--quick]      # results: bench/results/coat.md (by hand)
+    .venv/bin/python bench/coat_bench.py [--quick] [--no-corpus]   # results: bench/results/coat.md (by hand)
 """
 
 from __future__ import annotations
@@ -30,14 +31,26 @@ def tcp_poses(config, result):
     return [np.asarray(config.robot.fk(row)) @ tool for row in q]
 
 
-def plan(job_path: Path, spacing: float | None = None):
+def plan(job_path: Path, derived: bool = False):
+    """Plans the job; with `derived`, without its task.pattern.spacing (the spacing follows from the spray)."""
+    if derived:
+        job_path = without_spacing(job_path)
     job = load_job(job_path)
-    if spacing is not None:
-        job = dataclasses.replace(job, task=dataclasses.replace(
-            job.task, pattern=dataclasses.replace(job.task.pattern, spacing=spacing)))
     mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
     config = job.to_config(mesh)
     return job, mesh, config, _core.Planner(config).plan(mesh)
+
+
+def without_spacing(job_path: Path) -> Path:
+    """A copy of the job (in a temporary folder, its mesh by absolute path) without task.pattern.spacing."""
+    import yaml
+
+    data = yaml.safe_load(job_path.read_text())
+    data["task"].get("pattern", {}).pop("spacing", None)
+    data["mesh"]["file"] = str((job_path.parent / data["mesh"]["file"]).resolve())
+    out = Path(tempfile.mkdtemp(prefix="coat_bench_")) / job_path.name
+    out.write_text(yaml.safe_dump(data, sort_keys=False))
+    return out
 
 
 def world_mesh(job, mesh):
@@ -153,6 +166,27 @@ def generated_rows(spacings) -> list[str]:
     return rows
 
 
+# The corpus cases that planned end to end in bench/results/corpus.md, and those a coverage failure stopped.
+CORPUS_CASES = ("wavy_panel-irr-face_up", "bulged_panel-reg-face_up", "bulged_panel-reg-noise-yawed",
+                "concave_trough-reg-upright", "concave_trough-irr-noise-face_up", "concave_trough-irr-yawed-mm",
+                "cove_corner-reg-yawed", "cove_corner-reg-face_up-mm", "bent_channel-reg-noise-yawed",
+                "half_bell-reg-upright", "cove_corner-irr-noise-upright", "bent_channel-irr-noise-face_up")
+
+
+def corpus_rows() -> list[str]:
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+    from corpus import cases
+
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in CORPUS_CASES:
+            job_path = cases.write_case(cases.CASES_BY_NAME[name], Path(tmp) / name)
+            for derived in (False, True):
+                job, mesh, _, result = plan(job_path, derived)
+                rows.append(row(name + (" (derived)" if derived else ""), job, mesh, result))
+    return rows
+
+
 def speed_rows(repeats: int) -> list[str]:
     rows = []
     job, mesh, config, result = plan(EXAMPLES[[e.name for e in EXAMPLES].index("vase")].job(1))
@@ -188,6 +222,7 @@ HEADER = ("| job | spacing | mean um | CV | min / max um | within +-10 % | ideal
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("--quick", action="store_true", help="arrangement 1 only, fewer repeats")
+    parser.add_argument("--no-corpus", action="store_true", help="leave out the corpus cases")
     args = parser.parse_args()
     print(f"# {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, load {os.getloadavg()[0]:.1f}, "
           f"{os.cpu_count()} cores, freecover {fc.__version__}")
@@ -198,8 +233,15 @@ def main() -> int:
     print(HEADER)
     for example in EXAMPLES:
         for arrangement in (1,) if args.quick else (1, 2, 3):
-            job, mesh, _, result = plan(example.job(arrangement))
-            print(row(f"{example.name}/arr{arrangement}", job, mesh, result), flush=True)
+            for derived in (False, True):
+                job, mesh, _, result = plan(example.job(arrangement), derived)
+                name = f"{example.name}/arr{arrangement}" + (" (derived)" if derived else "")
+                print(row(name, job, mesh, result), flush=True)
+    if not args.no_corpus:
+        print("\n## Coat on the corpus (the case's spacing, then the derived one)\n")
+        print(HEADER)
+        for line in corpus_rows():
+            print(line, flush=True)
     print("\n## Coat on generated surfaces (spacing: the job's derived default, then 30 mm)\n")
     print(HEADER)
     for line in generated_rows([None, 0.03]):
