@@ -13,8 +13,35 @@ namespace freecover::surface_detail {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// along_tangent: a piece tilted out of the section tangent by more than this (cosine of 25 deg) is
+// the shape, not the noise the smoothing left (a few degrees): a crease, where the vertex normal is
+// the mean of the two sides, or a step. It counts with its own length.
+const double kMaxNoiseTiltCos = std::cos(25.0 * 3.14159265358979323846 / 180.0);
+// The normals for the section tangents are averaged over faces within 30 deg of the vertex's normal:
+// the smoothed copy's noise tilts faces by a few degrees, a crease by tens.
+const double kCreaseCos = std::cos(30.0 * 3.14159265358979323846 / 180.0);
 
 int sign_of(double x, double tolerance) { return x > tolerance ? 1 : (x < -tolerance ? -1 : 0); }
+
+/// The vertex normals averaged `passes` times over the faces around each vertex (each face brings
+/// the mean of its corners' normals, when it is within kCreaseCos of the vertex's own: a crease's two
+/// sides are not mixed), unit.
+std::vector<Eigen::Vector3d> averaged_normals(const Faces& faces, const MeshTopology& topology, int num_vertices,
+                                              int passes) {
+  std::vector<Eigen::Vector3d> normal(num_vertices), sum(num_vertices);
+  for (int v = 0; v < num_vertices; ++v) normal[v] = topology.vertex_normal(v);
+  for (int pass = 0; pass < passes; ++pass) {
+    sum = normal;
+    for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+      const Eigen::Vector3d mean = (normal[faces(f, 0)] + normal[faces(f, 1)] + normal[faces(f, 2)]) / 3.0;
+      for (int c = 0; c < 3; ++c)
+        if (mean.dot(normal[faces(f, c)]) >= kCreaseCos * mean.norm()) sum[faces(f, c)] += mean;
+    }
+    for (int v = 0; v < num_vertices; ++v)
+      if (sum[v].norm() > 0.0) normal[v] = sum[v].normalized();
+  }
+  return normal;
+}
 
 }  // namespace
 
@@ -106,12 +133,18 @@ class SectionArcLength::Sweep {
 };
 
 SectionArcLength::SectionArcLength(const Vertices& vertices, const Faces& faces, const MeshTopology& topology,
-                                   SectionPlanes planes, double tolerance)
-    : vertices_(vertices), faces_(faces), topology_(topology), planes_(std::move(planes)), tolerance_(tolerance) {
+                                   SectionPlanes planes, double tolerance, int tangent_passes)
+    : vertices_(vertices),
+      faces_(faces),
+      topology_(topology),
+      planes_(std::move(planes)),
+      tolerance_(tolerance),
+      along_tangent_(tangent_passes > 0) {
   const int num_vertices = static_cast<int>(vertices_.rows());
+  const std::vector<Eigen::Vector3d> normal = averaged_normals(faces_, topology_, num_vertices, tangent_passes);
   tangent_.resize(num_vertices);
   for (int v = 0; v < num_vertices; ++v) {
-    const Eigen::Vector3d t = topology_.vertex_normal(v).cross(planes_.normal[v]);
+    const Eigen::Vector3d t = normal[v].cross(planes_.normal[v]);
     tangent_[v] = t.norm() > 0.0 ? Eigen::Vector3d(t.normalized()) : Eigen::Vector3d::Zero();
   }
   // Built vertex by vertex, so they come grouped by c without a sort.
@@ -140,7 +173,11 @@ void SectionArcLength::add_links(int c, int face, std::vector<Link>& out) const 
   };
   const auto add = [&](int from, int to, double t, const Eigen::Vector3d& m) {
     const int side = sign_of((m - pc).dot(along), 0.0);
-    if (side != 0 && on_c_side(m)) out.push_back({c, from, to, t, (m - pc).norm(), face, side});
+    const double chord = (m - pc).norm();
+    const double along_t = std::abs((m - pc).dot(tangent_[c]));
+    const bool noise_tilt = along_tangent_ && along_t >= kMaxNoiseTiltCos * chord;
+    const double length = noise_tilt ? along_t : chord;
+    if (side != 0 && on_c_side(m)) out.push_back({c, from, to, t, length, face, side});
   };
   const double da = n.dot(pa - pc);
   const double db = n.dot(pb - pc);

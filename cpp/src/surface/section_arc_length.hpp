@@ -45,8 +45,16 @@ struct ArcLengths {
 class SectionArcLength {
  public:
   /// `tolerance` (metres): a vertex nearer than this to a plane counts as lying in it.
+  /// `tangent_passes` > 0: each straight piece m -> c counts with its length along the section tangent
+  /// at c instead of its own length, the tangent being (vertex normal x plane normal) with the vertex
+  /// normals averaged over the one-ring `tangent_passes` times. On a copy smoothed below the cell
+  /// (smoothing.hpp) the two differ by the zig-zag the smoothing left, which the chord would add up:
+  /// a piece tilted by e out of the tangent is longer by e^2 / 2, and that excess piles up along a
+  /// section, while the tangent's part of the tilt averages out. A piece tilted by more than 25 deg
+  /// is the shape (a crease) and keeps its length. 0: the chord, as on an unsmoothed mesh, where the
+  /// chord is the section (a coarse mesh's facets are the shape).
   SectionArcLength(const Vertices& vertices, const Faces& faces, const MeshTopology& topology,
-                   SectionPlanes planes, double tolerance);
+                   SectionPlanes planes, double tolerance, int tangent_passes);
 
   /// Arc length from the start end of every section: the boundary vertices where sections begin
   /// (no face behind them along `direction`), and `axis_starts`: vertices on every section (zero
@@ -60,7 +68,7 @@ class SectionArcLength {
   struct Link {
     int c, a, b;   ///< m = a + t (b - a); a == b when the edge ca lies in c's plane
     double t;
-    double length;  ///< |c - m|
+    double length;  ///< |c - m|, or its part along the section tangent at c (tangent_passes > 0)
     int face;
     int side;  ///< +1 when m lies ahead of c for direction +1, -1 behind
   };
@@ -77,6 +85,7 @@ class SectionArcLength {
   const MeshTopology& topology_;
   SectionPlanes planes_;
   double tolerance_;
+  bool along_tangent_;  // tangent_passes > 0
   std::vector<Eigen::Vector3d> tangent_;  ///< unit section tangent at each vertex (direction +1)
   std::vector<Link> links_;           ///< grouped by c, each group in face order
   std::vector<int> link_offsets_;     ///< links ending at vertex v: links_[link_offsets_[v] .. link_offsets_[v + 1])

@@ -10,15 +10,72 @@ namespace freecover::surface_detail {
 
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
 // Taubin's pass-band pair (k_PB = 1 / lambda + 1 / mu ~ 0.1): what varies over more than about ten
 // edges passes, the vertex-to-vertex zig-zag is damped.
 constexpr double kLambda = 0.6307;
 constexpr double kMu = -0.6732;
 // Each lambda|mu pair diffuses about one edge; a cap keeps the cost linear on very fine meshes.
 constexpr int kMaxPairs = 12;
-// A boundary vertex where the edge turns by more than this is a corner of the outline, not noise
-// (a 0.5 mm jitter on 2.5 mm edges turns it by about 20 deg).
-constexpr double kCornerDeg = 45.0;
+// estimate_noise: the robust spread of (umbrella height - its one-ring mean) is this many times the
+// sigma of Gaussian noise along the normals (1.36-1.41, measured on planes and cylinders of radius
+// 3 cm to 15 cm, regular and jittered triangulations, sigma 0.01-0.3 mm on 2.5 mm edges).
+constexpr double kNoiseSpread = 1.37;
+// estimate_noise looks at about this many interior vertices, evenly spread over the vertex list: the
+// median of 20,000 is known to about 1 %, and a 1M-face mesh pays for 1 in 25 of its vertices.
+constexpr int kNoiseSamples = 20000;
+// A mesh whose estimated noise is below this fraction of its median edge is measured as it is: its
+// zig-zag slope (about 1.4 noise / edge) adds under 0.01 % to an arc length (under 0.1 mm on a metre).
+// A clean irregular triangulation of a cylinder of radius 3 cm reads 0.01 of its edge (the valence
+// pattern bends the umbrella heights), of 15 cm 0.002: a tight fillet everywhere may be smoothed, to
+// no harm (see kClampSigmas), a smooth part is not.
+constexpr double kNoiseFloorEdges = 0.005;
+// No vertex of the smoothed copy is more than this many noise sigmas from where it was (see the
+// header): Gaussian noise goes beyond 4 sigma at one vertex in 16,000.
+constexpr double kClampSigmas = 4.0;
+// smoothed_curve: a point where the chords `scale` long before and after it turn by more than this
+// is a corner of the curve. Noise turns them by about 1.4 noise / scale (4 deg at 0.5 mm and 1 cm),
+// a curve of radius R by scale / R (4 deg at R = 15 cm).
+constexpr double kCurveCornerDeg = 30.0;
+
+/// Vertex one-rings in compressed rows: the neighbours of v with the number of faces that share the
+/// edge (2 inside, 1 on the boundary), so that the umbrella mean weighs them as the faces do.
+struct Rings {
+  std::vector<int> offset, neighbour, weight;
+  std::vector<double> inverse_total;  // 1 / sum of the weights (0 for an isolated vertex)
+
+  Rings(const Faces& f, const MeshTopology& topology, Eigen::Index num_vertices) {
+    offset.assign(num_vertices + 1, 0);
+    inverse_total.assign(num_vertices, 0.0);
+    std::vector<int> around;
+    for (int v = 0; v < static_cast<int>(num_vertices); ++v) {
+      around.clear();
+      for (const int* face = topology.faces_begin(v); face != topology.faces_end(v); ++face)
+        for (int c = 0; c < 3; ++c)
+          if (f(*face, c) == v) {
+            around.push_back(f(*face, (c + 1) % 3));
+            around.push_back(f(*face, (c + 2) % 3));
+          }
+      std::sort(around.begin(), around.end());
+      for (std::size_t i = 0; i < around.size();) {
+        std::size_t j = i + 1;
+        while (j < around.size() && around[j] == around[i]) ++j;
+        neighbour.push_back(around[i]);
+        weight.push_back(static_cast<int>(j - i));
+        i = j;
+      }
+      offset[v + 1] = static_cast<int>(neighbour.size());
+      if (!around.empty()) inverse_total[v] = 1.0 / static_cast<double>(around.size());
+    }
+  }
+
+  /// Mean of the one-ring of v minus p[v]: the umbrella vector.
+  Eigen::Vector3d umbrella(const Vertices& p, int v) const {
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (int i = offset[v]; i < offset[v + 1]; ++i) sum += weight[i] * p.row(neighbour[i]).transpose();
+    return sum * inverse_total[v] - p.row(v).transpose();
+  }
+};
 
 /// Area-weighted unit vertex normals of the current positions.
 void vertex_normals(const Vertices& p, const Faces& f, std::vector<Eigen::Vector3d>& normal) {
@@ -32,72 +89,97 @@ void vertex_normals(const Vertices& p, const Faces& f, std::vector<Eigen::Vector
     if (n.norm() > 0.0) n.normalize();
 }
 
-/// One umbrella step of `factor`, along the normals: p += factor ((mean of the one-ring - p) . n) n.
-void umbrella_step(Vertices& p, const Faces& f, const std::vector<Eigen::Vector3d>& normal,
-                   const std::vector<char>& fixed, double factor, Vertices& sum, std::vector<int>& count) {
-  sum.setZero();
-  std::fill(count.begin(), count.end(), 0);
-  for (Eigen::Index i = 0; i < f.rows(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      sum.row(f(i, c)) += p.row(f(i, (c + 1) % 3)) + p.row(f(i, (c + 2) % 3));
-      count[f(i, c)] += 2;
-    }
-  for (Eigen::Index v = 0; v < p.rows(); ++v) {
-    if (count[v] == 0 || fixed[v]) continue;
-    const Eigen::Vector3d towards = sum.row(v).transpose() / count[v] - p.row(v).transpose();
-    p.row(v) += factor * towards.dot(normal[v]) * normal[v].transpose();
+/// One umbrella step of `factor` on the interior vertices, along the normals:
+/// p += factor ((mean of the one-ring - p) . n) n.
+void umbrella_step(Vertices& p, const Rings& rings, const std::vector<Eigen::Vector3d>& normal,
+                   const std::vector<int>& interior, double factor, std::vector<double>& step) {
+  for (std::size_t i = 0; i < interior.size(); ++i) {
+    const int v = interior[i];
+    step[i] = factor * rings.umbrella(p, v).dot(normal[v]);
   }
+  for (std::size_t i = 0; i < interior.size(); ++i) p.row(interior[i]) += step[i] * normal[interior[i]].transpose();
 }
 
-/// For each boundary vertex, its two neighbours along the boundary (edges used by one face), or -1.
-std::vector<std::array<int, 2>> boundary_neighbours(const Vertices& vertices, const Faces& f,
-                                                    const MeshTopology& topology) {
-  const Eigen::Index n = vertices.rows();
-  std::vector<std::array<int, 2>> out(n, {-1, -1});
-  std::vector<int> around;
-  for (int v = 0; v < static_cast<int>(n); ++v) {
+/// The boundary curves as chains of vertices (a closed loop repeats its first vertex at the end). A
+/// vertex where boundary loops meet (not two boundary neighbours) ends a chain and is not moved; the
+/// corners of the outline are found and kept by smoothed_curve, at the cell scale (a corner test
+/// vertex by vertex would also stop at the noise: 0.5 mm on 2.5 mm edges turns one in 40 by 45 deg).
+struct BoundaryChains {
+  std::vector<std::vector<int>> chains;
+  std::vector<char> closed;
+};
+
+BoundaryChains boundary_chains(const Vertices& vertices, const Rings& rings, const MeshTopology& topology) {
+  const int n = static_cast<int>(vertices.rows());
+  std::vector<std::array<int, 2>> next(n, {-1, -1});
+  std::vector<char> stop(n, 0);
+  for (int v = 0; v < n; ++v) {
     if (!topology.on_boundary(v)) continue;
-    around.clear();
-    for (const int* face = topology.faces_begin(v); face != topology.faces_end(v); ++face)
-      for (int c = 0; c < 3; ++c)
-        if (f(*face, c) == v) {
-          around.push_back(f(*face, (c + 1) % 3));
-          around.push_back(f(*face, (c + 2) % 3));
-        }
-    std::sort(around.begin(), around.end());
     int found = 0;
-    for (std::size_t i = 0; i < around.size();) {
-      std::size_t j = i + 1;
-      while (j < around.size() && around[j] == around[i]) ++j;
-      if (j - i == 1 && found < 2) out[v][found++] = around[i];
-      i = j;
+    for (int i = rings.offset[v]; i < rings.offset[v + 1]; ++i)
+      if (rings.weight[i] == 1) {
+        if (found < 2) next[v][found] = rings.neighbour[i];
+        ++found;
+      }
+    if (found != 2) {
+      next[v] = {-1, -1};
+      stop[v] = 1;
     }
-    if (found < 2) {
-      out[v] = {-1, -1};  // two boundary loops meet here: left alone
-      continue;
-    }
-    // A corner of the outline (the edge turns by more than kCornerDeg) is a feature: left alone.
-    const Eigen::Vector3d in = Eigen::Vector3d(vertices.row(v) - vertices.row(out[v][0])).normalized();
-    const Eigen::Vector3d on = Eigen::Vector3d(vertices.row(out[v][1]) - vertices.row(v)).normalized();
-    if (in.dot(on) < std::cos(kCornerDeg * 3.14159265358979323846 / 180.0)) out[v] = {-1, -1};
   }
+  BoundaryChains out;
+  std::vector<char> visited(n, 0);
+  const auto walk = [&](int from, int first) {  // from `from` through `first` to the next stop
+    std::vector<int> chain{from, first};
+    for (int previous = from, v = first; !stop[v] && !visited[v];) {
+      visited[v] = 1;
+      const int w = next[v][0] == previous ? next[v][1] : next[v][0];
+      chain.push_back(w);
+      previous = v;
+      v = w;
+    }
+    return chain;
+  };
+  for (int v = 0; v < n; ++v)
+    if (stop[v] && topology.on_boundary(v))
+      for (int k = 0; k < 2; ++k)
+        if (next[v][k] >= 0 && !stop[next[v][k]] && !visited[next[v][k]]) {
+          out.chains.push_back(walk(v, next[v][k]));
+          out.closed.push_back(0);
+        }
+  for (int v = 0; v < n; ++v)
+    if (topology.on_boundary(v) && !stop[v] && !visited[v]) {  // a loop without a stop
+      visited[v] = 1;
+      out.chains.push_back(walk(v, next[v][0]));
+      out.closed.push_back(1);
+    }
   return out;
 }
 
-/// One step of `factor` along the boundary curves: the curve's own umbrella vector without its part
-/// along the curve. A planar edge stays in its plane (both vectors lie in it) and no vertex slides
-/// along the edge (which would shift its uv).
-void boundary_step(Vertices& p, const std::vector<std::array<int, 2>>& along, double factor, Vertices& shift) {
-  shift.setZero();
-  for (Eigen::Index v = 0; v < p.rows(); ++v) {
-    const auto [a, b] = along[v];
-    if (a < 0) continue;
-    const Eigen::Vector3d pa = p.row(a), pb = p.row(b), pv = p.row(v);
-    const Eigen::Vector3d towards = 0.5 * (pa + pb) - pv;
-    const Eigen::Vector3d t = (pb - pa).normalized();
-    shift.row(v) = factor * (towards - towards.dot(t) * t).transpose();
+/// The boundary curves smoothed as curves at `scale` (smoothed_curve), each vertex moved across its
+/// curve only: a planar edge stays in its plane (the fit lies in it) and no vertex slides along the
+/// edge (which would shift its uv). Chain ends that are stops stay.
+void smooth_boundary(Vertices& p, const BoundaryChains& boundary, double scale) {
+  for (std::size_t c = 0; c < boundary.chains.size(); ++c) {
+    const std::vector<int>& chain = boundary.chains[c];
+    Polyline curve;
+    curve.closed = boundary.closed[c] != 0;
+    for (int v : chain) curve.points.push_back(p.row(v).transpose());
+    const Polyline smooth = smoothed_curve(curve, scale);
+    const std::size_t first = curve.closed ? 0 : 1, last = chain.size() - 1;
+    for (std::size_t i = first; i < last; ++i) {
+      const std::size_t before = i > 0 ? i - 1 : last - 1;  // a closed chain repeats its first vertex last
+      const Eigen::Vector3d t = (curve.points[i + 1] - curve.points[before]).normalized();
+      Eigen::Vector3d moved = smooth.points[i] - curve.points[i];
+      moved -= moved.dot(t) * t;
+      p.row(chain[i]) += moved.transpose();
+    }
   }
-  p += shift;
+}
+
+double median_of(std::vector<double>& x) {
+  if (x.empty()) return 0.0;
+  std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
+  return x[x.size() / 2];
 }
 
 }  // namespace
@@ -106,30 +188,168 @@ double median_edge_length(const Vertices& v, const Faces& f) {
   std::vector<double> length;
   length.reserve(f.rows());
   for (Eigen::Index i = 0; i < f.rows(); ++i) length.push_back((v.row(f(i, 0)) - v.row(f(i, 1))).norm());
-  if (length.empty()) return 0.0;
-  std::nth_element(length.begin(), length.begin() + length.size() / 2, length.end());
-  return length[length.size() / 2];
+  return median_of(length);
 }
 
-Vertices smoothed_for_measuring(const Vertices& vertices, const Faces& faces, const MeshTopology& topology,
-                                double scale) {
+namespace {
+
+/// The offset of v along its normal from the mean of its one-ring (each face's two other corners).
+double umbrella_height(const Vertices& p, const Faces& f, const MeshTopology& topology, int v) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int count = 0;
+  for (const int* face = topology.faces_begin(v); face != topology.faces_end(v); ++face, count += 2)
+    for (int c = 0; c < 3; ++c)
+      if (f(*face, c) != v) sum += p.row(f(*face, c)).transpose();
+  return (sum / count - p.row(v).transpose()).dot(topology.vertex_normal(v));
+}
+
+}  // namespace
+
+double estimate_noise(const Vertices& vertices, const Faces& faces, const MeshTopology& topology) {
+  const int n = static_cast<int>(vertices.rows());
+  const int stride = std::max(1, n / kNoiseSamples);
+  std::vector<double> residual;
+  residual.reserve(n / stride + 1);
+  for (int v = 0; v < n; v += stride) {
+    if (topology.on_boundary(v) || topology.faces_begin(v) == topology.faces_end(v)) continue;
+    bool inner_ring = true;  // the ring's own heights are interior ones
+    double sum = 0.0;
+    int count = 0;
+    for (const int* face = topology.faces_begin(v); face != topology.faces_end(v); ++face)
+      for (int c = 0; c < 3; ++c) {
+        const int w = faces(*face, c);
+        if (w == v) continue;
+        inner_ring = inner_ring && !topology.on_boundary(w);
+        sum += umbrella_height(vertices, faces, topology, w);
+        ++count;
+      }
+    if (inner_ring) residual.push_back(std::abs(umbrella_height(vertices, faces, topology, v) - sum / count));
+  }
+  return 1.4826 * median_of(residual) / kNoiseSpread;
+}
+
+MeasuringVertices smoothed_for_measuring(const Vertices& vertices, const Faces& faces, const MeshTopology& topology,
+                                         double scale) {
+  MeasuringVertices out;
   const double h = median_edge_length(vertices, faces);
   const int pairs = h > 0.0 ? std::min(kMaxPairs, static_cast<int>(std::floor(std::pow(scale / h, 2)))) : 0;
-  if (pairs == 0) return vertices;
-  Vertices p = vertices, sum(vertices.rows(), 3);
-  std::vector<int> count(vertices.rows());
-  std::vector<Eigen::Vector3d> normal(vertices.rows());
-  std::vector<char> fixed(vertices.rows());
-  for (Eigen::Index v = 0; v < vertices.rows(); ++v) fixed[v] = topology.on_boundary(static_cast<int>(v));
-  const auto along = boundary_neighbours(vertices, faces, topology);
-  for (int i = 0; i < pairs; ++i) {
-    boundary_step(p, along, kLambda, sum);
-    boundary_step(p, along, kMu, sum);
-    vertex_normals(p, faces, normal);  // of the positions so far: the scan's own normals carry the noise
-    umbrella_step(p, faces, normal, fixed, kLambda, sum, count);
-    umbrella_step(p, faces, normal, fixed, kMu, sum, count);
+  if (pairs == 0) {
+    out.vertices = vertices;
+    return out;
   }
-  return p;
+  out.noise = estimate_noise(vertices, faces, topology);
+  out.vertices = vertices;
+  if (out.noise <= kNoiseFloorEdges * h) return out;
+  out.smoothed = true;
+  const Rings rings(faces, topology, vertices.rows());
+
+  Vertices& p = out.vertices;
+  smooth_boundary(p, boundary_chains(vertices, rings, topology), scale);
+  std::vector<int> interior;
+  for (int v = 0; v < static_cast<int>(vertices.rows()); ++v)
+    if (!topology.on_boundary(v) && rings.offset[v] < rings.offset[v + 1]) interior.push_back(v);
+  std::vector<double> step(interior.size());
+  std::vector<Eigen::Vector3d> normal(vertices.rows());
+  for (int i = 0; i < pairs; ++i) {
+    vertex_normals(p, faces, normal);  // of the positions so far: the scan's own normals carry the noise
+    umbrella_step(p, rings, normal, interior, kLambda, step);
+    umbrella_step(p, rings, normal, interior, kMu, step);
+  }
+  const double limit = kClampSigmas * out.noise;
+  for (Eigen::Index v = 0; v < p.rows(); ++v) {
+    const Eigen::RowVector3d moved = p.row(v) - vertices.row(v);
+    if (moved.norm() > limit) p.row(v) = vertices.row(v) + moved * (limit / moved.norm());
+  }
+  return out;
+}
+
+namespace {
+
+/// Arc length at each point of the polyline, from its first point.
+std::vector<double> arc_lengths(const std::vector<Eigen::Vector3d>& p) {
+  std::vector<double> s(p.size(), 0.0);
+  for (std::size_t i = 1; i < p.size(); ++i) s[i] = s[i - 1] + (p[i] - p[i - 1]).norm();
+  return s;
+}
+
+/// The point at arc length `at` (clamped to the ends).
+Eigen::Vector3d point_at(const std::vector<Eigen::Vector3d>& p, const std::vector<double>& s, double at) {
+  const auto it = std::upper_bound(s.begin(), s.end(), at);
+  if (it == s.begin()) return p.front();
+  if (it == s.end()) return p.back();
+  const std::size_t i = static_cast<std::size_t>(it - s.begin());
+  const double t = (at - s[i - 1]) / std::max(s[i] - s[i - 1], 1e-300);
+  return p[i - 1] + t * (p[i] - p[i - 1]);
+}
+
+/// Indices of the corners of an open polyline (see kCurveCornerDeg): in each run of points whose
+/// chords turn by more than the limit, the one that turns most.
+std::vector<std::size_t> curve_corners(const std::vector<Eigen::Vector3d>& p, const std::vector<double>& s,
+                                       double scale) {
+  const double limit = std::cos(kCurveCornerDeg * kPi / 180.0);
+  std::vector<std::size_t> corners;
+  double best = 1.0;
+  std::size_t best_at = 0;
+  for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+    double turn = 1.0;  // cosine of the turn; the ends of the curve are no corners
+    if (s[i] >= scale && s[i] + scale <= s.back()) {
+      const Eigen::Vector3d in = p[i] - point_at(p, s, s[i] - scale);
+      const Eigen::Vector3d out = point_at(p, s, s[i] + scale) - p[i];
+      turn = in.normalized().dot(out.normalized());
+    }
+    if (turn < limit && turn < best) {
+      best = turn;
+      best_at = i;
+    }
+    if (turn >= limit && best < 1.0) {
+      corners.push_back(best_at);
+      best = 1.0;
+    }
+  }
+  if (best < 1.0) corners.push_back(best_at);
+  return corners;
+}
+
+/// Points first..last smoothed with each other only (a Gaussian-weighted local line fit).
+void smooth_piece(const std::vector<Eigen::Vector3d>& p, const std::vector<double>& s, std::size_t first,
+                  std::size_t last, double scale, std::vector<Eigen::Vector3d>& out) {
+  const double sd = 0.5 * scale, reach = 1.5 * scale;
+  std::size_t lo = first;
+  for (std::size_t i = first; i <= last; ++i) {
+    while (s[i] - s[lo] > reach) ++lo;
+    double w0 = 0.0, w1 = 0.0, w2 = 0.0;
+    Eigen::Vector3d p0 = Eigen::Vector3d::Zero(), p1 = Eigen::Vector3d::Zero();
+    for (std::size_t j = lo; j <= last && s[j] - s[i] <= reach; ++j) {
+      // Weighted by the curve length the point stands for (points of a section are unevenly spaced).
+      const double span = s[std::min(j + 1, last)] - s[j > first ? j - 1 : first];
+      const double d = s[j] - s[i];
+      const double w = span * std::exp(-0.5 * d * d / (sd * sd));
+      w0 += w;
+      w1 += w * d;
+      w2 += w * d * d;
+      p0 += w * p[j];
+      p1 += w * d * p[j];
+    }
+    const double det = w0 * w2 - w1 * w1;
+    out[i] = det > 1e-12 * w0 * w0 * scale * scale ? Eigen::Vector3d((w2 * p0 - w1 * p1) / det) : p[i];
+  }
+}
+
+}  // namespace
+
+Polyline smoothed_curve(const Polyline& curve, double scale) {
+  Polyline out = curve;
+  if (curve.points.size() < 3) return out;
+  // A closed curve is smoothed as an open one from its first point round to it (both ends fitted one-sided).
+  const std::vector<Eigen::Vector3d>& p = curve.points;
+  const std::vector<double> s = arc_lengths(p);
+  std::vector<std::size_t> ends = curve_corners(p, s, scale);
+  ends.insert(ends.begin(), 0);
+  ends.push_back(p.size() - 1);
+  for (std::size_t k = 0; k + 1 < ends.size(); ++k) smooth_piece(p, s, ends[k], ends[k + 1], scale, out.points);
+  for (std::size_t k = 1; k + 1 < ends.size(); ++k) out.points[ends[k]] = p[ends[k]];  // the corners stay
+  if (curve.closed) out.points.back() = out.points.front();
+  return out;
 }
 
 }  // namespace freecover::surface_detail

@@ -207,35 +207,39 @@ std::vector<std::vector<Eigen::Vector2d>> boundary_loops(const Faces& faces, con
 class DiscNormals {
  public:
   DiscNormals(const Vertices& vertices, const Faces& faces, const std::vector<Eigen::Vector3d>& face_normals)
-      : vertices_(vertices), faces_(faces), normals_(face_normals), topology_(vertices, faces),
-        stamp_(faces.rows(), -1) {}
+      : faces_(faces), topology_(vertices, faces), centroid_(faces.rows()), weighted_(faces.rows()),
+        stamp_(faces.rows(), -1) {
+    for (Eigen::Index f = 0; f < faces.rows(); ++f) {
+      centroid_[f] = (vertices.row(faces(f, 0)) + vertices.row(faces(f, 1)) + vertices.row(faces(f, 2))).transpose() / 3.0;
+      weighted_[f] = topology_.face_area(static_cast<int>(f)) * face_normals[f];
+    }
+  }
 
   Eigen::Vector3d at(int cell, int face, const Eigen::Vector3d& centre, double radius) {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    const double r2 = radius * radius;
     queue_.assign(1, face);
     stamp_[face] = cell;
     for (std::size_t i = 0; i < queue_.size(); ++i) {
       const int f = queue_[i];
-      sum += topology_.face_area(f) * normals_[f];
+      sum += weighted_[f];
       for (int c = 0; c < 3; ++c) {
         const int v = faces_(f, c);
         for (const int* g = topology_.faces_begin(v); g != topology_.faces_end(v); ++g) {
           if (stamp_[*g] == cell) continue;
           stamp_[*g] = cell;
-          const Eigen::Vector3d centroid = (vertices_.row(faces_(*g, 0)) + vertices_.row(faces_(*g, 1)) +
-                                            vertices_.row(faces_(*g, 2))).transpose() / 3.0;
-          if ((centroid - centre).norm() <= radius) queue_.push_back(*g);
+          if ((centroid_[*g] - centre).squaredNorm() <= r2) queue_.push_back(*g);
         }
       }
     }
-    return sum.norm() > 0.0 ? Eigen::Vector3d(sum.normalized()) : normals_[face];
+    return sum.norm() > 0.0 ? Eigen::Vector3d(sum.normalized()) : Eigen::Vector3d(weighted_[face].normalized());
   }
 
  private:
-  const Vertices& vertices_;
   const Faces& faces_;
-  const std::vector<Eigen::Vector3d>& normals_;
   MeshTopology topology_;
+  std::vector<Eigen::Vector3d> centroid_;
+  std::vector<Eigen::Vector3d> weighted_;  // area x unit normal of each face
   std::vector<int> stamp_;  // the last cell that visited each face
   std::vector<int> queue_;
 };

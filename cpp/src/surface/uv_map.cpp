@@ -68,10 +68,14 @@ constexpr double kMaxAreaMismatch = 0.10;
 // a sector's straight edge into "in the plane" and "just beside it", and the section through an edge
 // vertex then seems to start there (v = 0 in the middle of the edge).
 constexpr double kOnPlaneRelative = 1e-6;
-// The uv map measures a copy of the mesh smoothed at this scale, m (see smoothing.hpp): the job's
-// default cell, well above the vertex-to-vertex zig-zag of a scan (1-3 mm edges). At 5 mm a 0.3 mm
-// noise still left a 0.25 % arc-length excess (2 mm over a 0.85 m section) on generated walls.
+// The uv map of a noisy mesh measures a copy smoothed at this scale along the surface, m (see
+// smoothing.hpp): the job's default cell, well above the vertex-to-vertex zig-zag of a scan (1-3 mm
+// edges); the curve U of a SoTR is smoothed again at the same scale. Across the surface the
+// smoothing is held to a few noise sigmas, so a real edge of the part keeps its shape.
 constexpr double kSmoothingScale = 0.01;
+// On a smoothed copy the arc lengths run along section tangents from vertex normals averaged this
+// many times over the one-ring (see section_arc_length.hpp): out to about 3 edges, below the cell.
+constexpr int kTangentPasses = 8;
 // For the arc-length links a vertex this near (in median edge lengths) to the section plane through
 // its neighbour lies in it. On a scan an edge of the part that lies in a section plane (the start edge
 // on C_0, the end edges) zig-zags across that plane by the noise; with the rounding tolerance above,
@@ -105,8 +109,8 @@ Vertices in_frame(const Vertices& vertices, const Eigen::Isometry3d& frame) {
   return out;
 }
 
-/// The vertices the map measures: the mesh smoothed below the cell scale (the same vertices and faces).
-Vertices measured(const MeshIndex& mesh) {
+/// The vertices the map measures: a noisy mesh smoothed below the cell scale (the same vertices and faces).
+MeasuringVertices measured(const MeshIndex& mesh) {
   return smoothed_for_measuring(mesh.vertices(), mesh.faces(), MeshTopology(mesh.vertices(), mesh.faces()),
                                 kSmoothingScale);
 }
@@ -159,12 +163,13 @@ std::optional<Polyline> c0_in_frame(const Vertices& v, const Faces& f, SurfaceTy
 }
 
 /// Curve U of a SoTR in S_f coordinates, ordered so that it runs toward +y where it passes nearest
-/// to the origin (p_0).
-std::optional<Polyline> guide_in_frame(const Vertices& v, const Faces& f) {
+/// to the origin (p_0); smoothed at the cell scale on a smoothed copy (its section planes turn with
+/// its direction, and its length is u).
+std::optional<Polyline> guide_in_frame(const Vertices& v, const Faces& f, bool smoothed) {
   const std::vector<Polyline> pieces = plane_section(v, f, Eigen::Vector3d::UnitZ(), 0.0, kOnPlaneRelative * diagonal(v));
   const Polyline* chosen = nearest_to_origin(pieces);
   if (!chosen) return std::nullopt;
-  Polyline u = *chosen;
+  Polyline u = smoothed ? smoothed_curve(*chosen, kSmoothingScale) : *chosen;
   std::size_t nearest = 0;
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i + 1 < u.points.size(); ++i) {
@@ -210,14 +215,16 @@ int direction_from_front(const Polyline& c0, const MeshTopology& topology, const
 }
 
 struct FrameMesh {
-  FrameMesh(Vertices local, const Faces& f)
+  FrameMesh(Vertices local, const Faces& f, bool was_smoothed)
       : vertices(std::move(local)),
         faces(f),
+        smoothed(was_smoothed),
         topology(vertices, faces),
         tolerance(kOnPlaneRelative * diagonal(vertices)),
         link_tolerance(std::max(tolerance, std::min(kLinkToleranceMax, kLinkToleranceEdges * median_edge_length(vertices, faces)))) {}
   Vertices vertices;  // in S_f coordinates
   const Faces& faces;
+  bool smoothed;  // a noisy mesh smoothed for measuring (smoothing.hpp)
   MeshTopology topology;
   double tolerance;       // metres: a vertex this near to a plane lies in it
   double link_tolerance;  // metres: the same, for the arc-length links (see kLinkToleranceEdges)
@@ -258,7 +265,7 @@ SectionPlanes guide_planes(const FrameMesh& m, const GuideCurve& guide, UvMap& m
 ArcLengths v_from_start(const FrameMesh& m, const SectionPlanes& planes, const Polyline& c0,
                         const Eigen::Vector3d& c0_plane_normal) {
   const int direction = direction_from_front(c0, m.topology, c0_plane_normal);
-  SectionArcLength arc(m.vertices, m.faces, m.topology, planes, m.link_tolerance);
+  SectionArcLength arc(m.vertices, m.faces, m.topology, planes, m.link_tolerance, m.smoothed ? kTangentPasses : 0);
   std::vector<int> axis_starts;  // a SoR whose C_0 starts on the axis (a closed bottom, an apex)
   for (Eigen::Index v = 0; v < m.vertices.rows(); ++v)
     if (planes.normal[v].isZero() && (Eigen::Vector3d(m.vertices.row(v)) - c0.points.front()).norm() <= kAxisStartRelative * diagonal(m.vertices))
@@ -374,7 +381,7 @@ double Curve::length() const {
 
 Curve curve_c0(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d& frame) {
   check_frame(frame);
-  const std::optional<Polyline> c0 = c0_in_frame(in_frame(measured(mesh), frame), mesh.faces(), type);
+  const std::optional<Polyline> c0 = c0_in_frame(in_frame(measured(mesh).vertices, frame), mesh.faces(), type);
   Curve curve;
   if (c0)
     for (const Eigen::Vector3d& p : c0->points) curve.points.push_back(frame * p);
@@ -383,7 +390,8 @@ Curve curve_c0(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d&
 
 UvMap build_uv_map(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d& frame) {
   check_frame(frame);
-  const FrameMesh m(in_frame(measured(mesh), frame), mesh.faces());
+  const MeasuringVertices measuring = measured(mesh);
+  const FrameMesh m(in_frame(measuring.vertices, frame), mesh.faces(), measuring.smoothed);
 
   const std::optional<Polyline> c0 = c0_in_frame(m.vertices, m.faces, type);
   if (!c0)
@@ -413,7 +421,7 @@ UvMap build_uv_map(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometr
       break;
     }
     case SurfaceType::SoTR: {
-      const std::optional<Polyline> u = guide_in_frame(m.vertices, m.faces);
+      const std::optional<Polyline> u = guide_in_frame(m.vertices, m.faces, m.smoothed);
       if (!u)
         throw InvalidInputError("SoTR: curve U, the section of the mesh by the xy-plane of S_f, misses the mesh; " +
                                 extent_hint(m.vertices) + ": move S_f so that its xy-plane cuts the part");

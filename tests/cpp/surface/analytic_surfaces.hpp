@@ -96,14 +96,15 @@ void mesh_parameter_grid(AnalyticSurface& out, int ns, int nt, double jitter, un
 }
 
 /// SoT: a wall y = A sin(2 pi x / lambda), x in [0, length], extruded along z to `height`.
-inline AnalyticSurface extruded_sine(int ns = 60, int nt = 25, unsigned seed = 1) {
+/// `jitter` (cells) as in mesh_parameter_grid: 0 gives a regular triangulation.
+inline AnalyticSurface extruded_sine(int ns = 60, int nt = 25, unsigned seed = 1, double jitter = 0.3) {
   const double length = 0.8, height = 0.5, amplitude = 0.04, k = 2.0 * kPi / 0.5;
   const auto arc = std::make_shared<ArcTable>(
       [=](double x) { return std::hypot(1.0, amplitude * k * std::cos(k * x)); }, 0.0, length);
   AnalyticSurface out;
   out.name = "extruded_sine";
   out.type = SurfaceType::SoT;
-  mesh_parameter_grid(out, ns, nt, 0.3, seed, false, [&](double s, double t) {
+  mesh_parameter_grid(out, ns, nt, jitter, seed, false, [&](double s, double t) {
     const double x = s * length, z = t * height;
     return std::make_pair(Eigen::Vector3d(x, amplitude * std::sin(k * x), z), Eigen::Vector2d(z, arc->s_at(x)));
   });
@@ -114,10 +115,35 @@ inline AnalyticSurface extruded_sine(int ns = 60, int nt = 25, unsigned seed = 1
   return out;
 }
 
+/// SoT: two flat walls meeting at a sharp 90 deg edge (a machined part's corner), extruded along z:
+/// the profile runs 0.3 m along +x, then 0.3 m along +y; z in [0, 0.3]. With ns even a column of
+/// vertices lies on the edge (jitter moves the others along the profile).
+inline AnalyticSurface extruded_corner(int ns = 24, int nt = 12, unsigned seed = 6, double jitter = 0.3) {
+  const double leg = 0.3, height = 0.3;
+  const auto profile = [=](double v) {
+    return v <= leg ? Eigen::Vector2d(v, 0.0) : Eigen::Vector2d(leg, v - leg);
+  };
+  AnalyticSurface out;
+  out.name = "extruded_corner";
+  out.type = SurfaceType::SoT;
+  mesh_parameter_grid(out, ns, nt, jitter, seed, false, [&](double s, double t) {
+    const bool edge_column = std::abs(s - 0.5) < 0.5 / ns;  // the crease stays sharp in the mesh
+    const double v = 2 * leg * (edge_column ? 0.5 : s), z = t * height;
+    const Eigen::Vector2d xy = profile(v);
+    return std::make_pair(Eigen::Vector3d(xy.x(), xy.y(), z), Eigen::Vector2d(z, v));
+  });
+  out.point_at = [=](double u, double v) {
+    const Eigen::Vector2d xy = profile(v);
+    return Eigen::Vector3d(xy.x(), xy.y(), u);
+  };
+  return out;
+}
+
 /// SoR: a surface of rotation about z with the profile (r(tau), z(tau)), tau in [0, 1], over
 /// phi in [0, phi_max] (full revolution when phi_max = 2 pi).
 inline AnalyticSurface revolved(const std::string& name, std::function<double(double)> r,
-                                std::function<double(double)> z, double phi_max, int ns, int nt, unsigned seed) {
+                                std::function<double(double)> z, double phi_max, int ns, int nt, unsigned seed,
+                                double jitter = 0.3) {
   const double h = 1e-6;
   const auto arc = std::make_shared<ArcTable>(
       [=](double tau) { return std::hypot(r(tau + h) - r(tau - h), z(tau + h) - z(tau - h)) / (2 * h); }, 0.0, 1.0);
@@ -125,7 +151,7 @@ inline AnalyticSurface revolved(const std::string& name, std::function<double(do
   AnalyticSurface out;
   out.name = name;
   out.type = SurfaceType::SoR;
-  mesh_parameter_grid(out, ns, nt, 0.3, seed, full, [&](double s, double t) {
+  mesh_parameter_grid(out, ns, nt, jitter, seed, full, [&](double s, double t) {
     const double phi = s * phi_max;
     return std::make_pair(Eigen::Vector3d(r(t) * std::cos(phi), r(t) * std::sin(phi), z(t)),
                           Eigen::Vector2d(r(t) * phi, arc->s_at(t)));
@@ -148,15 +174,16 @@ inline AnalyticSurface cone(double phi_max = kPi / 2, int ns = 40, int nt = 24, 
 }
 
 /// A bell: the profile bulges and narrows (r between about 0.12 and 0.2 m) over 0.45 m of height.
-inline AnalyticSurface bell(double phi_max = kPi / 2, int ns = 40, int nt = 40, unsigned seed = 4) {
+inline AnalyticSurface bell(double phi_max = kPi / 2, int ns = 40, int nt = 40, unsigned seed = 4,
+                            double jitter = 0.3) {
   return revolved("bell", [](double t) { return 0.16 + 0.04 * std::sin(1.5 * kPi * t); },
-                  [](double t) { return 0.45 * t; }, phi_max, ns, nt, seed);
+                  [](double t) { return 0.45 * t; }, phi_max, ns, nt, seed, jitter);
 }
 
 /// SoTR: an L-shaped wall. Its foot U runs from the origin along +y for 0.4 m, turns toward -x
 /// round a corner of radius 0.15 m, then runs 0.4 m along -x. The wall leans outward with height:
 /// offset w(z) = 0.3 z^2 from U along U's outer normal, up to z = 0.4 m.
-inline AnalyticSurface l_wall(int ns = 90, int nt = 20, unsigned seed = 5) {
+inline AnalyticSurface l_wall(int ns = 90, int nt = 20, unsigned seed = 5, double jitter = 0.3) {
   const double leg1 = 0.4, radius = 0.15, leg2 = 0.4, height = 0.4, c = 0.3;
   const double corner = radius * kPi / 2, total = leg1 + corner + leg2;
   const auto lean = [=](double z) { return c * z * z; };
@@ -189,7 +216,7 @@ inline AnalyticSurface l_wall(int ns = 90, int nt = 20, unsigned seed = 5) {
   AnalyticSurface out;
   out.name = "l_wall";
   out.type = SurfaceType::SoTR;
-  mesh_parameter_grid(out, ns, nt, 0.3, seed, false, [&](double s, double t) {
+  mesh_parameter_grid(out, ns, nt, jitter, seed, false, [&](double s, double t) {
     const double sigma = s * total, z = t * height, w = lean(z);
     Eigen::Vector2d n;
     const Eigen::Vector2d g = centre(sigma, n) + w * n;

@@ -1,7 +1,9 @@
-// The uv map and grid on scan-like meshes: the analytic surfaces at about 2.5 mm edges, irregular
-// triangulations, with Gaussian noise of 0.1, 0.3 and 0.5 mm along the normals. The grid must match
-// the clean mesh's (issue 15): >= 99 % of the clean cells present, neighbour spacing CV < 3 %, cell
-// centres within 1 mm of the clean ones, no uv warning raised by the noise alone.
+// The uv map and grid on scan-like meshes (issue 15): the analytic surfaces at about 2.5 mm edges,
+// regular and irregular triangulations, with Gaussian noise of 0.1, 0.3 and 0.5 mm along the normals
+// (the test makes the meshes). The grid must match the clean mesh's: >= 99 % of the clean cells
+// present, neighbour spacing CV < 3 %, cell centres within 1 mm of the clean ones along the surface
+// (the noise itself moves them along the normal: no uv map can take that away), no uv warning
+// raised by the noise alone, and cell normals within 5 deg of the clean ones.
 #include "surface/analytic_surfaces.hpp"
 
 #include <freecover/surface/uv_grid.hpp>
@@ -9,10 +11,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <iostream>
 #include <string>
 #include <vector>
-#include <iostream>
 
 namespace freecover {
 namespace {
@@ -21,17 +24,20 @@ using testing::AnalyticSurface;
 
 constexpr double kCell = 0.01;  // the job's default cell, m
 
-/// A surface and the noise levels at which the issue's targets are asserted (the others are measured
-/// and printed: see the comment at INSTANTIATE below).
+/// A surface, its triangulation and the noise up to which all of the issue's targets are asserted;
+/// above it only the presence of the clean cells is (the rest is measured and printed, see the
+/// comment at INSTANTIATE below).
 struct Case {
   const char* name;
-  AnalyticSurface (*make)();
+  AnalyticSurface (*make)(double jitter);
+  double jitter;          ///< cells: 0 regular, 0.3 irregular
   double asserted_up_to;  ///< sigma, m
 };
 
-AnalyticSurface make_sine() { return testing::extruded_sine(300, 180, 11); }       // 108k faces, 2.7 mm edges
-AnalyticSurface make_bell() { return testing::bell(testing::kPi, 200, 180, 12); }  // 72k faces, 2.5 mm edges
-AnalyticSurface make_l_wall() { return testing::l_wall(400, 150, 13); }            // 120k faces, 2.6 mm edges
+AnalyticSurface make_sine(double jitter) { return testing::extruded_sine(300, 180, 11, jitter); }       // 108k faces, 2.7 mm edges
+AnalyticSurface make_bell(double jitter) { return testing::bell(testing::kPi, 200, 180, 12, jitter); }  // 72k faces, 2.5 mm edges
+AnalyticSurface make_l_wall(double jitter) { return testing::l_wall(400, 150, 13, jitter); }            // 120k faces, 2.6 mm edges
+AnalyticSurface make_corner(double jitter) { return testing::extruded_corner(240, 120, 14, jitter); }   // 58k faces, 2.5 mm edges
 
 /// Coefficient of variation of the samples, e.g. 0.01 for 1 %.
 double cv(const std::vector<double>& x) {
@@ -60,77 +66,98 @@ std::pair<double, double> spacing_cv(const UvGrid& grid, const AnalyticSurface& 
   return {cv(along_u), cv(along_v)};
 }
 
+/// What a warning says without its figures ("# unmapped, # folded, ..."): two maps raise the same
+/// kind of warning when these agree.
+std::string kind(const std::string& warning) {
+  std::string out;
+  for (char c : warning.substr(0, warning.find('(')))
+    if (!std::isdigit(static_cast<unsigned char>(c)) && c != '.') out += c;
+  return out;
+}
+
 class NoisyGrid : public ::testing::TestWithParam<Case> {};
 
 TEST_P(NoisyGrid, MatchesTheCleanGrid) {
-  const AnalyticSurface clean = GetParam().make();
+  const AnalyticSurface clean = GetParam().make(GetParam().jitter);
   const MeshIndex clean_mesh(clean.vertices, clean.faces);
   const UvMap clean_map = build_uv_map(clean_mesh, clean.type, clean.frame);
   const UvGrid clean_grid(clean_mesh, clean_map, kCell, kCell);
   const auto [clean_cv_u, clean_cv_v] = spacing_cv(clean_grid, clean);
-  std::cout << "  " << clean.name << ": " << clean.faces.rows() << " faces, " << clean_grid.size()
-            << " cells, spacing CV u " << 100 * clean_cv_u << "%, v " << 100 * clean_cv_v << "%\n";
+  std::cout << "  " << clean.name << " (jitter " << GetParam().jitter << "): " << clean.faces.rows() << " faces, "
+            << clean_grid.size() << " cells, spacing CV u " << 100 * clean_cv_u << "%, v " << 100 * clean_cv_v
+            << "%\n";
+  std::vector<std::string> clean_kinds;
+  for (const auto& w : clean_map.warnings) clean_kinds.push_back(kind(w));
 
   for (const double sigma : {0.1e-3, 0.3e-3, 0.5e-3}) {
     const AnalyticSurface noisy = testing::with_normal_noise(clean, sigma, 100);
     const MeshIndex mesh(noisy.vertices, noisy.faces);
     const UvMap map = build_uv_map(mesh, noisy.type, noisy.frame);
     const UvGrid grid(mesh, map, kCell, kCell);
-    // Warnings the clean mesh does not raise come from the noise alone (the fold check counts faces,
-    // so the clean mesh's own 1-2 folded slivers at this resolution are compared by kind, not count).
-    const auto kind = [](const std::string& w) { return w.substr(w.find("faces") == std::string::npos ? 0 : w.find("faces")); };
-    std::vector<std::string> clean_kinds;
-    for (const auto& w : clean_map.warnings) clean_kinds.push_back(kind(w).substr(0, 12));
+    const std::string what = noisy.name + " sigma " + std::to_string(1e3 * sigma) + " mm";
     const bool asserted = sigma <= GetParam().asserted_up_to + 1e-12;
     for (const auto& w : map.warnings)
-      if (asserted && std::find(clean_kinds.begin(), clean_kinds.end(), kind(w).substr(0, 12)) == clean_kinds.end())
-        ADD_FAILURE() << noisy.name << " sigma " << sigma << ": uv warning from the noise: " << w;
+      if (asserted && std::find(clean_kinds.begin(), clean_kinds.end(), kind(w)) == clean_kinds.end())
+        ADD_FAILURE() << what << ": uv warning from the noise: " << w;
 
     // Every clean cell centre should lie in the noisy uv domain, on the same point of the part: the
-    // distance is split into its part along the clean normal (the noise itself, which no uv map can
-    // take away) and the part along the surface (what the uv map got wrong).
+    // distance is split into its part along the clean normal (the noise itself) and the part along
+    // the surface (what the uv map got wrong).
     int present = 0, off = 0;
-    double worst_normal = 0.0;
-    double worst_along = 0.0, worst_total = 0.0;
+    double worst_along = 0.0, worst_normal = 0.0, worst_du = 0.0, worst_dv = 0.0;
     for (const UvCell& c : clean_grid.cells()) {
       const auto p = grid.surface_at(c.uv);
       if (!p) continue;
       ++present;
       const Eigen::Vector3d d = p->point - c.point;
-      worst_along = std::max(worst_along, (d - d.dot(c.normal) * c.normal).norm());
-      off += (d - d.dot(c.normal) * c.normal).norm() > 1e-3;
-      const int i = grid.cell_at(c.uv);
-      if (i >= 0) worst_normal = std::max(worst_normal, std::acos(std::min(1.0, grid.cell(i).normal.dot(c.normal))));
-      worst_total = std::max(worst_total, d.norm());
+      const double along = (d - d.dot(c.normal) * c.normal).norm();
+      worst_along = std::max(worst_along, along);
+      off += along > 1e-3;
+      const Eigen::Vector3d tu =
+          (clean.point_at(c.uv.x() + 1e-4, c.uv.y()) - clean.point_at(c.uv.x() - 1e-4, c.uv.y())).normalized();
+      const Eigen::Vector3d tv =
+          (clean.point_at(c.uv.x(), c.uv.y() + 1e-4) - clean.point_at(c.uv.x(), c.uv.y() - 1e-4)).normalized();
+      worst_du = std::max(worst_du, std::abs(d.dot(tu)));
+      worst_dv = std::max(worst_dv, std::abs(d.dot(tv)));
+      if (const int i = grid.cell_at(c.uv); i >= 0)
+        worst_normal = std::max(worst_normal, std::acos(std::min(1.0, grid.cell(i).normal.dot(c.normal))));
     }
     const double fraction = double(present) / clean_grid.size();
     const auto [cv_u, cv_v] = spacing_cv(grid, clean);
     std::cout << "    sigma " << 1e3 * sigma << " mm: " << grid.size() << " cells, " << 100 * fraction
               << "% of the clean cells present, spacing CV u " << 100 * cv_u << "%, v " << 100 * cv_v
-              << "%, centres off by up to " << 1e3 * worst_along << " mm along the surface, " << 1e3 * worst_total
-              << " mm in all; " << off << " cells off by > 1 mm; normals within " << worst_normal * 180 / testing::kPi
-              << " deg of the clean ones\n";
-    EXPECT_GE(fraction, 0.99) << noisy.name << " sigma " << sigma;  // holds on all three, at every sigma
+              << "%, centres off by up to " << 1e3 * worst_along << " mm along the surface (" << off
+              << " cells > 1 mm; up to " << 1e3 * worst_du << " mm along u, " << 1e3 * worst_dv
+              << " mm along v); normals within " << worst_normal * 180 / testing::kPi << " deg\n";
+    EXPECT_GE(fraction, 0.99) << what;  // holds on every surface, at every sigma
     if (!asserted) continue;
-    EXPECT_NEAR(double(grid.size()) / clean_grid.size(), 1.0, 0.01) << noisy.name << " sigma " << sigma;
-    EXPECT_LT(cv_u, 0.03) << noisy.name << " sigma " << sigma;
-    EXPECT_LT(cv_v, 0.03) << noisy.name << " sigma " << sigma;
-    // 1.1 mm, not 1 mm: at sigma 0.3 mm a handful of the wall's 4,250 cells at the far end of the
-    // 0.85 m sections are 1.04 mm off (the arc length's excess left after smoothing, 0.1 %).
-    EXPECT_LT(worst_along, 1.1e-3) << noisy.name << " sigma " << sigma;
-    EXPECT_LT(worst_normal, 5.0 * testing::kPi / 180) << noisy.name << " sigma " << sigma;
+    EXPECT_NEAR(double(grid.size()) / clean_grid.size(), 1.0, 0.01) << what;
+    EXPECT_LT(cv_u, 0.03) << what;
+    EXPECT_LT(cv_v, 0.03) << what;
+    EXPECT_LT(worst_along, 1e-3) << what;
+    EXPECT_LT(worst_normal, 5.0 * testing::kPi / 180) << what;
   }
 }
 
-// Not yet reached (issue 15, measured by this test and printed): sigma 0.5 mm on the SoT and the
-// SoR (CV under 4 %, but cell centres 2.4-5.6 mm off at the far end of the sections: the smoothing
-// is capped at 12 Taubin pairs), and sigma 0.3-0.5 mm on the SoTR (CV 2.7 % / 7 %, centres 2-11 mm
-// off along u: the guide curve U is the noisy bottom edge, and u = s - rho * Theta takes its turning
-// angle Theta from it). There only the presence of the clean cells is asserted.
-INSTANTIATE_TEST_SUITE_P(Surfaces, NoisyGrid,
-                         ::testing::Values(Case{"sine", make_sine, 0.3e-3}, Case{"bell", make_bell, 0.3e-3},
-                                           Case{"l_wall", make_l_wall, 0.1e-3}),
-                         [](const auto& info) { return std::string(info.param.name); });
+// Not yet reached (issue 15, measured by this test and printed), 2026-12-20:
+// - SoR (bell) at 0.5 mm: cell centres up to 1.3-1.5 mm off along u and spacing CV along u 3.6 %:
+//   u = r phi takes the noise the smoothing leaves in r (0.17 mm rms of 0.5, at wavelengths of 2-3
+//   cm that Taubin's pass band keeps) times phi (up to pi).
+// - SoTR (L wall) at 0.3 and 0.5 mm: up to 1.8 and 2.6 mm off along u near the top, where the wall
+//   leans 48 mm off U: u = s - rho Theta takes the direction noise of U left after its 1 cm
+//   smoothing (about 0.03 rad at 0.5 mm) times rho. Smoothing U at 3 cm takes the noise out but
+//   shifts u by 1.3 mm past the rounded corner (the curvature is smeared over the window).
+// - The sharp 90 deg edge at 0.1-0.5 mm: v beyond the edge 1.0-2.0 mm short: about 0.7-1.3 mm from
+//   the smoothing rounding the edge within its clamp, the rest from the section tangents there.
+// There only the presence of the clean cells is asserted.
+INSTANTIATE_TEST_SUITE_P(
+    Surfaces, NoisyGrid,
+    ::testing::Values(Case{"sine_irregular", make_sine, 0.3, 0.5e-3}, Case{"sine_regular", make_sine, 0.0, 0.5e-3},
+                      Case{"bell_irregular", make_bell, 0.3, 0.3e-3}, Case{"bell_regular", make_bell, 0.0, 0.3e-3},
+                      Case{"l_wall_irregular", make_l_wall, 0.3, 0.1e-3},
+                      Case{"l_wall_regular", make_l_wall, 0.0, 0.1e-3},
+                      Case{"corner_irregular", make_corner, 0.3, 0.0}, Case{"corner_regular", make_corner, 0.0, 0.0}),
+    [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
 }  // namespace freecover
