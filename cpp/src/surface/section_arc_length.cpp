@@ -13,9 +13,9 @@ namespace freecover::surface_detail {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-// along_tangent: a piece tilted out of the section tangent by more than this (cosine of 25 deg) is
-// the shape, not the noise the smoothing left (a few degrees): a crease, where the vertex normal is
-// the mean of the two sides, or a step. It counts with its own length.
+// Lengths along the tangent (tangent_passes > 0): a piece tilted out of the section tangent by more
+// than this (cosine of 25 deg) is the shape, not the noise the smoothing left (a few degrees): a
+// crease, where the vertex normal is the mean of the two sides, or a step. It keeps its own length.
 const double kMaxNoiseTiltCos = std::cos(25.0 * 3.14159265358979323846 / 180.0);
 // The normals for the section tangents are averaged over faces within 30 deg of the vertex's normal:
 // the smoothed copy's noise tilts faces by a few degrees, a crease by tens.
