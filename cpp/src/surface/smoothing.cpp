@@ -237,9 +237,9 @@ MeasuringVertices smoothed_for_measuring(const Vertices& vertices, const Faces& 
     out.vertices = vertices;
     return out;
   }
-  out.noise = estimate_noise(vertices, faces, topology);
+  const double noise = estimate_noise(vertices, faces, topology);
   out.vertices = vertices;
-  if (out.noise <= kNoiseFloorEdges * h) return out;
+  if (noise <= kNoiseFloorEdges * h) return out;
   out.smoothed = true;
   const Rings rings(faces, topology, vertices.rows());
 
@@ -255,7 +255,7 @@ MeasuringVertices smoothed_for_measuring(const Vertices& vertices, const Faces& 
     umbrella_step(p, rings, normal, interior, kLambda, step);
     umbrella_step(p, rings, normal, interior, kMu, step);
   }
-  const double limit = kClampSigmas * out.noise;
+  const double limit = kClampSigmas * noise;
   for (Eigen::Index v = 0; v < p.rows(); ++v) {
     const Eigen::RowVector3d moved = p.row(v) - vertices.row(v);
     if (moved.norm() > limit) p.row(v) = vertices.row(v) + moved * (limit / moved.norm());

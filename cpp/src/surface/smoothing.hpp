@@ -51,7 +51,6 @@ double estimate_noise(const Vertices& vertices, const Faces& faces, const MeshTo
 /// The vertices the uv map measures (same rows as the mesh's).
 struct MeasuringVertices {
   Vertices vertices;
-  double noise = 0.0;     ///< estimated noise along the normals, m (estimate_noise)
   bool smoothed = false;  ///< false: the mesh's own vertices (clean, or coarser than the scale)
 };
 
