@@ -456,8 +456,13 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   timing.speed = c.speed;
   timing.tool = c.tool;
   timing.offset = c.task.offset;
+  timing.max_angle = c.task.max_angle;
+  timing.offset_tolerance = constraints.offset_tolerance();
   std::vector<int> spray;
-  for (const Waypoint& w : result.pattern.waypoints) spray.push_back(w.connecting ? 0 : 1);
+  for (const Waypoint& w : result.pattern.waypoints) {
+    spray.push_back(w.connecting ? 0 : 1);
+    timing.off_part.push_back(w.off_part ? 1 : 0);
+  }
   // The spot is looked for up to twice the standoff, so a sample off the band is measured, not missed.
   const SpotFunction spot = mesh_spot(mesh, result.normal_sign, 2 * c.task.offset + constraints.offset_tolerance());
   result.trajectory = time_trajectory(c.robot, result.path.joints, spray, timing, spot);
@@ -474,10 +479,8 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     fail(result, "path", position_limit_message(c.robot, result.trajectory));
     return result;
   }
-  std::vector<int> off_part;
-  for (const Waypoint& w : result.pattern.waypoints) off_part.push_back(w.off_part ? 1 : 0);
-  const std::string sample_fault =
-      check_samples(result.trajectory, c.task.offset, constraints.offset_tolerance(), c.task.max_angle, off_part);
+  const std::string sample_fault = check_samples(result.trajectory, c.task.offset, timing.offset_tolerance,
+                                                timing.max_angle, timing.off_part);
   if (!sample_fault.empty()) {
     fail(result, "path", "timed trajectory: " + sample_fault);
     return result;

@@ -3,36 +3,27 @@
 #include <freecover/error.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 namespace freecover::detail {
 
-JointCurve::JointCurve(std::vector<double> knots, Eigen::MatrixXd values) : s_(std::move(knots)), y_(std::move(values)) {
+JointCurve::JointCurve(std::vector<double> knots, Eigen::MatrixXd values, const std::vector<double>& shares)
+    : s_(std::move(knots)), y_(std::move(values)) {
   const int n = static_cast<int>(s_.size());
-  if (n < 2 || y_.rows() != n)
-    throw InvalidInputError("JointCurve needs at least two knots and one value row per knot, got " +
-                            std::to_string(n) + " knots and " + std::to_string(y_.rows()) + " rows");
+  if (n < 2 || y_.rows() != n || (!shares.empty() && static_cast<int>(shares.size()) != n))
+    throw InvalidInputError("JointCurve needs at least two knots and one value row (and blend share) per knot, got " +
+                            std::to_string(n) + " knots, " + std::to_string(y_.rows()) + " rows and " +
+                            std::to_string(shares.size()) + " shares");
   for (int k = 0; k + 1 < n; ++k)
     if (!(s_[k + 1] > s_[k])) throw InvalidInputError("JointCurve knots must increase, knot " + std::to_string(k + 1));
-  // Natural spline: tridiagonal system in the interior second derivatives (Thomas algorithm; the
-  // matrix is strictly diagonally dominant).
-  m_ = Eigen::MatrixXd::Zero(n, y_.cols());
-  if (n == 2) return;
-  std::vector<double> diag(n, 0.0), super(n, 0.0);
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, y_.cols());
+  slope_.resize(n - 1, y_.cols());
+  for (int k = 0; k + 1 < n; ++k) slope_.row(k) = (y_.row(k + 1) - y_.row(k)) / (s_[k + 1] - s_[k]);
+  r_.assign(n, 0.0);
   for (int k = 1; k + 1 < n; ++k) {
-    const double h0 = s_[k] - s_[k - 1], h1 = s_[k + 1] - s_[k];
-    diag[k] = 2.0 * (h0 + h1);
-    super[k] = h1;
-    rhs.row(k) = 6.0 * ((y_.row(k + 1) - y_.row(k)) / h1 - (y_.row(k) - y_.row(k - 1)) / h0);
-    if (k > 1) {
-      const double w = h0 / diag[k - 1];
-      diag[k] -= w * super[k - 1];
-      rhs.row(k) -= w * rhs.row(k - 1);
-    }
+    const double share = shares.empty() ? kBlendShare : std::clamp(shares[k], 0.0, kBlendShare);
+    r_[k] = share * std::min(s_[k] - s_[k - 1], s_[k + 1] - s_[k]);
   }
-  m_.row(n - 2) = rhs.row(n - 2) / diag[n - 2];
-  for (int k = n - 3; k >= 1; --k) m_.row(k) = (rhs.row(k) - super[k] * m_.row(k + 1)) / diag[k];
 }
 
 int JointCurve::segment_at(double s) const {
@@ -40,18 +31,42 @@ int JointCurve::segment_at(double s) const {
   return std::clamp(static_cast<int>(it - s_.begin()) - 1, 0, static_cast<int>(s_.size()) - 2);
 }
 
+// The blend of knot k at x = s - s_k: the slope change times psi(x) = (r - |x|)^3 / (6 r^2), the
+// triangle kernel's average minus the kink, and its derivatives.
+void JointCurve::add_blend(int knot, double x, CurvePoint& p) const {
+  const double r = r_[knot];
+  if (r <= 0 || std::abs(x) >= r) return;
+  const auto change = (slope_.row(knot) - slope_.row(knot - 1)).transpose();
+  const double w = r - std::abs(x), sign = x < 0 ? -1.0 : 1.0;
+  p.q += change * (w * w * w / (6 * r * r));
+  p.d1 -= change * (sign * w * w / (2 * r * r));
+  p.d2 += change * (w / (r * r));
+  p.d3 -= change * (sign / (r * r));
+}
+
 CurvePoint JointCurve::at(double s) const {
   const int k = segment_at(s);
-  const double h = s_[k + 1] - s_[k];
-  const double a = std::clamp(s, s_.front(), s_.back()) - s_[k], b = h - a;
-  const auto y0 = y_.row(k).transpose(), y1 = y_.row(k + 1).transpose();
-  const auto m0 = m_.row(k).transpose(), m1 = m_.row(k + 1).transpose();
+  const double x = std::clamp(s, s_.front(), s_.back());
+  const Eigen::Index dof = y_.cols();
   CurvePoint p;
-  p.q = (m0 * (b * b * b) + m1 * (a * a * a)) / (6 * h) + (y0 / h - m0 * h / 6) * b + (y1 / h - m1 * h / 6) * a;
-  p.d1 = (m1 * (a * a) - m0 * (b * b)) / (2 * h) + (y1 - y0) / h - (m1 - m0) * h / 6;
-  p.d2 = (m0 * b + m1 * a) / h;
-  p.d3 = (m1 - m0) / h;
+  p.q = y_.row(k).transpose() + slope_.row(k).transpose() * (x - s_[k]);
+  p.d1 = slope_.row(k).transpose();
+  p.d2 = Eigen::VectorXd::Zero(dof);
+  p.d3 = Eigen::VectorXd::Zero(dof);
+  add_blend(k, x - s_[k], p);
+  add_blend(k + 1, x - s_[k + 1], p);
   return p;
+}
+
+Eigen::VectorXd JointCurve::departure(int knot) const {
+  if (r_[knot] <= 0) return Eigen::VectorXd::Zero(y_.cols());
+  return (slope_.row(knot) - slope_.row(knot - 1)).transpose().cwiseAbs() * (r_[knot] / 6);
+}
+
+int JointCurve::blend_at(double s) const {
+  const int k = segment_at(s);
+  const int near = s - s_[k] < s_[k + 1] - s ? k : k + 1;
+  return std::abs(s - s_[near]) < r_[near] ? near : -1;
 }
 
 }  // namespace freecover::detail

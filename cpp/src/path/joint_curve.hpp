@@ -1,11 +1,24 @@
 #pragma once
-// The geometric path of the timing stage: a natural C2 cubic spline q(s) per joint through the
-// waypoint configurations, over a path parameter s (m) that grows with the spray spot's arc length.
+// The geometric path of the timing stage: the joint-space polyline through the waypoint
+// configurations (the straight lines Stage B checked), over a path parameter s (m) that grows with the
+// spray spot's arc length, with each interior corner k rounded by a C2 blend of half-width
+// r_k = kBlendShare * min(h_k-1, h_k) (h: knot intervals). The blend is the polyline averaged with a
+// triangle kernel of half-width r_k, q(s) = integral of L(s - t) rho_k(t) dt, so on it:
+//  - every configuration is a weighted mean of polyline points within r_k of s: each joint stays within
+//    the range of the three nodes k-1, k, k+1 (position limits hold wherever the nodes hold them);
+//  - per joint, |q(s) - L(s)| <= |d_k - d_k-1| * r_k / 6 (d: the slopes of the lines, rad/m), the
+//    largest at the node itself, and at most (|q_k - q_k-1| + |q_k+1 - q_k|) / 12;
+//  - the tool axis turns by at most the sum over joints of that, against the same point of the line;
+// and away from the blends the curve is the straight line itself. q'' is continuous and q''' bounded
+// (|d_k - d_k-1| / r_k^2), as the acceleration and jerk limits need.
 
 #include <Eigen/Core>
 #include <vector>
 
 namespace freecover::detail {
+
+/// Of the shorter neighbouring knot interval: a corner's blend half-width (blends never overlap).
+constexpr double kBlendShare = 0.5;
 
 /// q and its first three derivatives with respect to s at one parameter value.
 struct CurvePoint {
@@ -14,22 +27,32 @@ struct CurvePoint {
 
 class JointCurve {
  public:
-  /// knots: s_0 < s_1 < ... (m), at least two; values: one row per knot, one column per joint (rad).
-  /// Throws InvalidInputError when the knots do not increase or the sizes disagree.
-  JointCurve(std::vector<double> knots, Eigen::MatrixXd values);
+  /// knots: s_0 < s_1 < ... (m), at least two; values: one row per knot, one column per joint (rad);
+  /// shares: per knot, its blend's share of the shorter neighbouring interval in [0, kBlendShare] (empty:
+  /// kBlendShare everywhere; 0: the corner itself). Throws InvalidInputError when the knots do not
+  /// increase or the sizes disagree.
+  JointCurve(std::vector<double> knots, Eigen::MatrixXd values, const std::vector<double>& shares = {});
 
   int joints() const { return static_cast<int>(y_.cols()); }
   const std::vector<double>& knots() const { return s_; }
   double length() const { return s_.back() - s_.front(); }
   /// Index k of the knot interval [s_k, s_k+1] holding s (clamped to the knot range).
   int segment_at(double s) const;
-  /// Position and derivatives at s (clamped to the knot range); d3 is the one of segment_at(s).
+  /// Position and derivatives at s (clamped to the knot range); at a node d3 is the value just after it.
   CurvePoint at(double s) const;
+  /// rad per joint: the bound |d_k - d_k-1| * r_k / 6 on how far the curve leaves the polyline at knot k
+  /// (zero at the two ends, which the curve passes through).
+  Eigen::VectorXd departure(int knot) const;
+  /// The knot whose blend holds s, or -1 where the curve is a straight line.
+  int blend_at(double s) const;
 
  private:
+  void add_blend(int knot, double x, CurvePoint& p) const;
+
   std::vector<double> s_;
-  Eigen::MatrixXd y_;  // knot values
-  Eigen::MatrixXd m_;  // second derivatives at the knots (natural: zero at both ends)
+  Eigen::MatrixXd y_;      // knot values
+  Eigen::MatrixXd slope_;  // per knot interval: (y_k+1 - y_k) / h_k
+  std::vector<double> r_;  // blend half-width per knot (0 at the ends)
 };
 
 }  // namespace freecover::detail

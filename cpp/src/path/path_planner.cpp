@@ -18,8 +18,8 @@ constexpr double kLimitTouch = 1e-6;          // rad: an IK failure this close t
 constexpr double kLimitMargin = 0.01;         // rad, see inside_limits
 constexpr double kTravelMin = 1e-3;           // travel within ~0.06 deg of the approach gives no roll direction
 
-// The IK keeps every joint this far inside its position limits, so the timed spline between
-// waypoints, which can swing slightly past a knot where a joint leaves a limit, stays within them.
+// The IK keeps every joint this far inside its position limits. The timed curve keeps each joint within
+// the range of the waypoints around it (path/joint_curve.hpp), so this is slack, not a bound it needs.
 RobotModel inside_limits(const RobotModel& robot) {
   RobotModel copy = robot;
   JointLimits limits = robot.limits();

@@ -27,6 +27,11 @@ constexpr int kMaxStretches = 20;
 constexpr double kMaxStretch = 100.0;
 constexpr double kLimitSlack = 1e-9;        // relative round-off accepted when the samples are checked
 constexpr double kOnSpeedBand = 0.05;       // +-5 %: the spot is on speed
+// A corner blend under a sample that breaks alpha or the offset is cut to this share of its width, up to
+// kMaxNarrowings times (0.25^6: 1/4096 of it), each time the path retimed: the curve tends to the
+// straight lines Stage B checked.
+constexpr double kNarrowing = 0.25;
+constexpr int kMaxNarrowings = 6;
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -48,6 +53,30 @@ void validate(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joint
     fail("sample_period must be a positive number of s, got " + std::to_string(options.sample_period));
   if (!(options.offset >= 0) || !std::isfinite(options.offset))
     fail("offset must be >= 0 m, got " + std::to_string(options.offset));
+  if (!(options.max_angle >= 0) || !(options.offset_tolerance >= 0))
+    fail("max_angle and offset_tolerance must be >= 0, got " + std::to_string(options.max_angle) + " rad and " +
+         std::to_string(options.offset_tolerance) + " m");
+  if (!options.off_part.empty() && options.off_part.size() != joints.size())
+    fail("off_part has " + std::to_string(options.off_part.size()) + " entries for " + std::to_string(joints.size()) +
+         " waypoints");
+}
+
+std::string format(const char* pattern, double a, double b = 0, double c = 0) {
+  char buffer[160];
+  std::snprintf(buffer, sizeof buffer, pattern, a, b, c);
+  return buffer;
+}
+
+// What sample k breaks of the standoff band and alpha, or empty (also where its axis misses the part).
+std::string violation(const Trajectory& t, size_t k, double offset, double tolerance, double max_angle) {
+  if (!std::isfinite(t.offset[k])) return {};  // off the part (past an edge): nothing to hold there
+  if (std::abs(t.offset[k] - offset) > tolerance)
+    return format("the tool axis meets the surface at %.1f mm, outside the standoff %.1f +- %.1f mm", 1e3 * t.offset[k],
+                  1e3 * offset, 1e3 * tolerance);
+  if (t.psi[k] > max_angle + 1e-9)
+    return format("the tool axis tilts %.2f deg from the surface normal, over max_angle %.2f deg", t.psi[k] * kRadToDeg,
+                  max_angle * kRadToDeg);
+  return {};
 }
 
 // The path parameter at the waypoints: spot travel, plus a little joint travel so that a move that
@@ -75,8 +104,10 @@ class Timer {
         const TimingOptions& options, const SpotFunction& spot)
       : robot_(robot), limits_(robot.limits()), options_(options), spot_(spot),
         standoff_(standoff_spot(options.offset)), knots_(make_knots(joints, spray)),
-        curve_(knots_.s, knots_.values), width_(filter_width()) {
+        shares_(knots_.s.size(), detail::kBlendShare), curve_(knots_.s, knots_.values, shares_),
+        width_(filter_width()) {
     make_grid();
+    evaluate_grid();
   }
 
   std::string describe(const Excess& e, const Trajectory& t) const {
@@ -88,6 +119,40 @@ class Timer {
 
   Trajectory run() {
     if (knots_.still) return still();
+    Trajectory out = time_path();
+    for (int round = 0; round < kMaxNarrowings && narrow_blends(out); ++round) {
+      const int narrowed = out.narrowed_blends;
+      curve_ = detail::JointCurve(knots_.s, knots_.values, shares_);
+      evaluate_grid();
+      out = time_path();
+      out.narrowed_blends = narrowed;
+    }
+    return out;
+  }
+
+ private:
+  // Narrows the blends that hold an on-part sample breaking alpha or the offset; false when none does
+  // (or no check was asked for). Counts the blends narrowed in out.narrowed_blends.
+  bool narrow_blends(Trajectory& out) {
+    if (options_.max_angle <= 0) return false;
+    const std::vector<char> run_out = run_out_samples(out, options_.off_part);
+    std::vector<int> narrow;
+    for (size_t k = 0; k < out.time.size(); ++k) {
+      if (run_out[k] || violation(out, k, options_.offset, options_.offset_tolerance, options_.max_angle).empty())
+        continue;
+      const int knot = curve_.blend_at(sample_s_[k]);
+      if (knot >= 0 && (narrow.empty() || narrow.back() != knot)) narrow.push_back(knot);
+    }
+    std::sort(narrow.begin(), narrow.end());
+    narrow.erase(std::unique(narrow.begin(), narrow.end()), narrow.end());
+    for (int knot : narrow) shares_[static_cast<size_t>(knot)] *= kNarrowing;
+    out.narrowed_blends += static_cast<int>(narrow.size());
+    return !narrow.empty();
+  }
+
+  // The time-optimal profile within the rate limits (locally lowered, then uniformly stretched where
+  // samples exceed them), sampled and measured.
+  Trajectory time_path() {
     std::vector<double> scale(grid_.size(), 1.0);  // local time scale: limits / scale^order
     Trajectory out;
     int rounds = 0;
@@ -122,7 +187,6 @@ class Timer {
     return out;
   }
 
- private:
   // Every waypoint at one configuration: one sample at rest.
   Trajectory still() const {
     Trajectory out;
@@ -187,8 +251,7 @@ class Timer {
     return width;
   }
 
-  // TOPP-RA grid: each knot interval cut into pieces of at most kGridStep; the spot's rate of travel
-  // per unit of parameter from rays cast at the grid points.
+  // TOPP-RA grid: each knot interval cut into pieces of at most kGridStep.
   void make_grid() {
     const std::vector<double>& s = knots_.s;
     for (size_t k = 0; k + 1 < s.size(); ++k) {
@@ -196,7 +259,12 @@ class Timer {
       for (int p = 0; p < pieces; ++p) grid_.push_back(s[k] + (s[k + 1] - s[k]) * p / pieces);
     }
     grid_.push_back(s.back());
+  }
+
+  // The curve at the grid points and the spot's rate of travel there.
+  void evaluate_grid() {
     const size_t n = grid_.size();
+    points_.clear();
     std::vector<Eigen::Vector3d> spots(n);
     for (size_t i = 0; i < n; ++i) {
       points_.push_back(curve_.at(grid_[i]));
@@ -268,8 +336,10 @@ class Timer {
     out.ddq.resize(n, dof);
     out.jerk.resize(n, dof);
     out.spray.resize(n);
+    sample_s_.resize(static_cast<size_t>(n));
     for (Eigen::Index k = 0; k < n; ++k) {
       const detail::PathState st = law.at(out.time[k] / stretch);
+      sample_s_[static_cast<size_t>(k)] = st.s;
       const double sd = st.sd / stretch, sdd = st.sdd / (stretch * stretch), sddd = st.sddd / std::pow(stretch, 3);
       const detail::CurvePoint p = curve_.at(st.s);
       out.q.row(k) = p.q.transpose();
@@ -414,18 +484,14 @@ class Timer {
   TimingOptions options_;
   SpotFunction spot_, standoff_;
   Knots knots_;
+  std::vector<double> shares_;  // each knot's blend share (kBlendShare, narrowed where samples broke alpha)
   detail::JointCurve curve_;
   double width_;
   std::vector<double> grid_, spot_rate_;
+  std::vector<double> sample_s_;  // path parameter of the last sampled trajectory's samples
   std::vector<detail::CurvePoint> points_;
   std::vector<char> capped_;
 };
-
-std::string format(const char* pattern, double a, double b = 0, double c = 0) {
-  char buffer[160];
-  std::snprintf(buffer, sizeof buffer, pattern, a, b, c);
-  return buffer;
-}
 
 }  // namespace
 
@@ -435,27 +501,26 @@ Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::Vec
   return Timer(robot, joints, spray, options, spot).run();
 }
 
+std::vector<char> run_out_samples(const Trajectory& t, const std::vector<int>& off_part) {
+  std::vector<char> out(t.time.size(), 0);
+  if (off_part.empty()) return out;
+  for (size_t k = 0; k < t.time.size(); ++k) {
+    const auto it = std::upper_bound(t.waypoint_time.begin(), t.waypoint_time.end(), t.time[k]);
+    const size_t before = static_cast<size_t>(std::max<std::ptrdiff_t>(0, it - t.waypoint_time.begin() - 1));
+    const size_t after = std::min(before + 1, off_part.size() - 1);
+    out[k] = off_part[std::min(before, off_part.size() - 1)] != 0 || off_part[after] != 0;
+  }
+  return out;
+}
+
 std::string check_samples(const Trajectory& t, double offset, double tolerance, double max_angle,
                           const std::vector<int>& off_part) {
   std::string first;
   size_t bad = 0;
-  const auto run_out = [&](size_t k) {  // a sample next to a waypoint past the part's edge
-    if (off_part.empty()) return false;
-    const auto it = std::upper_bound(t.waypoint_time.begin(), t.waypoint_time.end(), t.time[k]);
-    const size_t before = static_cast<size_t>(std::max<std::ptrdiff_t>(0, it - t.waypoint_time.begin() - 1));
-    const size_t after = std::min(before + 1, off_part.size() - 1);
-    return off_part[std::min(before, off_part.size() - 1)] != 0 || off_part[after] != 0;
-  };
+  const std::vector<char> run_out = run_out_samples(t, off_part);
   for (size_t k = 0; k < t.time.size(); ++k) {
-    std::string what;
-    if (!std::isfinite(t.offset[k])) continue;  // off the part (past an edge): nothing to hold there
-    if (run_out(k)) continue;
-    if (std::abs(t.offset[k] - offset) > tolerance)
-      what = format("the tool axis meets the surface at %.1f mm, outside the standoff %.1f +- %.1f mm", 1e3 * t.offset[k],
-                    1e3 * offset, 1e3 * tolerance);
-    else if (t.psi[k] > max_angle + 1e-9)
-      what = format("the tool axis tilts %.2f deg from the surface normal, over max_angle %.2f deg", t.psi[k] * kRadToDeg,
-                    max_angle * kRadToDeg);
+    if (run_out[k]) continue;
+    const std::string what = violation(t, k, offset, tolerance, max_angle);
     if (what.empty()) continue;
     if (bad++ > 0) continue;
     const auto it = std::upper_bound(t.waypoint_time.begin(), t.waypoint_time.end(), t.time[k]);

@@ -99,6 +99,25 @@ TEST(ComputeMetrics, JointVelocityFractionAndLimitMargin) {
   EXPECT_GT(m.min_joint_limit_margin, 0.0);
 }
 
+TEST(ComputeMetrics, SampleTiltLeavesTheRunOutsOut) {
+  // The samples' tilt as the timer measured it, with the largest ones set on the last segment: judged
+  // while its end waypoint is on the part, left out once that waypoint is a run-out past the edge.
+  const RobotModel robot = RobotModel::builtin("panda");
+  Planned p = plan_table(1, 0.10);
+  Trajectory& tr = p.trajectory;
+  const double last_segment = tr.waypoint_time[tr.waypoint_time.size() - 2];
+  double on_part = 0;
+  for (size_t s = 0; s < tr.psi.size(); ++s) {
+    if (tr.time[s] > last_segment) tr.psi[s] = 0.5;  // 28.6 deg
+    else if (std::isfinite(tr.psi[s])) on_part = std::max(on_part, tr.psi[s]);
+  }
+  EXPECT_NEAR(compute_metrics(robot, nozzle(), p.waypoints, p.path, tr).max_psi_samples_deg, 0.5 * 180 / kPi, 1e-9);
+  p.waypoints.back().off_part = true;
+  const PlanMetrics m = compute_metrics(robot, nozzle(), p.waypoints, p.path, tr);
+  EXPECT_NEAR(m.max_psi_samples_deg, on_part * 180 / kPi, 1e-9);
+  EXPECT_LT(m.max_psi_samples_deg, 10.0);
+}
+
 TEST(ComputeMetrics, PassSpacingOnAPlaneAndACylinder) {
   const RobotModel robot = RobotModel::builtin("panda");
   for (double spacing : {0.03, 0.05}) {

@@ -132,16 +132,22 @@ TEST(TimeTrajectory, StartsAndEndsAtRest) {
   EXPECT_LT(tr.ddq.bottomRows(1).norm(), 1e-9);
 }
 
-TEST(TimeTrajectory, PassesThroughTheWaypoints) {
+TEST(TimeTrajectory, PassesWithinTheCornerBoundOfTheWaypoints) {
   const RobotModel robot = RobotModel::builtin("panda");
   const auto& r = table_raster();
   const double period = 0.001;
   const Trajectory tr = time_trajectory(robot, r.joints, r.spray, timing(0.10, period), table_spot(0.10));
-  for (size_t k = 0; k < r.joints.size(); ++k) {
+  const size_t m = r.joints.size();
+  for (size_t k = 0; k < m; ++k) {
     const Eigen::Index s = std::min<Eigen::Index>(std::lround(tr.waypoint_time[k] / period), tr.q.rows() - 1);
-    // Within half a sample period of the waypoint time, the joints move by at most |dq| * period / 2.
+    // The corner blend passes within a twelfth of the two joint steps at an interior waypoint (exactly
+    // through the ends); within half a sample period of the waypoint time the joints move by at most
+    // |dq| * period / 2 more.
+    Eigen::VectorXd bound = Eigen::VectorXd::Zero(robot.dof());
+    if (k > 0 && k + 1 < m) bound = ((r.joints[k] - r.joints[k - 1]).cwiseAbs() + (r.joints[k + 1] - r.joints[k]).cwiseAbs()) / 12;
     const double slack = tr.dq.row(s).cwiseAbs().maxCoeff() * period / 2 + 1e-9;
-    EXPECT_LE((tr.q.row(s).transpose() - r.joints[k]).cwiseAbs().maxCoeff(), slack) << "waypoint " << k;
+    for (int j = 0; j < robot.dof(); ++j)
+      EXPECT_LE(std::abs(tr.q(s, j) - r.joints[k][j]), bound[j] + slack) << "waypoint " << k << " joint " << j + 1;
   }
 }
 

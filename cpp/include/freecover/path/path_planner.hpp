@@ -62,7 +62,7 @@ struct PathResult {
 
 /// Runs Algorithm 3 over the waypoints (h_i and b_i in the base frame, b toward the tool) from
 /// q_start (rad; the first waypoint's IK is seeded from it). Every configuration stays 0.01 rad
-/// inside the position limits, so the timed spline through them keeps within the limits. Throws
+/// inside the position limits (the timed curve keeps each joint within its waypoints' range). Throws
 /// InvalidInputError for bad options, an empty path, non-finite points or normals, or a q_start of
 /// the wrong size.
 PathResult plan_path(const RobotModel& robot, const std::vector<Waypoint>& waypoints,

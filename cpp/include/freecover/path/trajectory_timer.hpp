@@ -1,7 +1,8 @@
 #pragma once
-/// The timed joint trajectory: a C2 joint-space curve through the waypoint configurations, timed
-/// time-optimally (TOPP-RA) within the joint velocity, acceleration and jerk limits, with the spray
-/// spot held at the requested speed on the passes; at rest at both ends.
+/// The timed joint trajectory: the straight joint-space lines between the waypoint configurations with
+/// C2 corner blends (each joint within its neighbouring nodes' range), timed time-optimally (TOPP-RA)
+/// within the joint velocity, acceleration and jerk limits, with the spray spot held at the requested
+/// speed on the passes; at rest at both ends.
 
 #include <freecover/path/spot.hpp>
 #include <freecover/robot/robot_model.hpp>
@@ -18,6 +19,12 @@ struct TimingOptions {
   double sample_period = 0.01;  ///< s, period of the output samples, > 0
   double offset = 0.10;         ///< m, d: the spot is taken this far along the tool axis where the surface is missed
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< TCP in the tip frame
+  /// What every on-part sample must hold (check_samples): where one tilts more than max_angle or meets
+  /// the surface outside offset +- offset_tolerance inside a corner blend, that blend is narrowed toward
+  /// the straight lines Stage B checked and the path retimed. max_angle 0: no such repair.
+  double max_angle = 0.0;         ///< rad
+  double offset_tolerance = 0.0;  ///< m
+  std::vector<int> off_part;      ///< per waypoint, nonzero: a run-out past the part's edge, not judged (empty: none)
 };
 
 /// A run of pass samples where the spot moves below 95% of the requested speed (the start from rest
@@ -45,6 +52,7 @@ struct Trajectory {
   double within_5pct_on_pass = 1.0;  ///< share of the spot's pass length travelled within +-5 % of the speed
   double min_on_pass = 0.0;          ///< m/s, lowest spot speed on the passes, start from rest and final stop left out
   int rescale_rounds = 0;            ///< times the limits were lowered locally before every sample held
+  int narrowed_blends = 0;           ///< corner blends narrowed so that the on-part samples hold max_angle and the offset
   double stretch = 1.0;              ///< uniform slowdown applied at the end (1: none)
   std::string fault;                 ///< non-empty when some sample still exceeds a rate limit (which, where)
   double duration() const { return time.empty() ? 0.0 : time.back(); }
@@ -52,9 +60,13 @@ struct Trajectory {
 
 /// Times the joint path `joints` (one configuration per waypoint, rad). spray[i] (empty: all 1) says
 /// whether waypoint i lies on a pass; a segment sprays when both its ends do, and there the spot
-/// speed is capped at options.speed. The geometric path is a natural cubic spline in a parameter
-/// that grows with the spot's arc length (`spot`, empty: standoff_spot(options.offset), also used
-/// where it misses); TOPP-RA (Pham & Pham 2018) gives the time-optimal profile under the velocity and
+/// speed is capped at options.speed. The geometric path is the polyline through the configurations,
+/// over a parameter that grows with the spot's arc length (`spot`, empty: standoff_spot(options.offset),
+/// also used where it misses), with each interior corner rounded by a C2 blend over half the shorter
+/// neighbouring interval: it passes within |slope change| * blend half-width / 6 rad per joint of each
+/// interior waypoint (at most a twelfth of the two joint steps there), keeps every joint within the
+/// range of the waypoints around it (so within the position limits they keep) and is the straight line
+/// Stage B checked elsewhere (path/joint_curve.hpp); TOPP-RA (Pham & Pham 2018) gives the time-optimal profile under the velocity and
 /// acceleration limits and the cap, a moving average over 1.25 * max(2 a_max / j_max) seconds bounds
 /// the jerk, and where samples still exceed a limit the limits are lowered there and the profile
 /// recomputed (a uniform slowdown is the last resort). Every sample is within the limits. Throws
@@ -62,6 +74,11 @@ struct Trajectory {
 /// size, or bad options.
 Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints,
                            const std::vector<int>& spray, const TimingOptions& options, const SpotFunction& spot = {});
+
+/// Per sample: 1 where it lies between two waypoints of which one has `off_part[i]` nonzero (a pass's
+/// run-out past the part's edge, where the orientation is held and the axis may graze the edge), else 0;
+/// all 0 when off_part is empty.
+std::vector<char> run_out_samples(const Trajectory& trajectory, const std::vector<int>& off_part);
 
 /// The first sample where the tool axis meets the surface farther than tolerance (m) from offset
 /// (m), or tilts more than max_angle (rad) from -normal: names the time and the waypoints around it
