@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "path/synthetic_paths.hpp"
 
@@ -17,6 +19,8 @@ using testing::panda_ready;
 using testing::raster;
 using testing::table_at;
 using testing::cylinder_at;
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
 Eigen::Isometry3d nozzle() {
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
@@ -284,6 +288,48 @@ TEST(TimeTrajectory, SamplesAreCheckedForTiltAndStandoff) {
   const std::string tilt = check_samples(tilted, 0.10, 1e-3, 0.1);
   EXPECT_NE(tilt.find("tilts 11.46 deg"), std::string::npos) << tilt;
   EXPECT_NE(tilt.find("(1 of "), std::string::npos) << tilt;
+}
+
+// A surface whose normal leans away from the tool as the spot leaves the straight joint-space lines
+// between the waypoints (20 deg at 1 mm from their spot trace): what Stage B checked holds alpha = 10
+// deg, the cut corners of the blends do not until the timer narrows them.
+TEST(TimeTrajectory, BlendsThatBreakAlphaAreNarrowedTowardTheCheckedLines) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const auto joints = plan(raster(table_at(0.10), 0.05, 0.0, 0.03, 2, 0.01), panda_ready());
+  std::vector<Eigen::Vector3d> trace;  // the spots of the straight lines, 0.1 mm apart or closer
+  const SpotFunction table = table_spot(0.10);
+  for (size_t k = 0; k + 1 < joints.size(); ++k)
+    for (int i = 0; i < 100; ++i) {
+      const Eigen::VectorXd q = joints[k] + (joints[k + 1] - joints[k]) * (i / 100.0);
+      trace.push_back(table(robot.fk(q) * nozzle())->point);
+    }
+  trace.push_back(table(robot.fk(joints.back()) * nozzle())->point);
+  const double lean_per_m = (20.0 * kDegToRad) / 1e-3;
+  const SpotFunction leaning = [&](const Eigen::Isometry3d& tcp) -> std::optional<Spot> {
+    std::optional<Spot> hit = table(tcp);
+    if (!hit) return hit;
+    double away = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i + 1 < trace.size(); ++i) {
+      const Eigen::Vector3d d = trace[i + 1] - trace[i];
+      const double f = std::clamp((hit->point - trace[i]).dot(d) / std::max(d.squaredNorm(), 1e-18), 0.0, 1.0);
+      away = std::min(away, (trace[i] + f * d - hit->point).norm());
+    }
+    const double lean = std::min(away, 2e-3) * lean_per_m;
+    hit->normal = Eigen::Vector3d(0, std::sin(lean), std::cos(lean));
+    return hit;
+  };
+  const double alpha = 10.0 * kDegToRad, tolerance = 1e-3;
+  TimingOptions plain = timing(0.10, 0.002);
+  const Trajectory before = time_trajectory(robot, joints, {}, plain, leaning);
+  ASSERT_NE(check_samples(before, 0.10, tolerance, alpha), "") << "the corners of the blends do not lean";
+  EXPECT_EQ(before.narrowed_blends, 0);
+  TimingOptions repaired = plain;
+  repaired.max_angle = alpha;
+  repaired.offset_tolerance = tolerance;
+  const Trajectory after = time_trajectory(robot, joints, {}, repaired, leaning);
+  EXPECT_EQ(check_samples(after, 0.10, tolerance, alpha), "");
+  EXPECT_GT(after.narrowed_blends, 0);
+  expect_within_limits(robot, after);
 }
 
 TEST(TimeTrajectory, SingleWaypointIsOneSampleAtRest) {
