@@ -154,6 +154,8 @@ void bind_path(py::module_& m) {
                     "share of the spot's pass length within +-5 % of the speed")
       .def_readonly("min_on_pass", &Trajectory::min_on_pass, "m/s, lowest spot speed on the passes (ramps left out)")
       .def_readonly("rescale_rounds", &Trajectory::rescale_rounds, "times the limits were lowered locally")
+      .def_readonly("narrowed_blends", &Trajectory::narrowed_blends,
+                    "corner blends narrowed so that the on-part samples hold max_angle and the offset")
       .def_readonly("stretch", &Trajectory::stretch, "uniform slowdown applied at the end (1: none)")
       .def_property_readonly("duration", &Trajectory::duration, "s")
       .def("__repr__", [](const Trajectory& t) { return repr(t); });
