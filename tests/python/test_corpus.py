@@ -34,13 +34,9 @@ FAST = [cases.with_cell(cases.CASES_BY_NAME[name], 0.03, 0.06) for name in (
 
 
 # Open gaps of the guarantee "Stage B feasible => the timed trajectory plans" (issue 13), each with what
-# fails: the timed curve is a C2 spline through G's nodes, and here it bows off the straight joint motion
-# Stage B checked by more than the margins kept for it. Strict: a fix makes these tests fail until the
-# entry is removed.
-KNOWN_GAPS = {
-    "wavy_panel-irr-face_up": "the timed spline between two nodes tilts the tool 10.2 deg (alpha 10) on a pass",
-    "cove_corner-reg-face_up-mm": "the timed spline swings panda_joint6 0.024 rad past its limit (nodes keep 0.03)",
-}
+# fails, as strict xfails: a fix makes these tests fail until the entry is removed. None is open: the
+# timed curve keeps to the straight joint motions Stage B checked (path/joint_curve.hpp).
+KNOWN_GAPS: dict = {}
 
 
 def fast_cases():
