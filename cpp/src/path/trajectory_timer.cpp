@@ -251,13 +251,11 @@ class Timer {
     return width;
   }
 
-  // TOPP-RA grid: each knot interval cut into pieces of at most kGridStep, and at least two: the
-  // middle of a short interval is where the curve runs at the line's own slope, between the corner
-  // blends at its ends (the knots, where the blends' curvature peaks, are grid points too).
+  // TOPP-RA grid: each knot interval cut into pieces of at most kGridStep.
   void make_grid() {
     const std::vector<double>& s = knots_.s;
     for (size_t k = 0; k + 1 < s.size(); ++k) {
-      const int pieces = std::max(2, static_cast<int>(std::ceil((s[k + 1] - s[k]) / kGridStep)));
+      const int pieces = std::max(1, static_cast<int>(std::ceil((s[k + 1] - s[k]) / kGridStep)));
       for (int p = 0; p < pieces; ++p) grid_.push_back(s[k] + (s[k + 1] - s[k]) * p / pieces);
     }
     grid_.push_back(s.back());
