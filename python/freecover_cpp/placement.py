@@ -2,11 +2,13 @@
 
 A candidate places the part, resting as the job gives it, with the centre of its bounding box at
 (x, y), its lowest point at height z, turned by yaw_deg about the vertical through that centre
-(0 = as the job gives it). Each candidate is one full `Planner.plan`; a candidate whose surface
-lies beyond the arm's reach (a sound bound from the joint frames) is rejected without planning.
+(0 = as the job gives it). Each candidate is one full `Planner.plan`, unless it is rejected without
+one: a surface beyond the arm's reach (a sound bound from the joint frames), or a cell of a sample
+that no IK reaches (reach_screen.py: the uv grid is built once in the part's frame and moved).
 The coarse grid of the `placement:` steps is refined around the best candidates, halving the
-steps each round. Candidates, their order and their figures do not depend on where they ran
-(threads, or a Ray cluster), so placements.csv is the same bytes either way.
+steps each round, until a round finds nothing better than those it refined around. Candidates,
+their order and their figures do not depend on where they ran (threads, or a Ray cluster), so
+placements.csv is the same bytes either way.
 """
 
 from __future__ import annotations
@@ -29,12 +31,14 @@ from scipy.spatial.transform import Rotation
 
 from . import _core
 from .job import Job, PlacementSpec, Pose, dump_job
-from .outputs import build_report, check_target
+from .outputs import check_target
+from . import reach_screen
+from .reach_screen import ReachScreen
 
 COLUMNS = ("x", "y", "z", "yaw_deg", "outcome", "stage", "score", "level", "exec_time_min", "min_margin_deg",
            "peak_dq_fraction", "singularities_found", "singularities_fixed", "max_psi_deg", "coat_cv", "reason")
 OUTCOMES = ("feasible", "infeasible", "unreachable")  # the order rows are sorted in
-REFINE_ROUNDS = 2  # after the coarse grid, each halving the steps
+REFINE_ROUNDS = 2  # at most, after the coarse grid, each halving the steps
 REFINE_SEEDS = 3  # best candidates refined around, per round
 # The score, higher is better: a weight per term; each term is printed with its value.
 WEIGHTS = {"time": 1.0, "margin": 1.0, "velocity": 1.0, "singularities": 0.02, "coat": 1.0}
@@ -160,6 +164,7 @@ class SearchContext:
 
     job: Job
     mesh: MeshArrays
+    screen: Optional[ReachScreen] = None  # None: every candidate within the reach bound is planned
 
     def pose(self, c: Candidate) -> Pose:
         """The mesh pose that puts the part at c (xyz to 1e-6 m, rpy to 1e-6 deg, as best_job.yaml has it)."""
@@ -176,23 +181,19 @@ class SearchContext:
 
 
 def evaluate(ctx: SearchContext, c: Candidate) -> Dict[str, Any]:
-    """The CSV row of one candidate: the reach check, then a full plan, its figures and its score."""
+    """The CSV row of one candidate: the checks without a plan, then a full plan, its figures and its score."""
     row: Dict[str, Any] = {"x": c.x, "y": c.y, "z": c.z, "yaw_deg": c.yaw_deg, "level": c.level}
     job = ctx.job_at(c)
     config = job.to_config()
-    centre, radius = reach_bound(config.robot, job.robot.tool.xyz)
-    pose = job.mesh.pose.matrix()
-    farthest = float(np.linalg.norm(ctx.mesh.vertices @ pose[:3, :3].T + pose[:3, 3] - centre, axis=1).max())
-    if farthest - job.task.offset > radius:
-        row.update(outcome="unreachable", stage="reach",
-                   reason=f"a surface point is {farthest:.3f} m from the first joint; the tool reaches {radius:.3f} m")
+    rejected = rejection(ctx, job, config)
+    if rejected is not None:
+        row.update(outcome="unreachable", stage=rejected[0], reason=rejected[1])
         return row
     result = _core.Planner(config).plan(ctx.mesh)
     if not result.feasible:
         row.update(outcome="infeasible", stage=result.failed_stage, reason=" ".join(result.reason.split()))
         return row
     m = result.metrics
-    coat = build_report(job, ctx.mesh, config.robot, result).get("coat") or {}
     row.update(
         outcome="feasible", stage="", reason="",
         exec_time_min=m["exec_time_min"],
@@ -201,10 +202,22 @@ def evaluate(ctx: SearchContext, c: Candidate) -> Dict[str, Any]:
         singularities_found=result.singularities_found,
         singularities_fixed=result.singularities_fixed,
         max_psi_deg=m["max_psi_deg"],
-        coat_cv=coat.get("cv"),
+        coat_cv=dict(result.coat).get("cv"),
     )
     row["score"] = sum(WEIGHTS[k] * v for k, v in score_terms(row).items())
     return row
+
+
+def rejection(ctx: SearchContext, job: Job, config) -> Optional[Tuple[str, str]]:
+    """(stage, reason) when the candidate (job, config: the job at it) cannot plan, found without a plan:
+    a surface point beyond the arm's reach bound ("reach"), then the IK screen ("screen"); else None."""
+    centre, radius = reach_bound(config.robot, job.robot.tool.xyz)
+    pose = job.mesh.pose.matrix()
+    farthest = float(np.linalg.norm(ctx.mesh.vertices @ pose[:3, :3].T + pose[:3, 3] - centre, axis=1).max())
+    if farthest - job.task.offset > radius:
+        return "reach", f"a surface point is {farthest:.3f} m from the first joint; the tool reaches {radius:.3f} m"
+    unreached = ctx.screen.check(config, ctx.mesh.vertices, ctx.mesh.faces) if ctx.screen is not None else None
+    return ("screen", unreached) if unreached is not None else None
 
 
 def score_terms(row: Dict[str, Any]) -> Dict[str, float]:
@@ -243,6 +256,7 @@ def search(ctx: SearchContext, space: SearchSpace, engine, journal: Optional["Jo
     rows: Dict[Tuple, Dict[str, Any]] = {}
     new = 0
     level_candidates = space.coarse()
+    refined_around: List[Tuple] = []
     for level in range(REFINE_ROUNDS + 1):
         todo = [c for c in _unique(level_candidates) if c.key not in rows]
         for c in todo:
@@ -265,6 +279,9 @@ def search(ctx: SearchContext, space: SearchSpace, engine, journal: Optional["Jo
         if stop:
             raise StopSearch(f"stopped after {new} new candidates ({len(rows)} in the journal); rerun to go on")
         seeds = [r for r in sort_rows(rows.values()) if r["outcome"] == "feasible"][:REFINE_SEEDS]
+        if level > 0 and [_candidate(r).key for r in seeds] == refined_around:
+            break  # the round found nothing better than the candidates it refined around: a finer one would not
+        refined_around = [_candidate(r).key for r in seeds]
         level_candidates = [n for r in seeds for n in space.neighbours(_candidate(r), level + 1)]
     return sort_rows(rows.values())
 
@@ -396,6 +413,7 @@ def _header(line: str) -> Optional[str]:
 def fingerprint(ctx: SearchContext, space: SearchSpace) -> str:
     data = {"job": ctx.job.resolved(base_dir="/"), "space": space.as_dict(), "columns": COLUMNS,
             "refine": [REFINE_ROUNDS, REFINE_SEEDS], "weights": WEIGHTS, "version": _core.__version__,
+            "screen": reach_screen.SETTINGS if ctx.screen is not None else None,
             "mesh": hashlib.sha256(ctx.mesh.vertices.tobytes() + ctx.mesh.faces.tobytes()).hexdigest()}
     return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
@@ -531,10 +549,10 @@ def load_context(job: Job) -> SearchContext:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", MeshWarning)
         mesh = load_mesh(job.mesh.file, units=job.mesh.units)
-    job.to_config(mesh)  # bad input shows here, before any search
+    config = job.to_config(mesh)  # bad input shows here, before any search
     arrays = MeshArrays(np.ascontiguousarray(mesh.vertices, dtype=float), np.ascontiguousarray(mesh.faces, dtype=np.int32),
                         tuple(mesh.warnings))
-    return SearchContext(job=job, mesh=arrays)
+    return SearchContext(job=job, mesh=arrays, screen=ReachScreen.build(arrays, config))
 
 
 def place(job: Job, target: Path, engine, force: bool = False, quiet: bool = True,
