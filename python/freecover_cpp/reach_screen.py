@@ -3,12 +3,13 @@
 Stage B needs a configuration at every uv cell; a placement where one cell has none cannot plan. The
 uv grid lives in the part's own frame and does not change with the placement, so it is built once per
 search and each candidate only moves it. For a candidate, the cells farthest from and nearest to the
-arm's first joint, then a sub-lattice of the rest, get an IK aiming the tool at the cell centre at the
-standoff, tilted within alpha, from the seeds Stage B's rescue uses (the start posture turned toward
-the cell, and one joint at a time spread from it) and the sample's last solution. The first cell no
-seed reaches rejects the candidate. The screen is laxer than Stage B everywhere it can be (the whole
-joint range, the whole cone alpha, no ray cast, no collisions), so what it rejects Stage B rejects too;
-the tests compare the two on candidates that plan and candidates that do not.
+arm's first joint, and a sub-lattice of the rest, get an IK aiming the tool at the cell centre at the
+standoff, tilted within alpha (plus how much the normal turns to the neighbouring cells): outward from where the start configuration aims (as Stage B grows),
+seeded from the nearest cells solved before, then from the seeds Stage B's rescue uses (the start
+posture turned toward the cell, and one joint at a time spread from it). The first cell no seed
+reaches rejects the candidate. The screen is laxer than Stage B everywhere it can be (the whole
+joint range, the whole cone alpha, no ray cast, no collisions), but its IK is seeded, so it proves
+nothing: the tests compare it with the full plan on candidates that plan and candidates that do not.
 """
 
 from __future__ import annotations
@@ -21,11 +22,13 @@ import numpy as np
 
 from . import _core
 
-EXTREMES = 8  # cells checked first: this many farthest from the first joint, and as many nearest
+EXTREMES = 8  # cells always in the sample: this many farthest from the first joint, and as many nearest
 LATTICE = 48  # about this many cells of an even sub-lattice of the grid after them
+NEIGHBOUR_SEEDS = 2  # the solutions of this many nearest cells solved before seed a cell first
 SEED_SPREAD = 0.6  # rad: how far a spread seed moves one joint from the start posture (Stage B's rescue)
 SPREAD_JOINTS = 5  # joints 2..6 get spread seeds
-SETTINGS = {"extremes": EXTREMES, "lattice": LATTICE, "seed_spread": SEED_SPREAD, "spread_joints": SPREAD_JOINTS}
+SETTINGS = {"extremes": EXTREMES, "lattice": LATTICE, "neighbour_seeds": NEIGHBOUR_SEEDS, "seed_spread": SEED_SPREAD,
+            "spread_joints": SPREAD_JOINTS}
 
 
 @dataclass(frozen=True)
@@ -34,8 +37,11 @@ class ReachScreen:
     the mesh's winding side; picklable, so it travels with a search to a Ray worker."""
 
     points: np.ndarray  # (n, 3) cell centres, mesh frame
-    normals: np.ndarray  # (n, 3) unit, the winding side, mesh frame
+    normals: np.ndarray  # (n, 3) unit, the winding side, mesh frame: the normal Stage B measures alpha against
     lattice: np.ndarray  # indices of the sub-lattice cells
+    # rad, per cell: how far the normal turns to a neighbouring cell's. Stage B may aim anywhere inside a
+    # cell (up to 0.4 of it off the centre), where the normal differs: the screen's cone is wider by this.
+    slack: np.ndarray
 
     @classmethod
     def build(cls, mesh, config: "_core.PlannerConfig") -> "ReachScreen":
@@ -45,7 +51,14 @@ class ReachScreen:
         jk = np.asarray(grid.jk)
         stride = max(1, math.ceil(math.sqrt(len(jk) / LATTICE)))
         lattice = np.flatnonzero((jk[:, 0] % stride == 0) & (jk[:, 1] % stride == 0))
-        return cls(np.asarray(grid.points, dtype=float), np.asarray(grid.normals, dtype=float), lattice)
+        points = np.asarray(grid.points, dtype=float)
+        normals = interpolated_normals(np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces), points,
+                                       np.asarray(grid.faces))
+        slack = np.zeros(len(points))
+        for i in range(len(points)):
+            for j in grid.neighbours(i):
+                slack[i] = max(slack[i], math.acos(min(1.0, float(normals[i] @ normals[j]))))
+        return cls(points, normals, lattice, slack)
 
     def check(self, config: "_core.PlannerConfig", vertices: np.ndarray, faces: np.ndarray) -> Optional[str]:
         """None when every sampled cell has a configuration at the placement config.mesh_pose, else why
@@ -58,32 +71,33 @@ class ReachScreen:
         centre = np.asarray(robot.joint_frames(np.zeros(robot.dof))[0])[:3, 3]
         aim_tool = np.asarray(config.tool) @ _translation_z(config.task.offset)
         start = np.asarray(config.start, dtype=float)
-        last: Optional[np.ndarray] = None
-        for cell in self.order(points - centre):
+        aimed = (np.asarray(robot.fk(start)) @ aim_tool)[:3, 3]
+        solved: List[int] = []
+        solutions: List[np.ndarray] = []
+        for cell in self.order(points - centre, points - aimed):
+            near = np.argsort(np.linalg.norm(points[solved] - points[cell], axis=1), kind="stable")[:NEIGHBOUR_SEEDS]
+            seeds = [solutions[i] for i in near] + spread_seeds(robot, start, points[cell])
             target = _aim(points[cell], normals[cell])
-            seeds = ([last] if last is not None else []) + spread_seeds(robot, start, points[cell])
-            solved = None
+            cone = min(config.task.max_angle + self.slack[cell], 0.5 * math.pi - 1e-3)
             for seed in seeds:
-                result = robot.ik(target, seed, mode="tool_z_cone", cone_angle=config.task.max_angle, tool=aim_tool)
+                result = robot.ik(target, seed, mode="tool_z_cone", cone_angle=cone, tool=aim_tool)
                 if result.success:
-                    solved = result
+                    solved.append(cell)
+                    solutions.append(np.asarray(result.q))
                     break
-            if solved is None:
+            else:
                 x, y, z = points[cell]
                 return (f"no configuration aims the tool at the cell at ({x:.3f}, {y:.3f}, {z:.3f}) m within "
                         f"max_angle from {len(seeds)} seeds")
-            last = np.asarray(solved.q)
         return None
 
-    def order(self, from_centre: np.ndarray) -> List[int]:
-        """The cells to check, in order: alternately the farthest and the nearest EXTREMES from the first
-        joint, then the sub-lattice from far to near."""
-        distance = np.linalg.norm(from_centre, axis=1)
-        by_distance = np.argsort(-distance, kind="stable")
-        far, near = by_distance[:EXTREMES], by_distance[::-1][:EXTREMES]
-        first = [int(c) for pair in zip(far, near) for c in pair]
-        rest = [int(c) for c in self.lattice[np.argsort(-distance[self.lattice], kind="stable")]]
-        return list(dict.fromkeys(first + rest))
+    def order(self, from_centre: np.ndarray, from_aimed: np.ndarray) -> List[int]:
+        """The cells to check, in order of distance from where the start configuration aims the tool (as
+        Stage B grows from there, each seeded from the nearest cells solved before it): the sample's
+        EXTREMES farthest from and nearest to the first joint, and the sub-lattice."""
+        by_distance = np.argsort(-np.linalg.norm(from_centre, axis=1), kind="stable")
+        sample = np.unique(np.concatenate([by_distance[:EXTREMES], by_distance[::-1][:EXTREMES], self.lattice]))
+        return [int(c) for c in sample[np.argsort(np.linalg.norm(from_aimed[sample], axis=1), kind="stable")]]
 
 
 def spread_seeds(robot, start: np.ndarray, point: np.ndarray) -> List[np.ndarray]:
@@ -99,6 +113,27 @@ def spread_seeds(robot, start: np.ndarray, point: np.ndarray) -> List[np.ndarray
             s[j] = np.clip(s[j] + sign * SEED_SPREAD, lower[j], upper[j])
             seeds.append(s)
     return seeds
+
+
+def interpolated_normals(vertices: np.ndarray, faces: np.ndarray, points: np.ndarray, on: np.ndarray) -> np.ndarray:
+    """The surface normal at each point (on face on[i]) as MeshIndex.surface_normal gives it: the
+    area-weighted vertex normals interpolated barycentrically, the face's own where they cancel."""
+    corners = vertices[faces]
+    doubled = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    vertex = np.zeros_like(vertices)
+    for c in range(3):
+        np.add.at(vertex, faces[:, c], 0.5 * doubled)
+    vertex /= np.maximum(np.linalg.norm(vertex, axis=1, keepdims=True), 1e-300)
+    a, b, c = (corners[on, i] for i in range(3))
+    n = doubled[on]
+    area2 = np.einsum("ij,ij->i", n, n)
+    w1 = np.einsum("ij,ij->i", np.cross(points - a, c - a), n) / area2
+    w2 = np.einsum("ij,ij->i", np.cross(b - a, points - a), n) / area2
+    weights = np.stack([1.0 - w1 - w2, w1, w2], axis=1)
+    out = np.einsum("ik,ikj->ij", weights, vertex[faces[on]])
+    length = np.linalg.norm(out, axis=1, keepdims=True)
+    own = n / np.linalg.norm(n, axis=1, keepdims=True)
+    return np.where(length > 1e-6, out / np.maximum(length, 1e-300), own)
 
 
 def tool_side_sign(config: "_core.PlannerConfig", world_vertices: np.ndarray, faces: np.ndarray) -> int:
