@@ -2,23 +2,27 @@
 // The geometric path of the timing stage: the joint-space polyline through the waypoint
 // configurations (the straight lines Stage B checked), over a path parameter s (m) that grows with the
 // spray spot's arc length, with each interior corner k rounded by a C2 blend of half-width
-// r_k = kBlendShare * min(h_k-1, h_k) (h: knot intervals). The blend is the polyline averaged with a
-// triangle kernel of half-width r_k, q(s) = integral of L(s - t) rho_k(t) dt, so on it:
-//  - every configuration is a weighted mean of polyline points within r_k of s: each joint stays within
-//    the range of the three nodes k-1, k, k+1 (position limits hold wherever the nodes hold them);
-//  - per joint, |q(s) - L(s)| <= |d_k - d_k-1| * r_k / 6 (d: the slopes of the lines, rad/m), the
-//    largest at the node itself, and at most (|q_k - q_k-1| + |q_k+1 - q_k|) / 12;
-//  - the tool axis turns by at most the sum over joints of that, against the same point of the line;
-// and away from the blends the curve is the straight line itself. q'' is continuous and q''' bounded
-// (|d_k - d_k-1| / r_k^2), as the acceleration and jerk limits need.
+// r_k = kBlendShare * min(h_k-1, h_k) (h: knot intervals). The blend adds to the polyline the slope
+// change times psi(x) = (r_k - |x|)^3 / (6 r_k^2) (a triangle kernel's average minus the kink), so on an
+// interval [s_k, s_k+1] the curve is its line plus the blends of its two knots (no other reaches it):
+//  - each joint stays within the range of the four nodes k-1 .. k+2 (position limits hold wherever the
+//    nodes hold them);
+//  - per joint, |q(s) - L(s)| <= departure(k) + departure(k+1), departure(k) = |d_k - d_k-1| * r_k / 6
+//    (d: the slopes of the lines, rad/m), each at most (|q_k - q_k-1| + |q_k+1 - q_k|) / 6;
+//  - the tool axis turns by at most the sum over joints of that, against the same point of the line.
+// Blends that reach the neighbouring knots spread a corner's curvature as a cubic B-spline does: half
+// the peak joint acceleration of blends that stop at the intervals' middles, which slowed the spray
+// spot on the passes. q'' is continuous and q''' bounded (|d_k - d_k-1| / r_k^2), as the acceleration
+// and jerk limits need.
 
 #include <Eigen/Core>
 #include <vector>
 
 namespace freecover::detail {
 
-/// Of the shorter neighbouring knot interval: a corner's blend half-width (blends never overlap).
-constexpr double kBlendShare = 0.5;
+/// Of the shorter neighbouring knot interval: a corner's blend half-width (a blend reaches at most
+/// the neighbouring knots: two blends overlap on an interval, never three).
+constexpr double kBlendShare = 1.0;
 
 /// q and its first three derivatives with respect to s at one parameter value.
 struct CurvePoint {

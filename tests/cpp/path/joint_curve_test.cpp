@@ -63,14 +63,13 @@ TEST(JointCurve, StaysWithinItsStatedDepartureFromTheCheckedLines) {
       const double s = n.s[k] + (n.s[k + 1] - n.s[k]) * i / 200.0;
       SCOPED_TRACE("interval " + std::to_string(k) + " s = " + std::to_string(s));
       const Eigen::VectorXd q = curve.at(s).q;
-      // The bound of the knot whose blend holds s (the nearer one; blends never overlap).
-      const int near = s - n.s[k] < n.s[k + 1] - s ? k : k + 1;
+      // The bounds of the interval's two knots, whose blends overlap on it.
       const Eigen::VectorXd off = (q - polyline(n.s, n.y, s)).cwiseAbs();
-      const Eigen::VectorXd bound = curve.departure(near);
+      const Eigen::VectorXd bound = curve.departure(k) + curve.departure(k + 1);
       for (int j = 0; j < robot.dof(); ++j) {
         EXPECT_LE(off[j], bound[j] + 1e-12) << "joint " << j + 1;
-        // Each joint within the range of the nodes around it: the position limits hold.
-        const int lo = std::max(near - 1, 0), hi = std::min(near + 1, knots - 1);
+        // Each joint within the range of the four nodes around the interval: the position limits hold.
+        const int lo = std::max(k - 1, 0), hi = std::min(k + 2, knots - 1);
         EXPECT_GE(q[j], n.y.col(j).segment(lo, hi - lo + 1).minCoeff() - 1e-12) << "joint " << j + 1;
         EXPECT_LE(q[j], n.y.col(j).segment(lo, hi - lo + 1).maxCoeff() + 1e-12) << "joint " << j + 1;
         EXPECT_GE(q[j], lim.lower[j]);
@@ -79,11 +78,11 @@ TEST(JointCurve, StaysWithinItsStatedDepartureFromTheCheckedLines) {
       EXPECT_LE(axis_angle(robot, q, polyline(n.s, n.y, s)), bound.sum() + 1e-9);
     }
   }
-  // The stated bound in joint steps: a twelfth of the two steps at the node.
+  // The stated bound in joint steps: a sixth of the two steps at the node.
   for (int k = 1; k + 1 < knots; ++k) {
     const Eigen::VectorXd steps =
         (n.y.row(k) - n.y.row(k - 1)).cwiseAbs().transpose() + (n.y.row(k + 1) - n.y.row(k)).cwiseAbs().transpose();
-    EXPECT_LE((curve.departure(k) - steps / 12).maxCoeff(), 1e-12) << "knot " << k;
+    EXPECT_LE((curve.departure(k) - steps / 6).maxCoeff(), 1e-12) << "knot " << k;
   }
 }
 
@@ -107,13 +106,17 @@ TEST(JointCurve, NearAlphaTheTiltLeavesTheCheckedLineByAtMostTheBound) {
   double line_max = 0;
   for (int i = 0; i <= 800; ++i) line_max = std::max(line_max, tilt(polyline(s, y, s.back() * i / 800.0)));
   double bound = 0;
-  for (int k = 0; k < 9; ++k) bound = std::max(bound, curve.departure(k).sum());
+  for (int k = 0; k + 1 < 9; ++k) bound = std::max(bound, (curve.departure(k) + curve.departure(k + 1)).sum());
   for (int i = 0; i <= 800; ++i) {
     const double at = s.back() * i / 800.0;
     EXPECT_LE(tilt(curve.at(at).q), line_max + bound + 1e-9) << "s = " << at;
   }
   EXPECT_GT(bound, 0.0);
-  EXPECT_LT(bound, 0.5 * kPi / 180 * 10) << "the bound is small against alpha for joint steps of 0.12 rad";
+  // Three quarters of alpha (it was half while blends stopped at the intervals' middles): blends that
+  // reach the neighbouring nodes double each corner's bound and two of them meet on an interval. The
+  // bound is a worst case over the joints' signs; where a timed sample still tilts past alpha, the
+  // timer narrows that blend (TrajectoryTimer tests), so alpha holds on the samples either way.
+  EXPECT_LT(bound, 0.75 * kPi / 180 * 10) << "the bound stays below alpha for joint steps of 0.12 rad";
 }
 
 TEST(JointCurve, DerivativesAgreeWithDifferencesAndAreContinuous) {
