@@ -15,9 +15,11 @@ from freecover_cpp import report
 
 # A plate on the table in front of the robot, 0.1 m up, tool from above: u = mesh x (the sweep),
 # v = y + 150 mm. Three bands in x (0-80, 80-100, 100-220 mm); the middle one runs on past the
-# plate's edge y = 150 mm to y = 250 mm as a 20 mm tab: row 4 of the 20 mm cell rows 0..10, between
-# the scan lines on rows 3 and 5 (lines along v).
-TAB_VERTICES = [(-150, 0), (150, 0), (-150, 80), (150, 80), (250, 80), (-150, 100), (150, 100), (250, 100),
+# plate's edge y = 150 mm to y = 450 mm as a 20 mm tab: row 4 of the 20 mm cell rows 0..10, between
+# the scan lines on rows 3 and 5 (lines along v). The passes beside it run on along their own lines
+# by at most the overshoot plus two spacings (0.03 + 2 * 0.04 m), which covers the tab's first 110 mm;
+# the 300 mm tab reaches past that.
+TAB_VERTICES = [(-150, 0), (150, 0), (-150, 80), (150, 80), (450, 80), (-150, 100), (150, 100), (450, 100),
                 (-150, 220), (150, 220)]  # (y, x) mm
 TAB_QUADS = [(1, 2, 4, 3), (3, 4, 7, 6), (4, 5, 8, 7), (6, 7, 10, 9)]
 

@@ -44,8 +44,9 @@ def test_minimal_job_gets_the_documented_defaults(tmp_path):
     assert job.robot.start == READY_POSE
     assert job.robot.tool.xyz == (0.0, 0.0, 0.10)
     assert (job.task.offset, job.task.max_angle_deg, job.task.cell, job.task.speed) == (0.10, 10.0, (0.01, 0.01), 0.10)
-    # The spacing follows from the default spray (gaussian, 6 cm): +-2 % ripple at 25 mm (see test_coat.py).
-    assert job.task.pattern.kind == "raster" and job.task.pattern.spacing == 0.025
+    # The spacing follows from the default spray (gaussian, 6 cm): the widest spacing within +-2 % ripple
+    # also 5 % either side of it, in whole rows of the 1 cm cells: 20 mm (see test_coat.py).
+    assert job.task.pattern.kind == "raster" and job.task.pattern.spacing == 0.02
     assert job.task.pattern.direction_deg is None
     assert (job.feasibility.step_deg, job.feasibility.seed) == (0.5, 1)
     assert job.output == (tmp_path / "out" / "job").resolve()
