@@ -21,7 +21,12 @@ export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
 
 start=$(date +%s)
 echo "==> configure ($BUILD_TYPE, ASan + UBSan) in $BUILD_DIR"
-cmake -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" -DFREECOVER_SANITIZE=ON -DFREECOVER_TESTS=ON \
+GENERATOR=$(command -v ninja >/dev/null && echo Ninja || echo "Unix Makefiles")
+# a build dir made by another generator cannot be reconfigured
+if [ -f "$BUILD_DIR/CMakeCache.txt" ] && ! grep -q "^CMAKE_GENERATOR:INTERNAL=$GENERATOR\$" "$BUILD_DIR/CMakeCache.txt"; then
+  rm -rf "$BUILD_DIR"
+fi
+cmake -G "$GENERATOR" -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" -DFREECOVER_SANITIZE=ON -DFREECOVER_TESTS=ON \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DFREECOVER_PYTHON=OFF -DFREECOVER_BENCH=OFF >/dev/null
 echo "==> build (-j$JOBS)"
 cmake --build "$BUILD_DIR" -j "$JOBS"

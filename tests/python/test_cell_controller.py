@@ -12,6 +12,10 @@ import pytest
 import freecover_cpp as fc
 from freecover_cpp import examples
 
+# Under pytest-xdist (scripts/test.sh) one worker runs this file:
+# the controller is built once for all its tests.
+pytestmark = pytest.mark.xdist_group("test_cell_controller")
+
 ROOT = Path(__file__).resolve().parents[2]
 
 

@@ -9,6 +9,10 @@ import freecover_cpp as fc
 from freecover_cpp.examples import ARRANGEMENTS, EXAMPLES
 from freecover_cpp.job import load_job
 
+# Under pytest-xdist (scripts/test.sh) one worker runs this file:
+# the twelve bundled plans are made once for all its tests.
+pytestmark = pytest.mark.xdist_group("test_guarantee")
+
 KINDS = {"no_configuration_within_alpha", "not_connected", "collision"}
 JOBS = [(e.name, a) for e in EXAMPLES for a in sorted(ARRANGEMENTS)]
 

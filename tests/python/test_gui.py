@@ -21,6 +21,10 @@ from freecover_cpp.gui.session import Session, plan_inputs
 from freecover_cpp.job import load_job
 from freecover_cpp.outputs import write_json
 
+# Under pytest-xdist (scripts/test.sh) one worker runs this file:
+# one browser-interface server for all its tests.
+pytestmark = pytest.mark.xdist_group("test_gui")
+
 # --- curve C_0 diagnosis (geometry only) -----------------------------------------------------------
 
 
