@@ -226,7 +226,7 @@ def build_report(job, mesh, robot, result) -> Dict[str, Any]:
         "job": job.resolved(),
     }
     if result.failed_stage == "feasibility":
-        report["infeasible_regions"] = infeasible_regions(result)
+        report["infeasible_regions"] = infeasible_regions(result, list(robot.joint_names))
     if stage_ran(result, "pattern"):
         report["pattern"] = {
             "kind": job.task.pattern.kind,
@@ -267,14 +267,33 @@ def build_report(job, mesh, robot, result) -> Dict[str, Any]:
     return report
 
 
-def infeasible_regions(result) -> List[Dict[str, Any]]:
+def region_evidence(result, region: Dict[str, Any], joint_names: List[str]) -> Dict[str, Any]:
+    """A region's evidence for report.json: the blocking pair's cells (cell_a, cell_b) as [j, k] with
+    their centres (cell_a_xyz, world frame, m), and what blocks: the joint by name (joint_name), or
+    the constraint the straight motion between them fails (constraint)."""
+    out = dict(region["evidence"])
+    jk, points = np.asarray(result.cell_jk), np.asarray(result.cell_points)
+    for key in ("cell_a", "cell_b"):
+        if key in out:
+            cell = int(out[key])
+            out[key] = [int(jk[cell, 0]), int(jk[cell, 1])]
+            out[key + "_xyz"] = [float(x) for x in points[cell]]
+    if "joint" in out:
+        out["joint"] = int(out["joint"])
+        out["joint_name"] = joint_names[out["joint"]]
+    elif "at_fraction" in out:
+        out["constraint"] = region["cause"]
+    return out
+
+
+def infeasible_regions(result, joint_names: List[str]) -> List[Dict[str, Any]]:
     """Stage B's regions outside the start's component: cells as [j, k], kind, evidence, reason."""
     jk = np.asarray(result.cell_jk)
     return [
         {
             "cells": [[int(jk[c, 0]), int(jk[c, 1])] for c in region["cells"]],
             "kind": region["kind"],
-            "evidence": dict(region["evidence"]),
+            "evidence": region_evidence(result, region, joint_names),
             "reason": region["reason"],
             "uv_min": list(region["uv_min"]),
             "uv_max": list(region["uv_max"]),

@@ -95,6 +95,12 @@ def test_case_plans_or_is_classified_infeasible(name, corpus_dir):
         assert region["kind"] in REGION_KINDS, region
         assert region["cells"], region
         assert isinstance(region["evidence"], dict) and region["evidence"], region
+        if region["kind"] == "not_connected" and "cell_a" in region["evidence"]:
+            # the blocking pair: two neighbouring cells by [j, k], one of them in the region, and the
+            # joint that would move too far or the constraint the straight motion fails
+            evidence = region["evidence"]
+            assert evidence["cell_a"] in region["cells"] or evidence["cell_b"] in region["cells"], region
+            assert "joint_name" in evidence or evidence.get("constraint") not in (None, "none"), region
 
 
 @pytest.mark.parametrize("name", fast_cases())

@@ -47,6 +47,34 @@ def test_plan_infeasible_at_feasibility_writes_only_its_stage(tmp_path, plate_jo
     assert region["cells"] == jk.tolist() and all(j >= 8 and k >= 11 for j, k in region["cells"])
 
 
+def test_not_connected_region_names_its_blocking_pair_and_what_blocks(tmp_path, plate_job, plate_mesh, plate_robot,
+                                                                      make_result):
+    # Stage B gives the blocking pair as flat cell indices and the joint as its index; report.json names
+    # the cells by [j, k] like the region's cells, with their centres, and the joint by its name (or the
+    # constraint the straight motion fails).
+    result = make_result("feasibility")
+    result.infeasible_regions = [{
+        "cells": [148, 149], "kind": "not_connected", "reason": "2 cells cut off",
+        "evidence": {"cell_a": 133.0, "cell_b": 148.0, "joint": 4.0, "joint_move_rad": 2.9,
+                     "max_joint_step_rad": 0.35, "blocking": "panda_joint5 would move 2.9 rad"},
+        "uv_min": np.array([0.18, 0.26]), "uv_max": np.array([0.2, 0.3]), "cause": "none",
+    }, {
+        "cells": [14], "kind": "not_connected", "reason": "1 cell cut off", "cause": "outside_grid",
+        "evidence": {"cell_a": 13.0, "cell_b": 14.0, "at_fraction": 0.5, "joint_move_rad": 0.1,
+                     "max_joint_step_rad": 0.35, "blocking": "the straight joint motion fails the task check"},
+        "uv_min": np.array([0.0, 0.28]), "uv_max": np.array([0.02, 0.3]),
+    }]
+    out = write_outputs(tmp_path / "out", load_job(plate_job), plate_mesh, plate_robot, result)
+    region, other = json.loads((out / "report.json").read_text())["infeasible_regions"]
+    assert other["evidence"]["constraint"] == "outside_grid" and "joint_name" not in other["evidence"]
+    evidence = region["evidence"]
+    assert evidence["cell_a"] == result.cell_jk[133].tolist() and evidence["cell_b"] == result.cell_jk[148].tolist()
+    assert evidence["cell_b"] in region["cells"]
+    np.testing.assert_allclose(evidence["cell_a_xyz"], result.cell_points[133])
+    assert evidence["joint"] == 4 and evidence["joint_name"] == plate_robot.joint_names[4]
+    assert evidence["joint_move_rad"] == 2.9 and evidence["blocking"].startswith("panda_joint5")
+
+
 def test_existing_directory_is_kept_without_force(tmp_path, plan):
     out = tmp_path / "out"
     out.mkdir()
