@@ -5,6 +5,7 @@ measured independently of freecover: rays from the sampled TCPs cast with trimes
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -13,7 +14,9 @@ import pytest
 import trimesh
 
 import freecover_cpp as fc
+from freecover_cpp import placement
 from freecover_cpp.examples import EXAMPLES
+from freecover_cpp.job import Pose, load_job
 
 READY = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 FACING_WALL = np.array([0.0, 0.0, 0.0, -1.2, 0.0, 2.77, 0.785])  # flange horizontal, along +x
@@ -205,3 +208,18 @@ def test_gui_colours_the_spot_by_its_speed():
     points, colors = spot_speed_colors(spot, np.array([0.1, 0.05, 0.2, 0.1, 0.1]), np.array([1, 1, 1, 0, 1]), 0.1)
     assert len(points) == 4  # the missed sample is left out
     assert [tuple(c) for c in colors] == [SPOT_ON_SPEED, SPOT_SLOW, SPOT_FAST, SPOT_OFF]
+
+
+def test_a_profile_that_stalls_fails_the_plan_instead_of_sampling_forever():
+    """The bundled cone turned its back to the robot at x 0.35 m (a placement candidate): its
+    time-optimal profile comes to rest before the end of the path, so an interval would take forever.
+    Sampling that took 20+ GB and crashed the process; the plan must fail at the path stage instead,
+    saying so, with a trajectory of one sample."""
+    job = load_job(next(e for e in EXAMPLES if e.name == "cone").job(1))
+    job = dataclasses.replace(job, mesh=dataclasses.replace(job.mesh, pose=Pose(xyz=(0.35, 0.0, 0.005),
+                                                                                   rpy_deg=(90.0, -30.0, 90.0))))
+    result = fc.Planner(job.to_config()).plan(placement.load_context(job).mesh)
+    assert not result.feasible
+    assert result.failed_stage == "path"
+    assert "profile stalls" in result.reason
+    assert len(result.traj_time) == 1

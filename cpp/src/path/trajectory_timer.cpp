@@ -25,6 +25,10 @@ constexpr double kRescaleMargin = 1.02;     // lower 2 % beyond the excess so th
 // (a kink the sampled differences see at any speed) must end in a fault, not a loop.
 constexpr int kMaxStretches = 20;
 constexpr double kMaxStretch = 100.0;
+// The most samples one trajectory may have (about 300 bytes each; 2.8 h at 10 ms): a profile that
+// would need more has stalled (a grid point where TOPP-RA's greedy pass stops dead, next to the rest
+// at the end, so that an interval takes "forever"), and sampling it would exhaust the memory.
+constexpr double kMaxSamples = 1e6;
 constexpr double kLimitSlack = 1e-9;        // relative round-off accepted when the samples are checked
 constexpr double kOnSpeedBand = 0.05;       // +-5 %: the spot is on speed
 // A corner blend under a sample that breaks alpha or the offset is cut to this share of its width, up to
@@ -158,6 +162,7 @@ class Timer {
     int rounds = 0;
     for (int round = 0;; ++round) {
       const detail::TimeLaw law(grid_, detail::toppra(grid_, stages(scale)), width_);
+      if (!(law.duration() / options_.sample_period <= kMaxSamples)) return stalled(law.duration());
       out = sample(law, 1.0);
       const std::vector<Excess> excess = excesses(out);
       if (excess.empty()) break;
@@ -175,7 +180,8 @@ class Timer {
         double more = 1.0;
         for (const Excess& e : left) more = std::max(more, std::pow(e.ratio, 1.0 / e.order) * kRescaleMargin);
         factor *= more;
-        if (!std::isfinite(factor) || factor > kMaxStretch) break;
+        if (!std::isfinite(factor) || factor > kMaxStretch || law.duration() * factor / options_.sample_period > kMaxSamples)
+          break;
         out = sample(law, factor);
       }
       out.stretch = factor;
@@ -184,6 +190,14 @@ class Timer {
     }
     out.rescale_rounds = rounds;
     measure_spot(out);
+    return out;
+  }
+
+  // A profile too long to sample: the first waypoint at rest, and the fault.
+  Trajectory stalled(double duration) const {
+    Trajectory out = still();
+    out.fault = format("the time-optimal profile stalls: it comes to rest before the end of the path and would "
+                       "last %.3g s, more than %.0f samples", duration, kMaxSamples);
     return out;
   }
 
