@@ -65,7 +65,7 @@ def arrangement_row(job):
     ctx = placement.load_context(job)
     lo, hi = _world_box(ctx, job.mesh.pose)
     here = placement.Candidate(placement._r((lo[0] + hi[0]) / 2), placement._r((lo[1] + hi[1]) / 2), placement._r(lo[2]), 0.0, 0)
-    return placement.evaluate(dataclasses.replace(ctx, screen=None), here)
+    return placement.evaluate(dataclasses.replace(ctx, screen=None, verdict_only=False), here)
 
 
 def replans(best_job: Path) -> bool:

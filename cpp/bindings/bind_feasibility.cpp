@@ -88,6 +88,8 @@ void bind_options(py::module_& m) {
           [](FeasibilityOptions& o, const std::string& name) { o.variant = search_variant_from_string(name); },
           "'continuation' (default), 'ik_walk', 'paper' (Algorithm 2) or 'pseudo_inverse'")
       .def_readwrite("eight_neighbours", &FeasibilityOptions::eight_neighbours)
+      .def_readwrite("verdict_only", &FeasibilityOptions::verdict_only,
+                     "stop at the first cell no rescue reaches and the first cut-off region (a yes is the full search's)")
       .def("__repr__", [](const FeasibilityOptions& o) {
         std::ostringstream out;
         out << "FeasibilityOptions(step=" << o.step << ", seed=" << o.seed

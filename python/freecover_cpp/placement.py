@@ -165,6 +165,9 @@ class SearchContext:
     job: Job
     mesh: MeshArrays
     screen: Optional[ReachScreen] = None  # None: every candidate within the reach bound is planned
+    # Stage B stops at the first sign of no (FeasibilityOptions.verdict_only): a yes and its figures are the
+    # full search's (best_job.yaml plans in full); a no may be one a full search's rescue or regrowth saves.
+    verdict_only: bool = True
 
     def pose(self, c: Candidate) -> Pose:
         """The mesh pose that puts the part at c (xyz to 1e-6 m, rpy to 1e-6 deg, as best_job.yaml has it)."""
@@ -185,6 +188,7 @@ def evaluate(ctx: SearchContext, c: Candidate) -> Dict[str, Any]:
     row: Dict[str, Any] = {"x": c.x, "y": c.y, "z": c.z, "yaw_deg": c.yaw_deg, "level": c.level}
     job = ctx.job_at(c)
     config = job.to_config()
+    config.feasibility.verdict_only = ctx.verdict_only
     rejected = rejection(ctx, job, config)
     if rejected is not None:
         row.update(outcome="unreachable", stage=rejected[0], reason=rejected[1])
@@ -413,6 +417,7 @@ def _header(line: str) -> Optional[str]:
 def fingerprint(ctx: SearchContext, space: SearchSpace) -> str:
     data = {"job": ctx.job.resolved(base_dir="/"), "space": space.as_dict(), "columns": COLUMNS,
             "refine": [REFINE_ROUNDS, REFINE_SEEDS], "weights": WEIGHTS, "version": _core.__version__,
+            "verdict_only": ctx.verdict_only,
             "screen": reach_screen.SETTINGS if ctx.screen is not None else None,
             "mesh": hashlib.sha256(ctx.mesh.vertices.tobytes() + ctx.mesh.faces.tobytes()).hexdigest()}
     return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:16]

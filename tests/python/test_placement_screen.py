@@ -1,6 +1,7 @@
 """The IK screen `place` runs before a candidate's full plan (reach_screen.py): it must never reject a
 placement that plans, it must reject some that do not (else it saves nothing), and it must pick the
-tool side the planner picks."""
+tool side the planner picks. And the verdict-only Stage B `place` plans candidates with: the full
+search's yes with the same result, its no with less work."""
 
 from __future__ import annotations
 
@@ -81,3 +82,36 @@ def test_the_screen_takes_the_tool_side_the_planner_takes(plate_job, plate_mesh)
         assert sign == fc.Planner(config).plan(plate_mesh).normal_sign
         signs.add(sign)
     assert signs == {-1, 1}  # turned around, the plate shows the robot its other side
+
+
+def stage_b(ctx: placement.SearchContext, c: placement.Candidate, verdict_only: bool):
+    """Stage B alone at candidate c (the plan cancelled as the pattern starts): (yes, pairs checked, cell_q)."""
+    config = ctx.job_at(c).to_config()
+    config.feasibility.verdict_only = verdict_only
+    stages = []
+    r = fc.Planner(config).plan(ctx.mesh, progress=lambda stage, fraction: stages.append(stage),
+                                cancel=lambda: "pattern" in stages)
+    return r.failed_stage != "feasibility", dict(r.feasibility_stats)["pairs_checked"], np.asarray(r.cell_q)
+
+
+def test_verdict_only_stage_b_says_what_the_full_search_says_and_stops_sooner_on_a_no():
+    """The bundled corner (SoTR, 1352 cells) at three placements: one that plans, one whose region is cut
+    off (the full search regrows from it, in vain), one mostly out of reach (the full search tries IK at
+    every cell)."""
+    job = load_job(next(e for e in examples.EXAMPLES if e.name == "corner").job(1))
+    ctx = placement.load_context(job)
+    z = placement.default_space(job, ctx.mesh.vertices, job.robot_model()).heights[0]
+    outcomes = []
+    for x, y in [(0.5, 0.0), (0.35, -0.2), (0.8, 0.4)]:
+        c = placement.Candidate(x, y, z, 0.0, 0)
+        full, quick = stage_b(ctx, c, False), stage_b(ctx, c, True)
+        assert quick[0] == full[0], (x, y)
+        if full[0]:  # the same search: the same configurations everywhere
+            assert quick[1] == full[1]
+            np.testing.assert_array_equal(quick[2], full[2])
+        else:
+            assert quick[1] <= full[1]
+        outcomes.append((full[0], quick[1] < full[1]))
+    # A yes and a no among them, and a no found with fewer pair checks (no regrowth; the rescue that
+    # stops at its first unreached cell saves IK calls, which pairs do not count).
+    assert (True, False) in outcomes and (False, True) in outcomes, outcomes

@@ -154,7 +154,7 @@ class ContinuationRun {
     }
     if (cancelled()) return finish_cancelled();
     if (r.start_cell >= 0 && !node_[r.start_cell]) r.start_cell = -1;
-    rescue();
+    if (r.start_cell >= 0 || !options_.verdict_only) rescue();  // without a start the verdict is no
     if (cancelled()) return finish_cancelled();
     label_components();
     build_regions();
@@ -420,6 +420,7 @@ class ContinuationRun {
         if (const std::optional<Aim> goal = aim(cell, side)) q = solve_any(cell, *goal, seeds.front());
       }
       if (q) grow(cell, std::move(*q), sets_.add());
+      else if (options_.verdict_only) return;  // no, unless a later rescue grew into this cell: not looked for
     }
   }
 
@@ -665,7 +666,8 @@ FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, c
   // first configuration found there becomes the posture the IK is pulled toward).
   const bool all_reachable = std::none_of(first.regions.begin(), first.regions.end(),
                                           [](const UnreachableRegion& r) { return r.status == CellStatus::NoIk; });
-  if (first.feasible || !all_reachable || first.start_cell < 0 || (cancel && cancel->load())) return first;
+  if (first.feasible || options.verdict_only || !all_reachable || first.start_cell < 0 || (cancel && cancel->load()))
+    return first;
   constexpr std::size_t kRegrowths = 3;
   for (std::size_t i = 0; i < std::min(kRegrowths, first.regions.size()); ++i) {
     const int cell = first.regions[i].cells.front();

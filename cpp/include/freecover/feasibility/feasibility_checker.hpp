@@ -44,6 +44,10 @@ struct FeasibilityOptions {
   /// Continuation only: the largest move of any joint along one edge, rad (Stage D's joint-jump bound).
   double max_joint_step = 0.35;
   bool eight_neighbours = false;            ///< also link diagonal cells
+  /// Continuation only: a feasible-or-not verdict, no full report (placement candidates): stop at the first
+  /// cell no rescue reaches and at the first cut-off region (no regrowth from it). A yes is the full
+  /// search's yes, with the same result; a no may be one the full search turns into a yes later.
+  bool verdict_only = false;
 };
 
 /// Why a cell is not connected.
