@@ -179,21 +179,21 @@ std::string uncovered_reason(const PatternResult& pattern, const UvGrid& grid, c
   return out.str();
 }
 
-/// The first timed sample nearer than its threshold. Each sample's motion bound covers the chords to its
-/// neighbours plus the spline's bow from them (dt^2 / 8 * |ddq| at the ends).
+/// Does the timed motion from sample k to k + 1 come nearer a body than its threshold? The chord between
+/// them, plus the spline's bow off it (dt^2 / 8 * |ddq| at the ends), checked by CollisionWorld::check_segment.
+CollisionCheck sample_step_collision(const CollisionWorld& world, const Trajectory& t, Eigen::Index k) {
+  if (k + 1 >= t.q.rows()) return world.check(t.q.row(k).transpose());
+  const double dt = t.time[static_cast<std::size_t>(k + 1)] - t.time[static_cast<std::size_t>(k)];
+  const Eigen::VectorXd bow = (dt * dt / 8.0) * t.ddq.row(k).cwiseAbs().cwiseMax(t.ddq.row(k + 1).cwiseAbs()).transpose();
+  return world.check_segment(t.q.row(k).transpose(), t.q.row(k + 1).transpose(), bow);
+}
+
+/// The first timed sample whose motion to the next one comes nearer a body than its threshold.
 CollisionHit first_collision(const CollisionWorld& world, const Trajectory& t) {
   CollisionHit hit;
-  const Eigen::Index n = t.q.rows();
-  const auto chord = [&](Eigen::Index a, Eigen::Index b) -> Eigen::VectorXd {
-    const double dt = t.time[static_cast<std::size_t>(b)] - t.time[static_cast<std::size_t>(a)];
-    return (t.q.row(b) - t.q.row(a)).cwiseAbs().transpose() +
-           (dt * dt / 8.0) * t.ddq.row(a).cwiseAbs().cwiseMax(t.ddq.row(b).cwiseAbs()).transpose();
-  };
-  for (Eigen::Index k = 0; k < n; ++k) {
-    Eigen::VectorXd motion = Eigen::VectorXd::Zero(t.q.cols());
-    if (k > 0) motion = motion.cwiseMax(chord(k - 1, k));
-    if (k + 1 < n) motion = motion.cwiseMax(chord(k, k + 1));
-    const CollisionCheck c = world.check_motion(t.q.row(k).transpose(), motion);
+  const Eigen::Index steps = t.q.rows() == 1 ? 1 : t.q.rows() - 1;  // one sample: a trajectory at rest
+  for (Eigen::Index k = 0; k < steps; ++k) {
+    const CollisionCheck c = sample_step_collision(world, t, k);
     if (!c.colliding) continue;
     hit.sample = static_cast<int>(k);
     hit.time = t.time[static_cast<std::size_t>(k)];
@@ -378,10 +378,13 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   clock.start();
   TaskConstraintEvaluator constraints(c.robot, c.tool, mesh, grid, result.normal_sign, c.task, c.feasibility.step);
   std::optional<CollisionWorld> world;
+  Eigen::VectorXd curve;  // rad per joint: how far off Stage B's lines the timed check looks
   if (c.collision.enabled) {
     world.emplace(c.robot, mesh.vertices(), mesh.faces(), c.collision);
-    result.collision_margin = world->stride_margin(c.feasibility.step);
-    constraints.set_collision_world(&*world);
+    curve = narrowed_curve_deviation(c.robot, c.timing, c.path.max_joint_step);
+    result.collision_margin =
+        world->stride_margin(c.feasibility.step + 2 * curve.maxCoeff()) + CollisionWorld::segment_resolution();
+    constraints.set_collision_world(&*world, curve);
   }
   FeasibilityOptions feasibility = c.feasibility;
   feasibility.max_joint_step = c.path.max_joint_step;
@@ -435,9 +438,14 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     return result;
   }
   {  // passes run past the part's edge, so the gun is at speed before it reaches the part
+    StepBlocked blocked;  // a run-out is held to Stage B's check: Stage B never saw it
+    if (world)
+      blocked = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+        return world->check_segment(a, b, curve, CollisionWorld::segment_resolution()).colliding;
+      };
     const OvershootResult overshoot =
         add_overshoot(c.robot, c.tool, result.pattern.waypoints, result.path, c.spray.resolved_overshoot(),
-                      c.path.max_joint_step);
+                      c.path.max_joint_step, blocked);
     result.pattern.note += overshoot.note;
     if (overshoot.shortened > 0) {  // Stage C counted on the whole run-out: check again with what was reached
       result.pattern.uncovered_cells = uncovered_cells(grid, result.pattern.waypoints, result.pattern.coverage_radius);
@@ -458,6 +466,10 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   timing.offset = c.task.offset;
   timing.max_angle = c.task.max_angle;
   timing.offset_tolerance = constraints.offset_tolerance();
+  if (world)  // a blend that swings into a body is narrowed toward the lines Stage B checked
+    timing.collides = [&](const Trajectory& t, std::size_t k) {
+      return sample_step_collision(*world, t, static_cast<Eigen::Index>(k)).colliding;
+    };
   std::vector<int> spray;
   for (const Waypoint& w : result.pattern.waypoints) {
     spray.push_back(w.connecting ? 0 : 1);

@@ -18,8 +18,7 @@ def _plan(name: str, arrangement: int):
     job = load_job(example.job(arrangement))
     mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
     config = job.to_config(mesh)
-    # The arm's kinematic reach and continuity, as issue 13 states its target. With the default collision
-    # model corner/arr1 plans (test_cli), arr2 and arr3 pass Stage B and fail the timed samples' check.
+    # The arm's kinematic reach and continuity, as issue 13 states its target (with collisions on below).
     config.collision.enabled = False
     return job, fc.Planner(config).plan(mesh)
 
@@ -57,3 +56,21 @@ def test_feasible_stage_b_means_stage_d_plans_along_g(bundled, key):
 def test_at_most_one_bundled_arrangement_is_infeasible(bundled):
     failed = {key: r.reason for key, (job, r) in bundled.items() if not r.feasible}
     assert len(failed) <= 1, failed
+
+
+@pytest.mark.parametrize("arrangement", sorted(ARRANGEMENTS))
+def test_with_collisions_on_feasible_stage_b_means_the_timed_samples_are_clear(arrangement):
+    # The concave corner, where the wrist works within a few cm of the walls: Stage B's margins cover the
+    # motion between its checked configurations and the timed curve's departure from them, so a plan it
+    # finds feasible never fails the timed samples' collision check; an infeasible one names the bodies.
+    example = next(e for e in EXAMPLES if e.name == "corner")
+    job = load_job(example.job(arrangement))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    assert config.collision.enabled
+    result = fc.Planner(config).plan(mesh)
+    assert result.failed_stage != "collision", result.reason
+    if result.failed_stage == "feasibility":
+        assert any(region["kind"] == "collision" for region in result.infeasible_regions), result.reason
+        return
+    assert result.feasible, result.reason

@@ -226,10 +226,16 @@ struct CollisionWorld::Impl {
   /// The pair with the least distance - (threshold + margin_of(pair)) among those below their threshold.
   template <class Margin>
   CollisionCheck worst(const Eigen::VectorXd& q, Margin&& margin_of) const {
-    const std::vector<Eigen::Isometry3d> pose = poses(q);
+    return worst_of(poses(q), all_pairs(), margin_of);
+  }
+
+  /// worst() among the pairs `among` (indices into pairs) at the body poses `pose`.
+  template <class Margin>
+  CollisionCheck worst_of(const std::vector<Eigen::Isometry3d>& pose, const std::vector<int>& among, Margin&& margin_of) const {
     CollisionCheck result;
     double worst_excess = kInf;  // distance - threshold of the reported pair
-    for (const Pair& p : pairs) {
+    for (const int i : among) {
+      const Pair& p = pairs[static_cast<std::size_t>(i)];
       const double threshold = p.threshold + margin_of(p);
       if (!within(p, pose, threshold)) continue;
       const double d = distance(p, pose, threshold);
@@ -238,6 +244,22 @@ struct CollisionWorld::Impl {
       result = report(p, d, threshold);
     }
     return result;
+  }
+
+  /// The pairs of `among` nearer than their threshold + margin_of(pair) at the body poses `pose`.
+  template <class Margin>
+  std::vector<int> failing(const std::vector<Eigen::Isometry3d>& pose, const std::vector<int>& among, Margin&& margin_of) const {
+    std::vector<int> out;
+    for (const int i : among)
+      if (within(pairs[static_cast<std::size_t>(i)], pose, pairs[static_cast<std::size_t>(i)].threshold + margin_of(pairs[static_cast<std::size_t>(i)])))
+        out.push_back(i);
+    return out;
+  }
+
+  std::vector<int> all_pairs() const {
+    std::vector<int> out(pairs.size());
+    for (std::size_t i = 0; i < pairs.size(); ++i) out[i] = static_cast<int>(i);
+    return out;
   }
 
   CollisionCheck report(const Pair& p, double d, double threshold) const {
@@ -492,11 +514,49 @@ CollisionCheck CollisionWorld::check(const Eigen::VectorXd& q, double margin) co
   return impl_->worst(q, [margin](const Pair&) { return margin; });
 }
 
-CollisionCheck CollisionWorld::check_motion(const Eigen::VectorXd& q, const Eigen::VectorXd& motion) const {
+CollisionCheck CollisionWorld::check_motion(const Eigen::VectorXd& q, const Eigen::VectorXd& motion, double slack) const {
   if (motion.size() != impl_->robot.dof())
     throw InvalidInputError("collision motion bound must have " + std::to_string(impl_->robot.dof()) + " entries");
-  const double extra = impl_->extra_margin;
+  const double extra = impl_->extra_margin + slack;
   return impl_->worst(q, [&](const Pair& p) { return extra + 0.5 * p.lever.dot(motion.cwiseAbs()); });
+}
+
+CollisionCheck CollisionWorld::check_segment(const Eigen::VectorXd& a, const Eigen::VectorXd& b,
+                                             const Eigen::VectorXd& deviation, double slack) const {
+  const Impl& w = *impl_;
+  if (a.size() != w.robot.dof() || b.size() != a.size() || deviation.size() != a.size())
+    throw InvalidInputError("check_segment: a, b and the deviation must have " + std::to_string(w.robot.dof()) +
+                            " entries");
+  // A point of the piece is at most half of it from the midpoint: check_motion's margin for |to - from| covers
+  // that, and for 2 * deviation the step off it. Where a pair fails, its distance at the midpoint clears the
+  // part of the piece around it that its motion cannot close (conservative advancement), and only the rest
+  // is looked at again, for the pairs that failed.
+  const Eigen::VectorXd off = deviation.cwiseAbs();
+  struct Piece {
+    Eigen::VectorXd from, to;
+    std::vector<int> pairs;
+  };
+  std::vector<Piece> open{{a, b, w.all_pairs()}};
+  while (!open.empty()) {
+    Piece piece = std::move(open.back());
+    open.pop_back();
+    const Eigen::VectorXd mid = 0.5 * (piece.from + piece.to), span = (piece.to - piece.from).cwiseAbs();
+    const auto margin_of = [&](const Pair& p) { return w.extra_margin + slack + p.lever.dot(0.5 * span + off); };
+    const std::vector<Eigen::Isometry3d> pose = w.poses(mid);
+    std::vector<int> failed = w.failing(pose, piece.pairs, margin_of);
+    if (failed.empty()) continue;
+    if (0.5 * sweep_bound(piece.from, piece.to) <= segment_resolution()) return w.worst_of(pose, failed, margin_of);
+    double clear = 0.5;  // of the piece, each side of the midpoint, that every failed pair keeps clear
+    for (const int i : failed) {
+      const Pair& p = w.pairs[static_cast<std::size_t>(i)];
+      const double spare = w.distance(p, pose, margin_of(p) + p.threshold) - p.threshold - w.extra_margin - slack - p.lever.dot(off);
+      const double per_piece = p.lever.dot(span);
+      clear = std::min(clear, per_piece > 0 ? std::max(0.0, spare) / per_piece : 0.5);
+    }
+    open.push_back({mid + clear * (piece.to - piece.from), piece.to, failed});
+    open.push_back({piece.from, mid - clear * (piece.to - piece.from), std::move(failed)});
+  }
+  return {};
 }
 
 CollisionCheck CollisionWorld::closest(const Eigen::VectorXd& q) const {

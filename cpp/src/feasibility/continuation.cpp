@@ -283,9 +283,10 @@ class ContinuationRun {
       return out;
     }
     const int steps = std::max(1, static_cast<int>(std::ceil(out.joint_move / options_.step - 1e-9)));
+    const Eigen::VectorXd step = move / steps;
     for (int i = 1; i < steps; ++i) {
       const double t = static_cast<double>(i) / steps;
-      const ConstraintCheck check = constraints_.check(a + t * move);
+      const ConstraintCheck check = constraints_.check(a + t * move, step);
       ++out.checks;
       if (!check.ok()) {
         out.violation = check.violation;

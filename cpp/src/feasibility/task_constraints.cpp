@@ -70,9 +70,13 @@ TaskConstraintEvaluator::TaskConstraintEvaluator(const RobotModel& robot, const 
 }
 
 ConstraintCheck TaskConstraintEvaluator::check(const Eigen::VectorXd& q) const {
-  if (q.size() != robot_.dof())
+  return check(q, Eigen::VectorXd::Constant(q.size(), joint_step_));
+}
+
+ConstraintCheck TaskConstraintEvaluator::check(const Eigen::VectorXd& q, const Eigen::VectorXd& step) const {
+  if (q.size() != robot_.dof() || step.size() != robot_.dof())
     throw InvalidInputError("joint vector must have " + std::to_string(robot_.dof()) + " entries, got " +
-                            std::to_string(q.size()));
+                            std::to_string(q.size()) + " (and a step of " + std::to_string(step.size()) + ")");
   ConstraintCheck c;
   if (!robot_.within_limits(q)) {
     c.violation = ConstraintViolation::JointLimits;
@@ -101,7 +105,8 @@ ConstraintCheck TaskConstraintEvaluator::check(const Eigen::VectorXd& q) const {
   c.uv = grid_.uv_of(hit->face, hit->barycentric);
   c.cell = grid_.cell_at(c.uv);
   if (c.cell < 0) c.violation = ConstraintViolation::OutsideGrid;
-  else if (collision_ && collision_->check_motion(q, collision_motion_).colliding) c.violation = ConstraintViolation::Collision;
+  else if (collision_ && collision_->check_motion(q, step.cwiseAbs() + collision_curve_, CollisionWorld::segment_resolution()).colliding)
+    c.violation = ConstraintViolation::Collision;
   return c;
 }
 

@@ -32,7 +32,8 @@ double largest_step(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return
 // `beyond` is the path's next waypoint past the end (-1 for none), which the last configuration must reach
 // without a jump.
 Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
-                 const PathResult& path, int end, int inner, int beyond, double overshoot, double max_joint_step) {
+                 const PathResult& path, int end, int inner, int beyond, double overshoot, double max_joint_step,
+                 const StepBlocked& blocked) {
   Extension ext;
   const Waypoint& w = waypoints[end];
   const Eigen::Vector3d n = w.normal.normalized();
@@ -59,6 +60,7 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
     if (!r.success) ext.stopped = "IK: " + r.reason;
     else if (near_limit(robot, r.q)) ext.stopped = "a joint within 0.01 rad of its position limit";
     else if (largest_step(r.q, q) > max_joint_step) ext.stopped = "a joint jump";
+    else if (blocked && blocked(q, r.q)) ext.stopped = "a collision";
     if (!ext.stopped.empty()) break;
     q = r.q;
     Waypoint x = w;
@@ -75,12 +77,14 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
     ext.length = d;
   }
   // The move on to the path's next waypoint must not jump either: give back steps until it does not.
-  while (beyond >= 0 && !ext.joints.empty() && largest_step(ext.joints.back(), path.joints[beyond]) > max_joint_step) {
+  while (beyond >= 0 && !ext.joints.empty()) {
+    const bool jump = largest_step(ext.joints.back(), path.joints[beyond]) > max_joint_step;
+    if (!jump && !(blocked && blocked(ext.joints.back(), path.joints[beyond]))) break;
     ext.waypoints.pop_back();
     ext.poses.pop_back();
     ext.joints.pop_back();
     ext.length = ext.joints.empty() ? 0.0 : ext.length - overshoot / steps;
-    ext.stopped = "a joint jump to the next waypoint";
+    ext.stopped = jump ? "a joint jump to the next waypoint" : "a collision on the move to the next waypoint";
   }
   return ext;
 }
@@ -90,7 +94,7 @@ bool on_pass(const Waypoint& w) { return !w.connecting && !w.off_part; }
 }  // namespace
 
 OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
-                              PathResult& path, double overshoot, double max_joint_step) {
+                              PathResult& path, double overshoot, double max_joint_step, const StepBlocked& blocked) {
   const int m = static_cast<int>(waypoints.size());
   if (path.joints.size() != waypoints.size() || path.poses.size() != waypoints.size() ||
       path.psi.size() != waypoints.size())
@@ -128,12 +132,12 @@ OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& 
     // run on into each other).
     if (e > s && (s == 0 || waypoints[s - 1].connecting) && length(s) > 0) {
       before[s] = extend(robot, tool, waypoints, path, s, std::min(e, s + kTangentChord), s > 0 ? s - 1 : -1,
-                         length(s), max_joint_step);
+                         length(s), max_joint_step, blocked);
       record(before[s], s, "start");
     }
     if (e > s && (e + 1 == m || waypoints[e + 1].connecting) && length(e) > 0) {
       after[e] = extend(robot, tool, waypoints, path, e, std::max(s, e - kTangentChord), e + 1 < m ? e + 1 : -1,
-                        length(e), max_joint_step);
+                        length(e), max_joint_step, blocked);
       record(after[e], e, "end");
     }
     s = e + 1;

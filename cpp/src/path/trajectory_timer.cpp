@@ -32,6 +32,8 @@ constexpr double kOnSpeedBand = 0.05;       // +-5 %: the spot is on speed
 // straight lines Stage B checked.
 constexpr double kNarrowing = 0.25;
 constexpr int kMaxNarrowings = 6;
+// The share a blend under a sample that collides is cut to at once (the least the rounds above reach).
+const double kLeastShare = detail::kBlendShare * std::pow(kNarrowing, kMaxNarrowings);
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -134,18 +136,31 @@ class Timer {
   // Narrows the blends that hold an on-part sample breaking alpha or the offset; false when none does
   // (or no check was asked for). Counts the blends narrowed in out.narrowed_blends.
   bool narrow_blends(Trajectory& out) {
-    if (options_.max_angle <= 0) return false;
+    const bool judged = options_.max_angle > 0;
+    if (!judged && !options_.collides) return false;
     const std::vector<char> run_out = run_out_samples(out, options_.off_part);
-    std::vector<int> narrow;
-    for (size_t k = 0; k < out.time.size(); ++k) {
-      if (run_out[k] || violation(out, k, options_.offset, options_.offset_tolerance, options_.max_angle).empty())
-        continue;
+    std::vector<int> narrow, collide;  // a collision narrows its blends to the least share in one round
+    const auto narrow_at = [&](std::vector<int>& knots, size_t k) {
       const int knot = curve_.blend_at(sample_s_[k]);
-      if (knot >= 0 && (narrow.empty() || narrow.back() != knot)) narrow.push_back(knot);
+      if (knot >= 0 && (knots.empty() || knots.back() != knot)) knots.push_back(knot);
+    };
+    for (size_t k = 0; k < out.time.size(); ++k) {
+      if (judged && !run_out[k] && !violation(out, k, options_.offset, options_.offset_tolerance, options_.max_angle).empty())
+        narrow_at(narrow, k);
+      if (options_.collides && k + 1 < out.time.size() && options_.collides(out, k)) {
+        narrow_at(collide, k);
+        narrow_at(collide, k + 1);
+      }
     }
     std::sort(narrow.begin(), narrow.end());
     narrow.erase(std::unique(narrow.begin(), narrow.end()), narrow.end());
     for (int knot : narrow) shares_[static_cast<size_t>(knot)] *= kNarrowing;
+    for (int knot : collide) {  // (a knot already there is left as it is: no retiming for it)
+      double& share = shares_[static_cast<size_t>(knot)];
+      if (share <= kLeastShare) continue;
+      share = kLeastShare;
+      if (std::find(narrow.begin(), narrow.end(), knot) == narrow.end()) narrow.push_back(knot);
+    }
     out.narrowed_blends += static_cast<int>(narrow.size());
     return !narrow.empty();
   }
@@ -494,6 +509,15 @@ class Timer {
 };
 
 }  // namespace
+
+Eigen::VectorXd narrowed_curve_deviation(const RobotModel& robot, const TimingOptions& options, double max_joint_step) {
+  const double narrowed = 2 * (max_joint_step / 3) * kLeastShare / detail::kBlendShare;
+  const Eigen::VectorXd& a = robot.limits().acceleration;
+  Eigen::VectorXd out(robot.dof());
+  for (int i = 0; i < robot.dof(); ++i)
+    out[i] = narrowed + (std::isfinite(a[i]) ? 2 * options.sample_period * options.sample_period / 8 * a[i] : 0.0);
+  return out;
+}
 
 Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints,
                            const std::vector<int>& spray, const TimingOptions& options, const SpotFunction& spot) {

@@ -146,6 +146,55 @@ TEST(CollisionWorld, TheStrideMarginBoundsHowFarAnyBodyPointMoves) {
   EXPECT_TRUE(CollisionWorld(panda, kNoVertices, kNoFaces, padded).check_motion(q, dq).colliding);
 }
 
+// The arm swings through a thin wall between two configurations that are both clear of it: a check at the
+// two ends alone misses it, check_segment finds it; with the wall out of the swing's reach it passes, and a
+// pass is a proof (no configuration sampled densely along the segment collides).
+TEST(CollisionWorld, CheckSegmentFindsALinkThatPassesAWallBetweenTwoCheckedConfigurations) {
+  const RobotModel panda = RobotModel::builtin("panda");
+  CollisionOptions o = self_only();
+  o.self = false;
+  Eigen::VectorXd a = ready_configuration(), b = ready_configuration();
+  a[0] = -0.4;  // the arm turned to either side of the plane y = 0, which the ready pose lies in
+  b[0] = 0.4;
+  const Eigen::VectorXd none = Eigen::VectorXd::Zero(7);
+  for (const double x : {0.25, 1.5}) {  // wall from x to x + 0.6 m: across the swing, then beyond the reach
+    CollisionBody wall{"wall", CollisionShape::make_box({0.6, 0.004, 1.5}), Eigen::Isometry3d::Identity()};
+    wall.pose.translation() = Eigen::Vector3d(x + 0.3, 0, 0.75);
+    o.obstacles = {wall};
+    const CollisionWorld world(panda, kNoVertices, kNoFaces, o);
+    ASSERT_FALSE(world.check(a).colliding);
+    ASSERT_FALSE(world.check(b).colliding);
+    bool hit = false;
+    for (int i = 0; i <= 1000; ++i) hit = hit || world.check(a + (b - a) * (i / 1000.0)).colliding;
+    const CollisionCheck c = world.check_segment(a, b, none);
+    EXPECT_EQ(c.colliding, x < 1.0) << x;
+    EXPECT_EQ(hit, x < 1.0) << x;  // the swing really hits the wall, or really clears it
+    if (c.colliding) EXPECT_EQ(c.body_b, "wall");
+  }
+}
+
+// Stage B's margins come from the motion between its checked configurations: a small step asks less than a
+// whole lattice step in every joint, and a configuration that passes with a step's margin passes the
+// segment check for that step around it.
+TEST(CollisionWorld, TheMotionMarginGrowsWithTheStepAndCoversTheSegmentAroundIt) {
+  const RobotModel panda = RobotModel::builtin("panda");
+  CollisionOptions o = self_only();
+  o.self = false;
+  const Eigen::VectorXd q = ready_configuration();
+  CollisionBody wall{"wall", CollisionShape::make_box({0.02, 2.0, 2.0}), Eigen::Isometry3d::Identity()};
+  wall.pose.translation() = Eigen::Vector3d(0.9, 0, 0.5);
+  o.obstacles = {wall};
+  const double far = CollisionWorld(panda, kNoVertices, kNoFaces, o).closest(q).distance;
+  o.obstacles.front().pose.translation().x() -= far - 0.004;  // the arm's nearest point 4 mm from the wall
+  const CollisionWorld world(panda, kNoVertices, kNoFaces, o);
+  ASSERT_NEAR(world.closest(q).distance, 0.004, 1e-6);
+  const Eigen::VectorXd lattice = Eigen::VectorXd::Constant(7, 0.5 * kPi / 180), small = 0.05 * lattice;
+  EXPECT_TRUE(world.check_motion(q, lattice).colliding);  // a lattice step in every joint can close 4 mm
+  ASSERT_FALSE(world.check_motion(q, small).colliding);   // a twentieth of it cannot
+  EXPECT_FALSE(world.check_segment(q - 0.5 * small, q + 0.5 * small, Eigen::VectorXd::Zero(7)).colliding);
+  EXPECT_TRUE(world.check_segment(q - 0.5 * lattice, q + 0.5 * lattice, Eigen::VectorXd::Constant(7, 0.02)).colliding);
+}
+
 // check() answers most pairs from the capsules around the bodies and runs FCL's distance search only for the
 // rest; it must agree with the full distances of closest() for every kind of body: capsules, the tool's
 // cylinder, a box, a mesh obstacle and the part.

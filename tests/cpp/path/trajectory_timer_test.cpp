@@ -337,6 +337,43 @@ TEST(TimeTrajectory, BlendsThatBreakAlphaAreNarrowedTowardTheCheckedLines) {
   expect_within_limits(robot, after);
 }
 
+// The planner's collision check (TimingOptions::collides) narrows the blends under the samples it flags:
+// here a stand-in body fills the inside of every corner, so any sample off the straight lines collides,
+// and after the narrowing the samples lie within narrowed_curve_deviation of the lines, the allowance
+// Stage B's collision margins carry.
+TEST(TimeTrajectory, BlendsThatSwingIntoABodyAreNarrowedWithinTheDeviationStageBAllowsFor) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const auto joints = plan(raster(table_at(0.10), 0.05, 0.0, 0.03, 2, 0.01), panda_ready());
+  const auto off_lines = [&](const Eigen::VectorXd& q) {
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k + 1 < joints.size(); ++k) {
+      const Eigen::VectorXd d = joints[k + 1] - joints[k];
+      const double t = std::clamp((q - joints[k]).dot(d) / std::max(d.squaredNorm(), 1e-18), 0.0, 1.0);
+      best = std::min(best, (joints[k] + t * d - q).norm());
+    }
+    return best;
+  };
+  double max_step = 0.0;
+  for (size_t k = 0; k + 1 < joints.size(); ++k) max_step = std::max(max_step, (joints[k + 1] - joints[k]).cwiseAbs().maxCoeff());
+  TimingOptions options = timing(0.10, 0.002);
+  const double allowed = narrowed_curve_deviation(robot, options, max_step).norm();
+  const auto worst = [&](const Trajectory& t) {
+    double w = 0.0;
+    for (Eigen::Index k = 0; k < t.q.rows(); ++k) w = std::max(w, off_lines(t.q.row(k).transpose()));
+    return w;
+  };
+  const Trajectory before = time_trajectory(robot, joints, {}, options);
+  ASSERT_GT(worst(before), 10 * allowed) << "the blends do not cut the corners";
+  options.collides = [&](const Trajectory& t, std::size_t k) {
+    return off_lines(t.q.row(static_cast<Eigen::Index>(k)).transpose()) > 1e-6 ||
+           off_lines(t.q.row(static_cast<Eigen::Index>(k) + 1).transpose()) > 1e-6;
+  };
+  const Trajectory after = time_trajectory(robot, joints, {}, options);
+  EXPECT_GT(after.narrowed_blends, 0);
+  EXPECT_LE(worst(after), allowed);
+  expect_within_limits(robot, after);
+}
+
 TEST(TimeTrajectory, SingleWaypointIsOneSampleAtRest) {
   const RobotModel robot = RobotModel::builtin("panda");
   const Trajectory tr = time_trajectory(robot, {panda_ready()}, {}, timing(0.1, 0.01));

@@ -84,8 +84,19 @@ class CollisionWorld {
   /// Like check, with each pair's margin covering the motion to the neighbouring checked configurations:
   /// `motion` (rad, per joint) bounds |dq_i| to them, and a pair gets half the largest distance that motion
   /// can move a point of one body relative to the other (only the joints between them count), plus
-  /// CollisionOptions::margin. What Stage B and the timed-trajectory check ask.
-  CollisionCheck check_motion(const Eigen::VectorXd& q, const Eigen::VectorXd& motion) const;
+  /// CollisionOptions::margin. What Stage B asks (check_segment, the timed-trajectory check, asks it too).
+  /// `slack` (m) is added to every pair's threshold on top (Stage B's, for the resolution of check_segment).
+  CollisionCheck check_motion(const Eigen::VectorXd& q, const Eigen::VectorXd& motion, double slack = 0.0) const;
+  /// Is some configuration within `deviation` (rad, per joint) of a point of the straight joint-space segment
+  /// a -> b nearer than its threshold (plus CollisionOptions::margin and `slack`, m)? check_motion at the
+  /// midpoint with the margin covering the whole segment, bisected where that fails, until the half
+  /// segment's sweep is below segment_resolution(): a pass is a proof, a failure may be up to that much
+  /// pessimistic. Reports the worst pair where it failed (not colliding when none did).
+  CollisionCheck check_segment(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const Eigen::VectorXd& deviation,
+                               double slack = 0.0) const;
+  /// m: how much check_segment may over-ask at the end of its bisection; a check that keeps this much more
+  /// (check_motion's slack) at every configuration of a line implies check_segment's pass along it.
+  static constexpr double segment_resolution() { return 0.5e-3; }
   /// The nearest checked pair at q and its distance (unbounded search: slower than check), m.
   CollisionCheck closest(const Eigen::VectorXd& q) const;
   /// Upper bound (m) on how far any point of a moving body travels on the straight joint-space segment a -> b.

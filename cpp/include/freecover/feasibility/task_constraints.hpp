@@ -63,6 +63,9 @@ class TaskConstraintEvaluator {
   /// Checks joint limits, casts a ray along a from the TCP, checks |t - d| <= offset_tolerance(), the angle
   /// between a and -b at p' (b = normal_sign * face normal) and that p' lies in a grid cell.
   ConstraintCheck check(const Eigen::VectorXd& q) const;
+  /// check(q) for a configuration on a straight line the search verifies, whose checked neighbours on it are
+  /// `step` (rad, per joint) away: the collision margin covers that step instead of a whole lattice step.
+  ConstraintCheck check(const Eigen::VectorXd& q, const Eigen::VectorXd& step) const;
 
   const TaskConstraints& task() const { return task_; }
   /// The band half-width in use, m.
@@ -73,11 +76,15 @@ class TaskConstraintEvaluator {
   const Eigen::Isometry3d& tool() const { return tool_; }
   const MeshIndex& mesh() const { return mesh_; }
   /// Checks `world` (nullptr = none; it must outlive the evaluator) in check(q) once every other constraint
-  /// holds. Consecutive configurations the search visits are at most one joint step apart in every joint,
-  /// so each pair is checked with the margin that covers that motion (CollisionWorld::check_motion).
-  void set_collision_world(const CollisionWorld* world) {
+  /// holds, with each pair's margin covering the motion to the neighbouring checked configurations
+  /// (CollisionWorld::check_motion): one joint step in every joint at a node (a line from it checks its
+  /// first point at most that far in any joint), the line's own step elsewhere, plus `curve` (rad, per
+  /// joint: how far the timed trajectory may leave the straight lines) and CollisionWorld::segment_resolution,
+  /// so that a configuration passing here is one the timed-trajectory check (check_segment) passes near.
+  void set_collision_world(const CollisionWorld* world, const Eigen::VectorXd& curve = Eigen::VectorXd()) {
     collision_ = world;
-    collision_motion_ = Eigen::VectorXd::Constant(robot_.dof(), joint_step_);
+    collision_curve_ = curve.size() == robot_.dof() ? Eigen::VectorXd(2 * curve.cwiseAbs())
+                                                    : Eigen::VectorXd(Eigen::VectorXd::Zero(robot_.dof()));
   }
   const CollisionWorld* collision_world() const { return collision_; }
   const UvGrid& grid() const { return grid_; }
@@ -93,7 +100,7 @@ class TaskConstraintEvaluator {
   double joint_step_;
   double offset_tolerance_;
   const CollisionWorld* collision_ = nullptr;
-  Eigen::VectorXd collision_motion_;  // rad per joint: one lattice step
+  Eigen::VectorXd collision_curve_;  // rad per joint: check_motion's share for the timed curve's departure
 };
 
 }  // namespace freecover

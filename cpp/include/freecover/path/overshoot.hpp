@@ -7,10 +7,14 @@
 #include <freecover/robot/robot_model.hpp>
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <string>
 #include <vector>
 
 namespace freecover {
+
+/// Does the straight joint-space move from `a` to `b` (rad) come too near a body?
+using StepBlocked = std::function<bool(const Eigen::VectorXd& a, const Eigen::VectorXd& b)>;
 
 struct OvershootResult {
   int ends = 0;         ///< pass ends extended
@@ -30,7 +34,11 @@ struct OvershootResult {
 /// number, the end's normal and uv extrapolated along the pass; `path` (poses, joints, psi and the
 /// singularities' waypoint indices) is updated to match. Throws InvalidInputError when path and
 /// waypoints differ in size, or for a negative or non-finite overshoot.
+/// `blocked` (optional, the planner's collision check): does the straight joint move between two
+/// configurations come too near a body? An extension also stops before such a step (and gives back steps
+/// until the move on to the path's next waypoint is not blocked either).
 OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
-                              PathResult& path, double overshoot, double max_joint_step = 0.35);
+                              PathResult& path, double overshoot, double max_joint_step = 0.35,
+                              const StepBlocked& blocked = {});
 
 }  // namespace freecover

@@ -9,10 +9,14 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
 namespace freecover {
+
+struct Trajectory;
 
 struct TimingOptions {
   double speed = 0.10;          ///< m/s, spray-spot speed on the passes (the cap; connecting moves are uncapped), > 0
@@ -25,7 +29,18 @@ struct TimingOptions {
   double max_angle = 0.0;         ///< rad
   double offset_tolerance = 0.0;  ///< m
   std::vector<int> off_part;      ///< per waypoint, nonzero: a run-out past the part's edge, not judged (empty: none)
+  /// Optional (the planner's collision check): does the motion from sample k to k + 1 of the trajectory come
+  /// too near a body? The corner blends under both samples are then narrowed the same way (run-outs too).
+  std::function<bool(const Trajectory&, std::size_t k)> collides;
 };
+
+/// rad per joint: how far off the straight joint-space lines between waypoints at most `max_joint_step`
+/// apart (rad, any joint) a check of the timed samples looks, once every blend under a `collides` sample is
+/// narrowed as far as the timer goes: the blends' departure (each at most a third of that step, cut 4^6-fold;
+/// two per line), plus twice the bow of a sample interval off its chord (sample_period^2 / 8 times the
+/// acceleration limit; 0 for a joint without a finite one): once for the samples' chords, once for the
+/// margin the check keeps around them.
+Eigen::VectorXd narrowed_curve_deviation(const RobotModel& robot, const TimingOptions& options, double max_joint_step);
 
 /// A run of pass samples where the spot moves below 95% of the requested speed (the start from rest
 /// and the final stop are left out).
@@ -52,7 +67,7 @@ struct Trajectory {
   double within_5pct_on_pass = 1.0;  ///< share of the spot's pass length travelled within +-5 % of the speed
   double min_on_pass = 0.0;          ///< m/s, lowest spot speed on the passes, start from rest and final stop left out
   int rescale_rounds = 0;            ///< times the limits were lowered locally before every sample held
-  int narrowed_blends = 0;           ///< corner blends narrowed so that the on-part samples hold max_angle and the offset
+  int narrowed_blends = 0;           ///< corner blends narrowed so that the on-part samples hold max_angle and the offset, or clear the bodies (collides)
   double stretch = 1.0;              ///< uniform slowdown applied at the end (1: none)
   std::string fault;                 ///< non-empty when some sample still exceeds a rate limit (which, where)
   double duration() const { return time.empty() ? 0.0 : time.back(); }
