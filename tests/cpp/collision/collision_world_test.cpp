@@ -154,10 +154,10 @@ TEST(CollisionWorld, CheckSegmentFindsALinkThatPassesAWallBetweenTwoCheckedConfi
   CollisionOptions o = self_only();
   o.self = false;
   Eigen::VectorXd a = ready_configuration(), b = ready_configuration();
-  a[0] = -0.4;  // the arm turned to either side of the plane y = 0, which the ready pose lies in
-  b[0] = 0.4;
+  a[0] = -0.8;  // the arm turned to either side of the plane y = 0, which the ready pose lies in
+  b[0] = 0.8;
   const Eigen::VectorXd none = Eigen::VectorXd::Zero(7);
-  for (const double x : {0.25, 1.5}) {  // wall from x to x + 0.6 m: across the swing, then beyond the reach
+  for (const double x : {0.3, 1.5}) {  // wall from x to x + 0.6 m: across the swing, then beyond the reach
     CollisionBody wall{"wall", CollisionShape::make_box({0.6, 0.004, 1.5}), Eigen::Isometry3d::Identity()};
     wall.pose.translation() = Eigen::Vector3d(x + 0.3, 0, 0.75);
     o.obstacles = {wall};
