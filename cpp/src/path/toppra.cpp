@@ -69,6 +69,25 @@ struct OneStep {
   }
 };
 
+// The constraints on (u, x) over grid interval [s_i, s_i+1]: point i's own, and point i+1's at the end
+// of the interval, where u is still u_i and x = x_i + 2 delta u (Pham & Pham's first-order
+// interpolation scheme). Point i's alone leave the end unchecked: where u jumps at s_i+1 the rates
+// there under u_i can be several times their limits (a corner blend's peak of q'' sits at a knot).
+StageConstraints interval(const StageConstraints& here, const StageConstraints& next, double delta) {
+  const Eigen::Index m = here.a.size(), k = next.a.size();
+  StageConstraints c;
+  c.a.resize(m + k);
+  c.b.resize(m + k);
+  c.lo.resize(m + k);
+  c.hi.resize(m + k);
+  c.a << here.a, next.a + 2 * delta * next.b;
+  c.b << here.b, next.b;
+  c.lo << here.lo, next.lo;
+  c.hi << here.hi, next.hi;
+  c.x_max = here.x_max;
+  return c;
+}
+
 }  // namespace
 
 std::vector<double> toppra(const std::vector<double>& grid, const std::vector<StageConstraints>& stages) {
@@ -79,10 +98,13 @@ std::vector<double> toppra(const std::vector<double>& grid, const std::vector<St
   for (int i = 0; i + 1 < n; ++i)
     if (!(grid[i + 1] > grid[i])) throw InvalidInputError("toppra: the grid must increase, point " + std::to_string(i + 1));
 
+  std::vector<StageConstraints> joint;
+  joint.reserve(n - 1);
+  for (int i = 0; i + 1 < n; ++i) joint.push_back(interval(stages[i], stages[i + 1], grid[i + 1] - grid[i]));
   // Backward pass: the controllable sets K_i = [lo_i, hi_i], K_N = {0} (rest at the end).
   std::vector<double> lo(n, 0.0), hi(n, 0.0);
   for (int i = n - 2; i >= 0; --i) {
-    const auto [l, h] = OneStep(stages[i], grid[i + 1] - grid[i], lo[i + 1], hi[i + 1]).x_interval();
+    const auto [l, h] = OneStep(joint[i], grid[i + 1] - grid[i], lo[i + 1], hi[i + 1]).x_interval();
     hi[i] = std::max(h, 0.0);
     lo[i] = std::min(l, hi[i]);
   }
@@ -90,7 +112,7 @@ std::vector<double> toppra(const std::vector<double>& grid, const std::vector<St
   std::vector<double> x(n, 0.0);
   for (int i = 0; i + 1 < n; ++i) {
     const double delta = grid[i + 1] - grid[i];
-    const double u = OneStep(stages[i], delta, lo[i + 1], hi[i + 1]).max_u(x[i]);
+    const double u = OneStep(joint[i], delta, lo[i + 1], hi[i + 1]).max_u(x[i]);
     x[i + 1] = std::clamp(x[i] + 2 * delta * u, lo[i + 1], hi[i + 1]);
   }
   x[n - 1] = 0.0;
