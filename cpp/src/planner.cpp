@@ -2,6 +2,7 @@
 
 #include "freecover/geometry/mesh_index.hpp"
 #include "freecover/robot/ik.hpp"
+#include "path/node_smoothing.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -136,6 +137,28 @@ void aim_at_nodes(const TaskConstraintEvaluator& constraints, const std::vector<
     w.face = check.hit.face;
     w.uv = check.uv;
   }
+}
+
+// Stage D's joints smoothed (path/node_smoothing.hpp): an on-part waypoint's tool axis may turn by half
+// what alpha leaves it (the other half is for the curve between the nodes), a run-out's keeps its axis.
+PathResult smoothed_path(const PlannerConfig& c, const std::vector<Waypoint>& waypoints, const PathResult& path) {
+  std::vector<double> tilt;
+  for (size_t i = 0; i < waypoints.size(); ++i) {
+    const bool free = !waypoints[i].off_part && i < path.psi.size() && std::isfinite(path.psi[i]);
+    tilt.push_back(free ? std::max(0.0, 0.5 * (c.task.max_angle - path.psi[i])) : 0.0);
+  }
+  detail::NodeSmoothing options;
+  options.offset = c.task.offset;
+  options.tool = c.tool;
+  options.max_joint_step = c.path.max_joint_step;
+  PathResult out = path;
+  out.joints = detail::smooth_nodes(c.robot, path.joints, tilt, {}, options);
+  for (size_t i = 0; i < out.joints.size(); ++i) {
+    out.poses[i] = c.robot.fk(out.joints[i]) * c.tool;
+    const Eigen::Vector3d axis = out.poses[i].linear().col(2), approach = -waypoints[i].normal.normalized();
+    out.psi[i] = std::atan2(axis.cross(approach).norm(), axis.dot(approach));
+  }
+  return out;
 }
 
 /// "the timed trajectory passes J's lower limit by X rad at t = T s (sample S)": the sample and
@@ -450,7 +473,6 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   }
   if (cancelled(cancel, result)) return result;
 
-  clock.start();
   report("timing", 0.0);
   TimingOptions timing = c.timing;
   timing.speed = c.speed;
@@ -465,35 +487,53 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   }
   // The spot is looked for up to twice the standoff, so a sample off the band is measured, not missed.
   const SpotFunction spot = mesh_spot(mesh, result.normal_sign, 2 * c.task.offset + constraints.offset_tolerance());
-  result.trajectory = time_trajectory(c.robot, result.path.joints, spray, timing, spot);
-  result.metrics = compute_metrics(c.robot, c.tool, result.pattern.waypoints, result.path, result.trajectory);
-  clock.stop("timing");
-  report("timing", 1.0);
-  // The path keeps its waypoints inside the position limits and within alpha and the standoff; the
-  // curve between them must too (a Stage D failure: the timed trajectory is the path's output).
-  if (!result.trajectory.fault.empty()) {
-    fail(result, "path", "timed trajectory: " + result.trajectory.fault);
-    return result;
-  }
-  if (result.metrics.min_joint_limit_margin < 0) {
-    fail(result, "path", position_limit_message(c.robot, result.trajectory));
-    return result;
-  }
-  const std::string sample_fault = check_samples(result.trajectory, c.task.offset, timing.offset_tolerance,
-                                                timing.max_angle, timing.off_part);
-  if (!sample_fault.empty()) {
-    fail(result, "path", "timed trajectory: " + sample_fault);
-    return result;
-  }
-  if (world) {
+  // Times `path` and checks the samples; false (and `result` failed, saying why) where one breaks a limit,
+  // alpha, the standoff or the clearance.
+  auto time_and_check = [&](const PathResult& path) {
     clock.start();
-    result.collision = first_collision(*world, result.trajectory);
-    clock.stop("collision");
-    if (result.collision.sample >= 0) {
-      fail(result, "collision", describe(result.collision));
-      return result;
+    result.trajectory = time_trajectory(c.robot, path.joints, spray, timing, spot);
+    result.metrics = compute_metrics(c.robot, c.tool, result.pattern.waypoints, path, result.trajectory);
+    clock.stop("timing");
+    // The path keeps its waypoints inside the position limits and within alpha and the standoff; the
+    // curve between them must too (a Stage D failure: the timed trajectory is the path's output).
+    if (!result.trajectory.fault.empty()) {
+      fail(result, "path", "timed trajectory: " + result.trajectory.fault);
+      return false;
     }
+    if (result.metrics.min_joint_limit_margin < 0) {
+      fail(result, "path", position_limit_message(c.robot, result.trajectory));
+      return false;
+    }
+    const std::string sample_fault = check_samples(result.trajectory, c.task.offset, timing.offset_tolerance,
+                                                  timing.max_angle, timing.off_part);
+    if (!sample_fault.empty()) {
+      fail(result, "path", "timed trajectory: " + sample_fault);
+      return false;
+    }
+    if (world) {
+      clock.start();
+      result.collision = first_collision(*world, result.trajectory);
+      clock.stop("collision");
+      if (result.collision.sample >= 0) {
+        fail(result, "collision", describe(result.collision));
+        return false;
+      }
+    }
+    return true;
+  };
+  // The smoothed nodes first; where their curve breaks something Stage B's own nodes are timed instead
+  // (the lines Stage B checked), so Stage B feasible still means planned.
+  PathResult smooth = smoothed_path(c, result.pattern.waypoints, result.path);
+  if (time_and_check(smooth)) {
+    result.path = std::move(smooth);
+  } else {
+    result.path.smoothing_refused = result.failed_stage + ": " + result.reason;
+    result.failed_stage.clear();  // not failed yet: the unsmoothed path decides
+    result.reason.clear();
+    result.collision = {};
+    if (!time_and_check(result.path)) return result;
   }
+  report("timing", 1.0);
 
   clock.start();
   report("coat", 0.0);

@@ -21,7 +21,13 @@ def _plan(name: str, arrangement: int):
     # The arm's kinematic reach and continuity, as issue 13 states its target. With the default collision
     # model corner/arr1 plans (test_cli), arr2 and arr3 pass Stage B and fail the timed samples' check.
     config.collision.enabled = False
-    return job, fc.Planner(config).plan(mesh)
+    return job, config, fc.Planner(config).plan(mesh)
+
+
+def _spots(config, offset, joints):
+    """The point `offset` along the tool axis of each configuration (base frame)."""
+    tcp = np.array([config.robot.fk(q) @ np.asarray(config.tool) for q in joints])
+    return tcp[:, :3, 3] + offset * tcp[:, :3, 2]
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +37,7 @@ def bundled():
 
 @pytest.mark.parametrize("key", JOBS, ids=lambda k: f"{k[0]}-arr{k[1]}")
 def test_feasible_stage_b_means_stage_d_plans_along_g(bundled, key):
-    job, result = bundled[key]
+    job, config, result = bundled[key]
     if result.failed_stage == "feasibility":
         regions = result.infeasible_regions
         assert regions, result.reason
@@ -41,10 +47,16 @@ def test_feasible_stage_b_means_stage_d_plans_along_g(bundled, key):
         return
     assert result.failed_stage not in ("path", "timing"), result.reason
     # Stage D is the walk on G the pattern takes: each waypoint's configuration is its cell's node (the
-    # run-outs past the part's edge, off_part, extend the passes after Stage D and have no cell).
+    # run-outs past the part's edge, off_part, extend the passes after Stage D and have no cell), or that
+    # node smoothed along motions that keep its spray spot (0.1 mm) before timing.
     on_part = np.asarray(result.wp_off_part) == 0
     cells = np.asarray(result.wp_cell)[on_part]
-    np.testing.assert_array_equal(np.asarray(result.joints)[on_part], np.asarray(result.cell_q)[cells])
+    joints, nodes = np.asarray(result.joints)[on_part], np.asarray(result.cell_q)[cells]
+    if result.path_smoothing_refused:
+        np.testing.assert_array_equal(joints, nodes)
+    else:
+        moved = np.linalg.norm(_spots(config, job.task.offset, joints) - _spots(config, job.task.offset, nodes), axis=1)
+        assert moved.max() <= 1e-4 + 1e-9, moved.max()
     edges = {tuple(sorted(e)) for e in np.asarray(result.edges).tolist()}
     for a, b in zip(cells[:-1], cells[1:]):
         assert a == b or tuple(sorted((int(a), int(b)))) in edges
@@ -55,5 +67,5 @@ def test_feasible_stage_b_means_stage_d_plans_along_g(bundled, key):
 
 
 def test_at_most_one_bundled_arrangement_is_infeasible(bundled):
-    failed = {key: r.reason for key, (job, r) in bundled.items() if not r.feasible}
+    failed = {key: r.reason for key, (job, config, r) in bundled.items() if not r.feasible}
     assert len(failed) <= 1, failed

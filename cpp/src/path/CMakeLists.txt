@@ -3,6 +3,7 @@ target_sources(freecover PRIVATE
   trajectory_timer.cpp
   spot.cpp
   joint_curve.cpp
+  node_smoothing.cpp
   toppra.cpp
   time_law.cpp
   metrics.cpp

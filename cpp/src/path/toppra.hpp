@@ -5,6 +5,8 @@
 // at every grid point, a greedy forward pass takes the largest admissible u = sddot (constant on each
 // grid interval). With only first-order (velocity) and second-order constraints that are linear in
 // (u, x) at each grid point, each one-step set is found exactly by eliminating u (pairs of bounds).
+// Each interval [s_i, s_i+1] holds the constraints of both its ends under its u (the paper's
+// first-order interpolation scheme), so the rates also hold just before u changes at s_i+1.
 
 #include <Eigen/Core>
 #include <vector>

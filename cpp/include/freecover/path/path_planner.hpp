@@ -58,6 +58,9 @@ struct PathResult {
   std::vector<Singularity> singularities; ///< every detection, in order
   int singularities_found = 0;  ///< detections on the initial path and while fixing (paper Table I)
   int singularities_fixed = 0;  ///< of those, removed by smoothing
+  /// The planner's node smoothing before timing (path/node_smoothing.hpp): empty when the timed path is
+  /// the smoothed one, else why Stage B's own nodes were timed instead.
+  std::string smoothing_refused;
 };
 
 /// Runs Algorithm 3 over the waypoints (h_i and b_i in the base frame, b toward the tool) from
