@@ -11,9 +11,7 @@ namespace freecover::detail {
 namespace {
 
 constexpr double kSpotTolerance = 1e-4;  // m: how far the spot may drift from where it was
-constexpr double kDamping = 1e-8;        // of the damped least squares, for the rank-2 axis rows
-constexpr double kAxisRoundOff = 1e-6;  // rad: what holding the axis leaves of its turn
-constexpr int kCorrections = 3;          // Gauss-Newton steps back onto the held rows after each move
+constexpr double kDamping = 1e-8;        // of the damped least squares (a singular spot Jacobian)
 constexpr int kHalvings = 4;             // a step that breaks a bound is halved this often, then dropped
 
 struct Frame {
@@ -30,35 +28,27 @@ class Smoother {
     return {tcp.translation() + o_.offset * axis, axis};
   }
 
-  // Rows 0-2: the spot point's rate (m/rad); rows 3-5: the tool axis's rate (1/rad), base frame.
-  Eigen::Matrix<double, 6, Eigen::Dynamic> rates(const Eigen::VectorXd& q) const {
+  // The spot point's rate (m/rad), 3xN, base frame.
+  Eigen::MatrixXd spot_rates(const Eigen::VectorXd& q) const {
     Eigen::Isometry3d tip;
     Eigen::Matrix<double, 6, Eigen::Dynamic> j;
     robot_.fk_and_jacobian(q, tip, j);
     const Eigen::Isometry3d tcp = tip * o_.tool;
     const Eigen::Vector3d axis = tcp.linear().col(2);
     const Eigen::Vector3d arm = tcp.translation() + o_.offset * axis - tip.translation();
-    Eigen::Matrix<double, 6, Eigen::Dynamic> out(6, q.size());
-    for (Eigen::Index c = 0; c < q.size(); ++c) {
-      const Eigen::Vector3d w = j.block<3, 1>(3, c);
-      out.block<3, 1>(0, c) = j.block<3, 1>(0, c) + w.cross(arm);
-      out.block<3, 1>(3, c) = w.cross(axis);
-    }
+    Eigen::MatrixXd out(3, q.size());
+    for (Eigen::Index c = 0; c < q.size(); ++c)
+      out.col(c) = j.block<3, 1>(0, c) + Eigen::Vector3d(j.block<3, 1>(3, c)).cross(arm);
     return out;
   }
 
-  // The step toward `target` with the first `rows` rows of the rates held (3: the spot; 6: the axis too),
-  // plus the correction back onto the spot.
-  Eigen::VectorXd step(const Eigen::VectorXd& q, const Eigen::VectorXd& target, const Frame& home, int rows) const {
-    const Eigen::MatrixXd j = rates(q).topRows(rows);
-    const Eigen::MatrixXd gram = j * j.transpose() + kDamping * Eigen::MatrixXd::Identity(rows, rows);
-    const Eigen::LDLT<Eigen::MatrixXd> solve(gram);
-    Eigen::VectorXd error = Eigen::VectorXd::Zero(rows);
-    const Frame here = frame(q);
-    error.head<3>() = here.spot - home.spot;
-    if (rows == 6) error.tail<3>() = here.axis - home.axis;
+  // The step toward `target` with the spot held (to first order), plus the correction back onto it.
+  Eigen::VectorXd step(const Eigen::VectorXd& q, const Eigen::VectorXd& target, const Frame& home) const {
+    const Eigen::MatrixXd j = spot_rates(q);
+    const Eigen::Matrix3d gram = j * j.transpose() + kDamping * Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d error = frame(q).spot - home.spot;
     const Eigen::VectorXd wanted = target - q;
-    return wanted - j.transpose() * solve.solve(j * wanted + error);
+    return wanted - j.transpose() * gram.ldlt().solve(j * wanted + error);
   }
 
   bool admissible(const Eigen::VectorXd& q, const Frame& home, double tilt, const Eigen::VectorXd& before,
@@ -69,22 +59,19 @@ class Smoother {
       return false;
     const Frame f = frame(q);
     const double turn = std::atan2(f.axis.cross(home.axis).norm(), f.axis.dot(home.axis));
-    return (f.spot - home.spot).norm() <= kSpotTolerance && turn <= tilt + kAxisRoundOff;
+    return (f.spot - home.spot).norm() <= kSpotTolerance && turn <= tilt;
   }
 
-  // One waypoint's move: toward the mean of its neighbours, with the axis free within the tilt budget,
-  // else held; a step that breaks a bound is halved, then dropped.
+  // One waypoint's move: toward the mean of its neighbours with the spot held; a step that breaks a bound
+  // is halved, then dropped.
   void move(std::vector<Eigen::VectorXd>& q, size_t i, const Frame& home, double tilt) const {
     const Eigen::VectorXd target = 0.5 * (q[i - 1] + q[i + 1]);
-    for (int rows : {3, 6}) {
-      Eigen::VectorXd dq = step(q[i], target, home, rows);
-      for (int h = 0; h <= kHalvings; ++h, dq *= 0.5) {
-        Eigen::VectorXd next = q[i] + dq;
-        for (int k = 0; k < kCorrections; ++k) next += step(next, next, home, rows);  // back onto the spot (and axis)
-        if (admissible(next, home, tilt, q[i - 1], q[i + 1])) {
-          q[i] = next;
-          return;
-        }
+    Eigen::VectorXd dq = step(q[i], target, home);
+    for (int h = 0; h <= kHalvings; ++h, dq *= 0.5) {
+      const Eigen::VectorXd next = q[i] + dq;
+      if (admissible(next, home, tilt, q[i - 1], q[i + 1])) {
+        q[i] = next;
+        return;
       }
     }
   }

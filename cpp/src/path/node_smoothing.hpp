@@ -25,7 +25,7 @@ struct NodeSmoothing {
 };
 
 /// joints: one configuration per waypoint (rad); tilt: per waypoint, how far (rad) its tool axis may
-/// turn from where it is (0: only motions that keep the axis: roll and self-motion). The first and
+/// turn from where it is (0: the configuration stays). The first and
 /// last configurations and those with `fixed[i]` nonzero (empty: none) stay. Returns the smoothed
 /// configurations, each with its spot point within 0.1 mm of the original's.
 std::vector<Eigen::VectorXd> smooth_nodes(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints,

@@ -65,7 +65,7 @@ TEST(NodeSmoothing, FlattensASelfMotionZigZagKeepingEachSpotAndTheTiltBudget) {
   const RobotModel robot = RobotModel::builtin("panda");
   const std::vector<Eigen::VectorXd> nodes = zig_zag(robot);
   const NodeSmoothing o = options();
-  for (double budget : {0.0, 0.03}) {
+  for (double budget : {0.03, 0.1}) {
     const std::vector<double> tilt(nodes.size(), budget);
     const std::vector<Eigen::VectorXd> out = smooth_nodes(robot, nodes, tilt, {}, o);
     ASSERT_EQ(out.size(), nodes.size());
@@ -89,7 +89,7 @@ TEST(NodeSmoothing, KeepsTheFixedNodes) {
   const std::vector<Eigen::VectorXd> nodes = zig_zag(robot);
   std::vector<int> fixed(nodes.size(), 0);
   fixed[5] = fixed[7] = 1;
-  const std::vector<Eigen::VectorXd> out = smooth_nodes(robot, nodes, std::vector<double>(nodes.size(), 0.0), fixed, options());
+  const std::vector<Eigen::VectorXd> out = smooth_nodes(robot, nodes, std::vector<double>(nodes.size(), 0.03), fixed, options());
   EXPECT_EQ(out[5], nodes[5]);
   EXPECT_EQ(out[7], nodes[7]);
   EXPECT_NE(out[6], nodes[6]);
