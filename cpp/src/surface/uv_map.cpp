@@ -4,8 +4,9 @@
 // changes nothing. The three types, in the conventions of INTERFACES.md:
 //
 //   SoT   u = z (eq. 1); v = arc length along the section z = z_c (eqs. 2-3).
-//   SoR   u = r phi with r the distance from the z axis and phi in [0, 2 pi) counter-clockwise from
-//         +x (eq. 4); v = arc length along the half-plane section phi = phi_c (eqs. 5-6).
+//   SoR   u = r phi with r the distance from the z axis and phi counter-clockwise from +x (eq. 4),
+//         in [0, 2 pi) on a surface that closes around the axis, else in one interval about 0 cut
+//         in the part's widest angular gap (rotation_cut); v = arc length along the half-plane section phi = phi_c (eqs. 5-6).
 //   SoTR  u = signed arc length along the horizontal section z = z_c from C_0 (the plane y = 0),
 //         positive toward +y (eqs. 7-8: consecutive sections are joined point to point at equal z),
 //         in closed form from the point's foot on U (see guide_curve.hpp);
@@ -38,6 +39,7 @@
 #include "surface/uv_faces.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -85,6 +87,9 @@ constexpr int kTangentPasses = 8;
 // cap (the scale of a scan's noise, m) keeps a coarse CAD mesh's arc lengths as exact as before.
 constexpr double kLinkToleranceEdges = 0.1;
 constexpr double kLinkToleranceMax = 0.3e-3;
+// A SoR whose faces leave no angle wider than this (radians) uncovered closes around the axis: the
+// arcs of faces sharing a vertex meet exactly, so this only absorbs rounding.
+constexpr double kMinAngularGap = 1e-9;
 // A vertex on the axis of a SoR this near (relative to the diagonal) to the start of C_0 starts it.
 constexpr double kAxisStartRelative = 1e-6;
 
@@ -273,16 +278,80 @@ ArcLengths v_from_start(const FrameMesh& m, const SectionPlanes& planes, const P
   return arc.from_boundary(direction, axis_starts);
 }
 
-/// u = r phi, phi in [0, 2 pi); a vertex within the tolerance of the half-plane phi = 0 gets phi = 0.
+/// The angle of each vertex about the axis, in [0, 2 pi); 0 for a vertex on the axis (see has_angle).
+std::vector<double> vertex_angles(const FrameMesh& m) {
+  std::vector<double> phi(m.vertices.rows(), 0.0);
+  for (Eigen::Index v = 0; v < m.vertices.rows(); ++v) {
+    const double a = std::atan2(m.vertices(v, 1), m.vertices(v, 0));
+    phi[v] = a < 0.0 ? a + 2.0 * kPi : a;
+  }
+  return phi;
+}
+
+bool has_angle(const FrameMesh& m, int v) { return m.vertices.row(v).head<2>().norm() > m.tolerance; }
+
+/// Where u is cut around the axis, radians: 0 (the half-plane of C_0) when the faces cover every
+/// angle (the surface closes around the axis), else the middle of the widest angle no face covers.
+/// A partial surface of revolution (a half bell, a scanned half shell) then gets one contiguous
+/// phi range, phi in (cut - 2 pi, cut), with its faces near phi = 0 on either side of C_0 (a scan's
+/// noise puts some at phi slightly below 0) kept beside each other rather than 2 pi apart. Each face
+/// covers the short arc through its corners' angles (corners on the axis have none).
+double rotation_cut(const FrameMesh& m, const std::vector<double>& phi) {
+  std::vector<std::pair<double, double>> covered;  // [from, to] in [0, 2 pi]
+  for (int f = 0; f < static_cast<int>(m.faces.rows()); ++f) {
+    std::array<double, 3> a{};
+    int n = 0;
+    for (int c = 0; c < 3; ++c)
+      if (has_angle(m, m.faces(f, c))) a[n++] = phi[m.faces(f, c)];
+    if (n == 0) continue;
+    std::sort(a.begin(), a.begin() + n);
+    // The arc is the circle minus the widest step between consecutive corners (cyclically).
+    int widest = n - 1;
+    double widest_step = a[0] + 2.0 * kPi - a[n - 1];
+    for (int i = 0; i + 1 < n; ++i)
+      if (a[i + 1] - a[i] > widest_step) {
+        widest_step = a[i + 1] - a[i];
+        widest = i;
+      }
+    if (widest == n - 1) {  // the arc runs up from a[0] without passing 2 pi
+      covered.emplace_back(a[0], a[n - 1]);
+    } else {  // it runs from a[widest + 1] up through 2 pi round to a[widest]
+      covered.emplace_back(a[widest + 1], 2.0 * kPi);
+      covered.emplace_back(0.0, a[widest]);
+    }
+  }
+  if (covered.empty()) return 0.0;
+  std::sort(covered.begin(), covered.end());
+  double best_gap = kMinAngularGap, cut = 0.0;
+  double reach = covered.front().second;
+  const auto gap = [&](double from, double to) {
+    if (to - from > best_gap) {
+      best_gap = to - from;
+      cut = 0.5 * (from + to);
+    }
+  };
+  for (const auto& [from, to] : covered) {
+    gap(reach, from);
+    reach = std::max(reach, to);
+  }
+  gap(reach, covered.front().first + 2.0 * kPi);  // round past 2 pi to the first covered angle
+  return cut >= 2.0 * kPi ? cut - 2.0 * kPi : cut;
+}
+
+/// u = r phi with phi in (cut - 2 pi, cut] (see rotation_cut), on a closed surface in [0, 2 pi); a
+/// vertex within the tolerance of the half-plane phi = 0 gets phi = 0.
 void rotation_u(const FrameMesh& m, UvMap& map) {
+  const std::vector<double> phi = vertex_angles(m);
+  const double cut = rotation_cut(m, phi);
   map.vertex_u_period.resize(m.vertices.rows());
   for (Eigen::Index v = 0; v < m.vertices.rows(); ++v) {
     const Eigen::Vector3d p = m.vertices.row(v);
     const double r = p.head<2>().norm();
-    double phi = std::atan2(p.y(), p.x());
-    if (phi < 0.0) phi = (p.x() > 0.0 && -p.y() <= m.tolerance) ? 0.0 : phi + 2.0 * kPi;
-    map.vertex_uv(v, 0) = r > m.tolerance ? r * phi : 0.0;
-    map.vertex_u_period[v] = r > m.tolerance ? 2.0 * kPi * r : 0.0;
+    double angle = cut > 0.0 && phi[v] > cut ? phi[v] - 2.0 * kPi : phi[v];
+    if (p.x() > 0.0 && std::abs(p.y()) <= m.tolerance) angle = 0.0;
+    const bool on_axis = !has_angle(m, static_cast<int>(v));
+    map.vertex_uv(v, 0) = on_axis ? 0.0 : r * angle;
+    map.vertex_u_period[v] = on_axis ? 0.0 : 2.0 * kPi * r;
   }
 }
 

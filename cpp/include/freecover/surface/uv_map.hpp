@@ -38,6 +38,8 @@ struct UvMap {
   /// One row (u, v) per vertex, m; NaN for a vertex that no section from the start reaches (see warnings).
   Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> vertex_uv;
   /// SoR only (empty otherwise): per vertex the length 2 pi r after which u wraps around the axis, m.
+  /// u = r phi runs over [0, 2 pi r) when the faces close around the axis, else over one interval
+  /// (phi from below 0 to below 2 pi) cut in the widest angle the part leaves open.
   Eigen::VectorXd vertex_u_period;
   Curve c0;                        ///< curve C_0, v = 0 first
   std::vector<std::string> warnings;  ///< e.g. "curve C_0 is 12 mm long, the part is 400 mm tall"
