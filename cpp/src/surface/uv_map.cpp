@@ -6,7 +6,8 @@
 //   SoT   u = z (eq. 1); v = arc length along the section z = z_c (eqs. 2-3).
 //   SoR   u = r phi with r the distance from the z axis and phi counter-clockwise from +x (eq. 4),
 //         in [0, 2 pi) on a surface that closes around the axis, else in one interval about 0 cut
-//         in the part's widest angular gap (rotation_cut); v = arc length along the half-plane section phi = phi_c (eqs. 5-6).
+//         in the part's widest angular gap (rotation_cut); v = arc length along the half-plane
+//         section phi = phi_c (eqs. 5-6).
 //   SoTR  u = signed arc length along the horizontal section z = z_c from C_0 (the plane y = 0),
 //         positive toward +y (eqs. 7-8: consecutive sections are joined point to point at equal z),
 //         in closed form from the point's foot on U (see guide_curve.hpp);
