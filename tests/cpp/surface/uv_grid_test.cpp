@@ -200,6 +200,38 @@ TEST(UvGrid, FullRevolutionWrapsAcrossTheSeam) {
   EXPECT_GE(wrapped_rows, grid.num_v() / 2);
 }
 
+// A partial SoR whose edge lies behind C_0 (phi < 0), from a noise's width to more than a quarter
+// turn: u stays one interval (the cut falls in the part's open side), every row is one run of cells,
+// and no cell neighbours one across the seam.
+TEST(UvGrid, PartialRevolutionAcrossPhiZeroStaysOneInterval) {
+  for (const double sigma : {0.0, 0.3e-3})
+    for (const double behind : {0.0, 0.003, 0.4, testing::kPi / 2}) {
+      AnalyticSurface s = testing::bell(testing::kPi, 60, 40);
+      if (sigma > 0.0) s = testing::with_normal_noise(s, sigma, 11);
+      const Eigen::Matrix3d turn = Eigen::AngleAxisd(-behind, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      for (Eigen::Index v = 0; v < s.vertices.rows(); ++v)  // the part turns, S_f stays
+        s.vertices.row(v) = (turn * Eigen::Vector3d(s.vertices.row(v))).transpose();
+      const MeshIndex mesh(s.vertices, s.faces);
+      const double cell = 0.02;
+      const UvGrid grid(mesh, build_uv_map(mesh, s.type, s.frame), cell, cell);
+      SCOPED_TRACE("sigma " + std::to_string(sigma) + " m, edge " + std::to_string(behind) + " rad behind C_0");
+      EXPECT_LE(grid.num_u() * cell, testing::kPi * 0.2 + 2 * cell);  // half a turn at the widest radius
+      for (int k = 0; k < grid.num_v(); ++k) {
+        int first = grid.num_u(), last = -1, count = 0;
+        for (int j = 0; j < grid.num_u(); ++j)
+          if (grid.index(j, k) >= 0) {
+            first = std::min(first, j);
+            last = j;
+            ++count;
+          }
+        if (count > 0) EXPECT_EQ(count, last - first + 1) << "row " << k << " has a gap";
+      }
+      for (int i = 0; i < grid.size(); ++i)
+        for (const int n : grid.neighbours(i, true))
+          EXPECT_LE(std::abs(grid.cell(n).j - grid.cell(i).j), 1) << "cell " << i << " neighbours " << n;
+    }
+}
+
 TEST(UvGrid, CopiesOutliveTheMeshAndTheMap) {
   const AnalyticSurface s = testing::extruded_sine();
   std::optional<UvGrid> copy;
