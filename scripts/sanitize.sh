@@ -7,8 +7,8 @@
 #   scripts/sanitize.sh -R geometry     # extra arguments go to ctest
 #
 # Environment: CMAKE_BUILD_PARALLEL_LEVEL (default 2), FREECOVER_SANITIZE_BUILD_TYPE
-# (default RelWithDebInfo, with -g1: -O2 keeps CGAL fast enough, and line tables alone keep file:line
-# in stack traces at a fraction of full debug info's compile and link time).
+# (default RelWithDebInfo at -O1 -g1: under the sanitizers -O1 compiles in about half the time of -O2,
+# and line tables alone keep file:line in stack traces at a fraction of full debug info's cost).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS=${CMAKE_BUILD_PARALLEL_LEVEL:-2}
@@ -27,7 +27,7 @@ if [ -f "$BUILD_DIR/CMakeCache.txt" ] && ! grep -q "^CMAKE_GENERATOR:INTERNAL=$G
   rm -rf "$BUILD_DIR"
 fi
 cmake -G "$GENERATOR" -S . -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE="$BUILD_TYPE" -DFREECOVER_SANITIZE=ON -DFREECOVER_TESTS=ON \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" -DFREECOVER_PYTHON=OFF -DFREECOVER_BENCH=OFF >/dev/null
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DFREECOVER_PYTHON=OFF -DFREECOVER_BENCH=OFF >/dev/null
 echo "==> build (-j$JOBS)"
 cmake --build "$BUILD_DIR" -j "$JOBS"
 built=$(date +%s)

@@ -11,8 +11,9 @@ export CCACHE_BASEDIR="$PWD" CCACHE_DIR=${CCACHE_DIR:-$PWD/build/ccache} CXX=${C
 export CMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER:-ccache}
 FREECOVER_EXTRA_APT="$FREECOVER_EXTRA_APT" scripts/setup.sh
 JOBS=${CMAKE_BUILD_PARALLEL_LEVEL:-2}
+phase() { echo "==> [$((SECONDS / 60)) min $((SECONDS % 60)) s] $*"; }
 
-echo "==> C++ library (Release), installed, and the consumer project built against it"
+phase "C++ library (Release), installed, and the consumer project built against it"
 # Only the library: its objects are ccache hits from the pip build. The GoogleTest suite is built
 # once, under the sanitizers below (a second, uninstrumented build of it doubled the C++ time).
 if [ -f build/release/CMakeCache.txt ] && ! grep -q "^CMAKE_GENERATOR:INTERNAL=Ninja" build/release/CMakeCache.txt; then
@@ -26,9 +27,10 @@ cmake -S tests/consumer -B build/consumer -DCMAKE_BUILD_TYPE=Release -DCMAKE_PRE
 cmake --build build/consumer -j "$JOBS"
 build/consumer/freecover_consumer
 
-echo "==> pytest (on $JOBS workers; a file with a costly module fixture stays on one)"
+phase "pytest (on $JOBS workers; a file with a costly module fixture stays on one)"
 export FREECOVER_INSTALL_PREFIX="$PWD/build/install"
 .venv/bin/python -m pytest -q -p no:cacheprovider -n "$JOBS" --dist loadgroup
 
-echo "==> GoogleTest (ctest) under AddressSanitizer + UBSan"
+phase "GoogleTest (ctest) under AddressSanitizer + UBSan"
 scripts/sanitize.sh
+phase "done"
