@@ -210,16 +210,24 @@ def test_gui_colours_the_spot_by_its_speed():
     assert [tuple(c) for c in colors] == [SPOT_ON_SPEED, SPOT_SLOW, SPOT_FAST, SPOT_OFF]
 
 
-def test_a_profile_that_stalls_fails_the_plan_instead_of_sampling_forever():
-    """The bundled cone turned its back to the robot at x 0.35 m (a placement candidate): its
-    time-optimal profile comes to rest before the end of the path, so an interval would take forever.
-    Sampling that took 20+ GB and crashed the process; the plan must fail at the path stage instead,
-    saying so, with a trajectory of one sample."""
+def test_a_profile_too_long_to_sample_fails_the_plan_instead_of_sampling_forever():
+    """A profile that would need more than a million samples fails the plan at the path stage, saying
+    so, with a trajectory of one sample. Before that guard, the bundled cone turned its back to the
+    robot at x 0.35 m (a placement candidate) got a profile that came to rest before the end of the
+    path; sampling its infinite last interval took 20+ GB and crashed the process. TOPP-RA now holds
+    each interval's end too, and that pose plans; the guard is tested with limits a million times
+    lower (a 10 ms sample period then needs far more than a million samples)."""
     job = load_job(next(e for e in EXAMPLES if e.name == "cone").job(1))
-    job = dataclasses.replace(job, mesh=dataclasses.replace(job.mesh, pose=Pose(xyz=(0.35, 0.0, 0.005),
-                                                                                   rpy_deg=(90.0, -30.0, 90.0))))
-    result = fc.Planner(job.to_config()).plan(placement.load_context(job).mesh)
+    turned = dataclasses.replace(job, mesh=dataclasses.replace(job.mesh, pose=Pose(xyz=(0.35, 0.0, 0.005),
+                                                                                     rpy_deg=(90.0, -30.0, 90.0))))
+    mesh = placement.load_context(job).mesh
+    result = fc.Planner(turned.to_config()).plan(mesh)
+    assert result.feasible or "profile" in result.reason
+    assert len(result.traj_time) <= 1 + result.traj_time[-1] / job.timing.sample_period + 1
+    limits = dataclasses.replace(job.robot.limits, velocity_scale=1e-6, acceleration_scale=1e-6, jerk_scale=1e-6)
+    slow = dataclasses.replace(job, robot=dataclasses.replace(job.robot, limits=limits))
+    result = fc.Planner(slow.to_config()).plan(mesh)
     assert not result.feasible
     assert result.failed_stage == "path"
-    assert "profile stalls" in result.reason
+    assert "more than 1000000 samples" in result.reason
     assert len(result.traj_time) == 1

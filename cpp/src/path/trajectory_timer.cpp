@@ -26,8 +26,8 @@ constexpr double kRescaleMargin = 1.02;     // lower 2 % beyond the excess so th
 constexpr int kMaxStretches = 20;
 constexpr double kMaxStretch = 100.0;
 // The most samples one trajectory may have (about 300 bytes each; 2.8 h at 10 ms): a profile that
-// would need more has stalled (a grid point where TOPP-RA's greedy pass stops dead, next to the rest
-// at the end, so that an interval takes "forever"), and sampling it would exhaust the memory.
+// would need more has stalled (comes to rest before the end, so an interval takes "forever") or runs
+// under limits far too low, and sampling it would exhaust the memory.
 constexpr double kMaxSamples = 1e6;
 constexpr double kLimitSlack = 1e-9;        // relative round-off accepted when the samples are checked
 constexpr double kOnSpeedBand = 0.05;       // +-5 %: the spot is on speed
@@ -211,8 +211,8 @@ class Timer {
   // A profile too long to sample: the first waypoint at rest, and the fault.
   Trajectory stalled(double duration) const {
     Trajectory out = still();
-    out.fault = format("the time-optimal profile stalls: it comes to rest before the end of the path and would "
-                       "last %.3g s, more than %.0f samples", duration, kMaxSamples);
+    out.fault = format("the time-optimal profile would last %.3g s, more than %.0f samples: it stalls before "
+                       "the end of the path or the joint limits are far too low", duration, kMaxSamples);
     return out;
   }
 
