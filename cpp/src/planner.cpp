@@ -3,6 +3,7 @@
 #include "freecover/geometry/mesh_index.hpp"
 #include "freecover/robot/ik.hpp"
 #include "path/node_smoothing.hpp"
+#include "path/angle.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -155,8 +156,7 @@ PathResult smoothed_path(const PlannerConfig& c, const std::vector<Waypoint>& wa
   out.joints = detail::smooth_nodes(c.robot, path.joints, tilt, {}, options);
   for (size_t i = 0; i < out.joints.size(); ++i) {
     out.poses[i] = c.robot.fk(out.joints[i]) * c.tool;
-    const Eigen::Vector3d axis = out.poses[i].linear().col(2), approach = -waypoints[i].normal.normalized();
-    out.psi[i] = std::atan2(axis.cross(approach).norm(), axis.dot(approach));
+    out.psi[i] = detail::angle_between(out.poses[i].linear().col(2), -waypoints[i].normal.normalized());
   }
   return out;
 }

@@ -1,4 +1,5 @@
 #include "path/node_smoothing.hpp"
+#include "path/angle.hpp"
 
 #include <freecover/error.hpp>
 
@@ -58,7 +59,7 @@ class Smoother {
     if ((q - before).cwiseAbs().maxCoeff() > o_.max_joint_step || (q - after).cwiseAbs().maxCoeff() > o_.max_joint_step)
       return false;
     const Frame f = frame(q);
-    const double turn = std::atan2(f.axis.cross(home.axis).norm(), f.axis.dot(home.axis));
+    const double turn = angle_between(f.axis, home.axis);
     return (f.spot - home.spot).norm() <= kSpotTolerance && turn <= tilt;
   }
 

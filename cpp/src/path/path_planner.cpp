@@ -1,6 +1,7 @@
 #include <freecover/error.hpp>
 #include <freecover/path/path_planner.hpp>
 #include <freecover/robot/ik.hpp>
+#include "path/angle.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -37,9 +38,7 @@ std::string format_deg(double rad) {
   return buffer;
 }
 
-double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b));
-}
+using detail::angle_between;
 
 // A unit vector at most `limit` rad from `centre` (unit): `v` itself, or v turned toward centre.
 Eigen::Vector3d clamp_to_cone(const Eigen::Vector3d& v, const Eigen::Vector3d& centre, double limit) {

@@ -1,4 +1,5 @@
 #include <freecover/path/spot.hpp>
+#include "path/angle.hpp"
 
 #include <cmath>
 
@@ -21,8 +22,7 @@ SpotFunction standoff_spot(double offset) {
 }
 
 double spot_tilt(const Eigen::Isometry3d& tcp, const Spot& spot) {
-  const Eigen::Vector3d a = tcp.linear().col(2);
-  return std::atan2(a.cross(-spot.normal).norm(), a.dot(-spot.normal));
+  return detail::angle_between(tcp.linear().col(2), -spot.normal);
 }
 
 }  // namespace freecover
