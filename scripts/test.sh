@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Sets up (scripts/setup.sh), then runs every test: the install + consumer project, pytest against
-# the installed package, and GoogleTest (ctest) built with AddressSanitizer + UBSan.
+# Sets up (scripts/setup.sh), then runs every test: GoogleTest (ctest) on a Release build, the
+# install + consumer project, and pytest against the installed package. The same suite under
+# AddressSanitizer + UBSan is scripts/sanitize.sh (about 25 min on 2 cores: it compiles the core a
+# second time, instrumented); run it with FREECOVER_SANITIZE=1, or on its own.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # ccache lets the library build reuse the objects the pip build just compiled: the same compiler
@@ -13,15 +15,15 @@ FREECOVER_EXTRA_APT="$FREECOVER_EXTRA_APT" scripts/setup.sh
 JOBS=${CMAKE_BUILD_PARALLEL_LEVEL:-2}
 phase() { echo "==> [$((SECONDS / 60)) min $((SECONDS % 60)) s] $*"; }
 
-phase "C++ library (Release), installed, and the consumer project built against it"
-# Only the library: its objects are ccache hits from the pip build. The GoogleTest suite is built
-# once, under the sanitizers below (a second, uninstrumented build of it doubled the C++ time).
+phase "C++ library and GoogleTest (Release); ctest; the library installed and the consumer project built against it"
+# The library's objects are ccache hits from the pip build; only the tests compile here.
 if [ -f build/release/CMakeCache.txt ] && ! grep -q "^CMAKE_GENERATOR:INTERNAL=Ninja" build/release/CMakeCache.txt; then
   rm -rf build/release
 fi
-cmake -G Ninja -S . -B build/release -DCMAKE_BUILD_TYPE=Release -DFREECOVER_TESTS=OFF -DFREECOVER_PYTHON=OFF \
-  -DCMAKE_INSTALL_PREFIX="$PWD/build/install" >/dev/null
+cmake -G Ninja -S . -B build/release -DCMAKE_BUILD_TYPE=Release -DFREECOVER_TESTS=ON -DFREECOVER_PYTHON=OFF \
+  -DFREECOVER_BENCH=OFF -DCMAKE_INSTALL_PREFIX="$PWD/build/install" >/dev/null
 cmake --build build/release -j "$JOBS"
+ctest --test-dir build/release --output-on-failure -j "$JOBS"
 cmake --install build/release >/dev/null
 cmake -S tests/consumer -B build/consumer -DCMAKE_BUILD_TYPE=Release -DCMAKE_PREFIX_PATH="$PWD/build/install" >/dev/null
 cmake --build build/consumer -j "$JOBS"
@@ -31,6 +33,8 @@ phase "pytest (on $JOBS workers; a file with a costly module fixture stays on on
 export FREECOVER_INSTALL_PREFIX="$PWD/build/install"
 .venv/bin/python -m pytest -q -p no:cacheprovider -n "$JOBS" --dist loadgroup
 
-phase "GoogleTest (ctest) under AddressSanitizer + UBSan"
-scripts/sanitize.sh
+if [ "${FREECOVER_SANITIZE:-0}" = 1 ]; then
+  phase "GoogleTest (ctest) under AddressSanitizer + UBSan"
+  scripts/sanitize.sh
+fi
 phase "done"
