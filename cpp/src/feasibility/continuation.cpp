@@ -183,10 +183,12 @@ class ContinuationRun {
   Eigen::Vector2d direction(int a, int b) const { return grid_.cell(b).uv - grid_.cell(a).uv; }
 
   /// The IK aiming at `target` of a cell in `mode` from `seed`, pulled toward `posture`; the node when it
-  /// meets the constraints over that cell. Every try is remembered in the cell's Attempts.
+  /// meets the constraints over that cell. Every try is remembered in the cell's Attempts. `unsolved`, if
+  /// given, tells whether the IK itself failed (it never met the pose, whatever the posture: the pull
+  /// toward the posture starts once the pose is met).
   std::optional<Eigen::VectorXd> solve(int cell, const Aim& goal, const Eigen::VectorXd& seed,
                                        const Eigen::VectorXd& posture, IkMode mode, double cone_share = 1.0,
-                                       bool local = false) {
+                                       bool local = false, bool* unsolved = nullptr) {
     const Eigen::Isometry3d seed_aim = robot_.fk(seed) * aim_tool_;
     Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
     target.linear() = Eigen::Quaterniond::FromTwoVectors(seed_aim.linear().col(2), -goal.normal).toRotationMatrix() *
@@ -204,6 +206,7 @@ class ContinuationRun {
     const IkResult solved = solve_ik(robot_, target, seed, ik);
     Attempts& a = attempts_[cell];
     ++a.seeds;
+    if (unsolved) *unsolved = !solved.success;
     if (!solved.success) {
       if (solved.position_error < a.position_error ||
           (solved.position_error == a.position_error && solved.orientation_error < a.orientation_error)) {
@@ -307,12 +310,20 @@ class ContinuationRun {
                                            aim(cell, Eigen::Vector2d(-1, 0)), aim(cell, Eigen::Vector2d(0, 1)),
                                            aim(cell, Eigen::Vector2d(0, -1))}) {
       if (!goal) continue;
-      for (double cone : {0.0, kConeSteps[0], kConeSteps[1], kConeSteps[2]})
-        for (const Eigen::VectorXd* posture : std::initializer_list<const Eigen::VectorXd*>{&home_, &q_from}) {
-          const IkMode mode = cone > 0 ? IkMode::ToolZCone : IkMode::FreeToolZ;
-          std::optional<Eigen::VectorXd> q = solve(cell, *goal, q_from, *posture, mode, cone, /*local=*/true);
-          if (q && test_pair(from, cell, q_from, *q).ok) return q;
+      for (double cone : {0.0, kConeSteps[0], kConeSteps[1], kConeSteps[2]}) {
+        const IkMode mode = cone > 0 ? IkMode::ToolZCone : IkMode::FreeToolZ;
+        bool unsolved = false;
+        std::optional<Eigen::VectorXd> q = solve(cell, *goal, q_from, home_, mode, cone, /*local=*/true, &unsolved);
+        if (q && test_pair(from, cell, q_from, *q).ok) return q;
+        // A local IK that never met the pose fails alike pulled toward q_from (the same descent): counted
+        // as tried, not run again.
+        if (unsolved) {
+          ++attempts_[cell].seeds;
+          continue;
         }
+        q = solve(cell, *goal, q_from, q_from, mode, cone, /*local=*/true);
+        if (q && test_pair(from, cell, q_from, *q).ok) return q;
+      }
     }
     return std::nullopt;
   }

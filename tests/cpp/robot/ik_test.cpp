@@ -286,6 +286,46 @@ TEST(Ik, UnreachableTargetIsAResultWithAReason) {
   EXPECT_LE(result.iterations, 100 * (1 + IkOptions{}.restarts));  // per descent
 }
 
+// Stage B's continuation relies on this: the pull toward the posture starts once the pose is met, so a
+// descent that never meets it is the same whatever the posture (it skips the second posture then).
+TEST(Ik, FailedDescentDoesNotDependOnThePosture) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const Eigen::VectorXd seed = (Eigen::VectorXd(7) << 0, -0.785, 0, -2.356, 0, 1.571, 0.785).finished();
+  const Eigen::VectorXd other = (Eigen::VectorXd(7) << 0.8, -0.2, -0.9, -1.2, 1.5, 2.9, -1.0).finished();
+  Eigen::Isometry3d far = robot.fk(seed);
+  far.translation() += Eigen::Vector3d(0.6, 0.3, -0.2);  // beyond the arm's reach from there
+  Eigen::Isometry3d near = robot.fk(seed);
+  near.translation() += Eigen::Vector3d(0.05, 0.02, 0.0);
+  for (const IkMode mode : {IkMode::FreeToolZ, IkMode::ToolZCone}) {
+    for (const int restarts : {0, 2}) {
+      IkOptions options;
+      options.mode = mode;
+      options.cone_angle = 0.1;
+      options.tool = nozzle();
+      options.max_iterations = 40;
+      options.restarts = restarts;
+      options.posture = seed;
+      const IkResult a = solve_ik(robot, far * nozzle(), seed, options);
+      options.posture = other;
+      const IkResult b = solve_ik(robot, far * nozzle(), seed, options);
+      ASSERT_FALSE(a.success);
+      ASSERT_FALSE(b.success);
+      EXPECT_TRUE(a.q == b.q) << a.q.transpose() << " | " << b.q.transpose();
+      EXPECT_EQ(a.iterations, b.iterations);
+      EXPECT_EQ(a.position_error, b.position_error);
+      EXPECT_EQ(a.orientation_error, b.orientation_error);
+      EXPECT_EQ(a.reason, b.reason);
+      // Once the pose is met the posture does matter: the answers move apart along the self-motion.
+      options.posture = seed;
+      const IkResult c = solve_ik(robot, near * nozzle(), seed, options);
+      options.posture = other;
+      const IkResult d = solve_ik(robot, near * nozzle(), seed, options);
+      ASSERT_TRUE(c.success && d.success) << c.reason << " | " << d.reason;
+      EXPECT_GT((c.q - d.q).cwiseAbs().maxCoeff(), 1e-3);
+    }
+  }
+}
+
 TEST(Ik, SeedOutsideTheLimitsIsClampedNotRejected) {
   const RobotModel robot = RobotModel::builtin("panda");
   const Eigen::VectorXd q_true = (Eigen::VectorXd(7) << 2.8, -0.5, 0.3, -1.5, 0.2, 1.2, 0.4).finished();
