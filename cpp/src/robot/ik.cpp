@@ -135,19 +135,16 @@ struct Step {
 // The damped least squares step for jacobian * dq = error plus `pull_scale` times the null-space
 // pull toward `home`. Joints at a limit that the step would push beyond are locked (their column
 // zeroed) and the step recomputed.
-Step damped_step(const Eigen::MatrixXd& task_jacobian, const Eigen::VectorXd& error, const Eigen::VectorXd& q,
+Step damped_step(Eigen::MatrixXd jacobian, const Eigen::VectorXd& error, const Eigen::VectorXd& q,
                  const Eigen::VectorXd& home, double damping, double pull_scale, const JointLimits& limits) {
   // At most 6 task rows: the rows x rows matrices live on the stack (this is the IK's inner loop).
   using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
-  const Eigen::Index rows = task_jacobian.rows();
-  const Eigen::Index n = task_jacobian.cols();
+  const Eigen::Index rows = jacobian.rows();
+  const Eigen::Index n = jacobian.cols();
   const Square identity = Square::Identity(rows, rows);
   Eigen::Array<bool, Eigen::Dynamic, 1> locked = Eigen::Array<bool, Eigen::Dynamic, 1>::Constant(n, false);
-  Eigen::MatrixXd locked_jacobian;  // task_jacobian with the locked joints' columns zeroed, once one is
-  const Eigen::MatrixXd* jacobian_ptr = &task_jacobian;
   Step step;
   for (;;) {
-    const Eigen::MatrixXd& jacobian = *jacobian_ptr;
     const Square jjt = jacobian * jacobian.transpose();
     const Eigen::VectorXd pull = locked.select(0.0, kSeedPullGain * (home - q));
     const Eigen::VectorXd null_pull =
@@ -159,11 +156,7 @@ Step damped_step(const Eigen::MatrixXd& task_jacobian, const Eigen::VectorXd& er
       const bool pushed_out = (q[i] <= limits.lower[i] && step.dq[i] < 0) || (q[i] >= limits.upper[i] && step.dq[i] > 0);
       if (!locked[i] && pushed_out) {
         locked[i] = true;
-        if (jacobian_ptr != &locked_jacobian) {
-          locked_jacobian = task_jacobian;
-          jacobian_ptr = &locked_jacobian;
-        }
-        locked_jacobian.col(i).setZero();
+        jacobian.col(i).setZero();
         newly_locked = true;
       }
     }
