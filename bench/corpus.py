@@ -65,6 +65,28 @@ def run_ladder(result, job):
     return verdict
 
 
+def spot_on_speed(result, speed: float) -> dict:
+    """The planner's share of the pass length with the spray spot within +-5 % of task.speed
+    (r.metrics), and the same share on the worst pass: a pass is a run of samples whose spray flags
+    are all 1, each sample's step (spot speed x period) counted toward its run; `passes_below` counts
+    the runs under 95 %. NaN where nothing was timed."""
+    spot = {"spot_within_5pct": float(dict(result.metrics).get("spot_within_5pct_on_pass", float("nan"))),
+            "spot_worst_pass": float("nan"), "passes_below": 0,
+            "smoothing_refused": result.path_smoothing_refused}
+    t, v, spray = np.asarray(result.traj_time), np.asarray(result.traj_spot_speed), np.asarray(result.traj_spray)
+    if not result.feasible or len(t) < 2:
+        return spot
+    on = (spray[1:] == 1) & (spray[:-1] == 1) & np.isfinite(v[1:])
+    step = np.where(on, v[1:] * np.diff(t), 0.0)
+    within = on & (np.abs(v[1:] - speed) <= 0.05 * speed)
+    starts = np.flatnonzero(on & ~np.concatenate([[False], on[:-1]]))
+    ends = np.flatnonzero(on & ~np.concatenate([on[1:], [False]])) + 1
+    shares = [step[a:b][within[a:b]].sum() / step[a:b].sum() for a, b in zip(starts, ends) if step[a:b].sum() > 0]
+    if shares:
+        spot.update(spot_worst_pass=float(min(shares)), passes_below=int(sum(s < 0.95 for s in shares)))
+    return spot
+
+
 def run_case(case: cases.Case, work: Path, with_ladder: bool = True) -> dict:
     """Plans one case and runs the independent checks; returns the row's figures."""
     job_path = cases.write_case(case, work / case.name)
@@ -79,7 +101,8 @@ def run_case(case: cases.Case, work: Path, with_ladder: bool = True) -> dict:
                 "feasible": False, "failed_stage": "input", "reason": f"rejected: {exc}",
                 "plan_s": time.perf_counter() - t0, "timings_s": {}, "waypoints": 0, "infeasible_regions": None,
                 "ik_unreachable": float("nan"), "ik_exact": float("nan"), "ik_s": 0.0, "ladder": None,
-                "false_infeasible": False, "b_feasible_d_failed": False}
+                "spot_within_5pct": float("nan"), "spot_worst_pass": float("nan"), "passes_below": 0,
+                "smoothing_refused": "", "false_infeasible": False, "b_feasible_d_failed": False}
     plan_s = time.perf_counter() - t0
     out = write_outputs(job.output, job, mesh, config.robot, result, force=True, figures=False, config=config)
     report = json.loads((out / "report.json").read_text())
@@ -91,6 +114,7 @@ def run_case(case: cases.Case, work: Path, with_ladder: bool = True) -> dict:
         "failed_stage": result.failed_stage, "reason": result.reason, "plan_s": plan_s,
         "timings_s": dict(result.timings_s), "waypoints": len(result.wp_cell),
         "infeasible_regions": report.get("infeasible_regions"),
+        **spot_on_speed(result, job.task.speed),
     }
     t0 = time.perf_counter()
     alpha = np.radians(job.task.max_angle_deg)
@@ -138,6 +162,14 @@ def ladder_text(row: dict) -> str:
     return f"break at wp {lr['break']} ({lr['reason']}; {where})"
 
 
+def spot_text(row: dict) -> str:
+    if not np.isfinite(row["spot_within_5pct"]):
+        return "-"
+    refused = "*" if row["smoothing_refused"] else ""
+    return (f"{100 * row['spot_within_5pct']:.1f} % ({100 * row['spot_worst_pass']:.1f} %, "
+            f"{row['passes_below']}){refused}")
+
+
 def machine() -> str:
     cpu = platform.processor() or "?"
     try:
@@ -170,14 +202,18 @@ def write_markdown(rows, path: Path, started: str, load_before, load_after) -> N
         "  alpha; exact = share reached with the tool exactly on the normal. Time = Planner.plan wall time.",
         "- ladder: only where the planner says infeasible; over the planner's pattern when Stage C ran, else",
         "  over a serpentine raster of the grid built by the bench (raster_v: lines of constant u).",
+        "- spot +-5 %: share of the pass length with the spray spot within +-5 % of task.speed (the planner's",
+        "  figure), then the worst pass's share and the number of passes under 95 %; * = the node smoothing",
+        "  was refused and Stage B's own nodes were timed.",
         "",
-        "| case | type | cells (area/cell) | planner outcome | time (s) | IK unreach. | IK exact | ladder | false infeasible |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| case | type | cells (area/cell) | planner outcome | time (s) | spot +-5 % (worst pass, passes < 95 %) "
+        "| IK unreach. | IK exact | ladder | false infeasible |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         flag = "**yes**" if r["false_infeasible"] else ("no" if r["ladder"] else "-")
         lines.append(f"| {r['case']} | {r['type']} | {r['cells']} ({r['area_cells']:.0f}) | {outcome(r)} | {r['plan_s']:.2f} | "
-                     f"{100 * r['ik_unreachable']:.0f} % | {100 * r['ik_exact']:.0f} % | {ladder_text(r)} | {flag} |")
+                     f"{spot_text(r)} | {100 * r['ik_unreachable']:.0f} % | {100 * r['ik_exact']:.0f} % | {ladder_text(r)} | {flag} |")
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
@@ -207,7 +243,7 @@ def main() -> int:
             rows.append(row)
             lr = row["ladder"]
             print(f"{row['case']:42s} cells {row['cells']:4d} {clip(outcome(row), 60):60s} {row['plan_s']:6.2f}s "
-                  f"IK-unreach {100 * row['ik_unreachable']:3.0f}% ({row['ik_s']:.0f}s) ladder {ladder_text(row)}"
+                  f"spot {spot_text(row)} IK-unreach {100 * row['ik_unreachable']:3.0f}% ({row['ik_s']:.0f}s) ladder {ladder_text(row)}"
                   f"{' (%.0fs)' % lr['time_s'] if lr else ''}", flush=True)
             write_markdown(rows, args.out, started, load_before, "(still running)")
     load_after = tuple(round(x, 1) for x in os.getloadavg())
