@@ -284,6 +284,8 @@ void bind_result(py::module_& m) {
       .def_property_readonly("path_reason", [](const R& p) { return p.r.path.reason; })
       .def_property_readonly("path_smoothing_refused", [](const R& p) { return p.r.path.smoothing_refused; },
                              "empty when the timed path is the smoothed one, else why Stage B's own nodes were timed")
+      .def_property_readonly("path_smoothing_held", [](const R& p) { return p.r.path.smoothing_held; },
+                             "waypoints the node smoothing left at Stage B's nodes, where its curve broke a check")
       .def_property_readonly("failed_waypoint", [](const R& p) { return p.r.path.failed_waypoint; })
       .def_property_readonly("traj_time",
                              [](const R& p) {

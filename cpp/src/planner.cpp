@@ -17,6 +17,7 @@ namespace freecover {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr int kSmoothingRetries = 4;  // rounds that hold more of Stage B's nodes where the smoothed curve fails
 
 std::string field_problem(const std::string& field, const std::string& rule, double value) {
   std::ostringstream out;
@@ -141,8 +142,10 @@ void aim_at_nodes(const TaskConstraintEvaluator& constraints, const std::vector<
 }
 
 // Stage D's joints smoothed (path/node_smoothing.hpp): an on-part waypoint's tool axis may turn by half
-// what alpha leaves it (the other half is for the curve between the nodes), a run-out's keeps its axis.
-PathResult smoothed_path(const PlannerConfig& c, const std::vector<Waypoint>& waypoints, const PathResult& path) {
+// what alpha leaves it (the other half is for the curve between the nodes), a run-out's keeps its axis;
+// the waypoints with `held[i]` nonzero keep Stage B's nodes.
+PathResult smoothed_path(const PlannerConfig& c, const std::vector<Waypoint>& waypoints, const PathResult& path,
+                         const std::vector<int>& held) {
   std::vector<double> tilt;
   for (size_t i = 0; i < waypoints.size(); ++i) {
     const bool free = !waypoints[i].off_part && i < path.psi.size() && std::isfinite(path.psi[i]);
@@ -153,10 +156,41 @@ PathResult smoothed_path(const PlannerConfig& c, const std::vector<Waypoint>& wa
   options.tool = c.tool;
   options.max_joint_step = c.path.max_joint_step;
   PathResult out = path;
-  out.joints = detail::smooth_nodes(c.robot, path.joints, tilt, {}, options);
+  out.joints = detail::smooth_nodes(c.robot, path.joints, tilt, held, options);
   for (size_t i = 0; i < out.joints.size(); ++i) {
     out.poses[i] = c.robot.fk(out.joints[i]) * c.tool;
     out.psi[i] = detail::angle_between(out.poses[i].linear().col(2), -waypoints[i].normal.normalized());
+  }
+  out.smoothing_held = static_cast<int>(std::count(held.begin(), held.end(), 1));
+  return out;
+}
+
+/// Holds at Stage B's nodes the waypoints that shape the timed curve at each of `times` (s): the curve
+/// between waypoints i and i + 1 blends nodes i - 1 to i + 2; `reach` more on each side. False when
+/// all of those were held already.
+bool hold_nodes(const std::vector<double>& waypoint_time, const std::vector<double>& times, int reach,
+                std::vector<int>& held) {
+  bool more = false;
+  const int n = static_cast<int>(held.size());
+  for (double t : times) {
+    const int before = static_cast<int>(std::upper_bound(waypoint_time.begin(), waypoint_time.end(), t) -
+                                        waypoint_time.begin()) - 1;
+    for (int i = std::max(0, before - 1 - reach); i <= std::min(n - 1, before + 2 + reach); ++i) {
+      more = more || !held[static_cast<size_t>(i)];
+      held[static_cast<size_t>(i)] = 1;
+    }
+  }
+  return more;
+}
+
+/// The times (s) of the samples outside a position limit.
+std::vector<double> samples_past_limits(const RobotModel& robot, const Trajectory& trajectory) {
+  const JointLimits& limits = robot.limits();
+  std::vector<double> out;
+  for (Eigen::Index i = 0; i < trajectory.q.rows(); ++i) {
+    const Eigen::VectorXd q = trajectory.q.row(i).transpose();
+    if ((q - limits.lower).minCoeff() < 0 || (limits.upper - q).minCoeff() < 0)
+      out.push_back(trajectory.time[static_cast<size_t>(i)]);
   }
   return out;
 }
@@ -500,8 +534,10 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   // The spot is looked for up to twice the standoff, so a sample off the band is measured, not missed.
   const SpotFunction spot = mesh_spot(mesh, result.normal_sign, 2 * c.task.offset + constraints.offset_tolerance());
   // Times `path` and checks the samples; false (and `result` failed, saying why) where one breaks a limit,
-  // alpha, the standoff or the clearance.
-  auto time_and_check = [&](const PathResult& path) {
+  // alpha, the standoff or the clearance, with the times (s) of the samples that do in `where` (empty
+  // for a fault of the whole profile).
+  auto time_and_check = [&](const PathResult& path, std::vector<double>& where) {
+    where.clear();
     clock.start();
     result.trajectory = time_trajectory(c.robot, path.joints, spray, timing, spot);
     result.metrics = compute_metrics(c.robot, c.tool, result.pattern.waypoints, path, result.trajectory);
@@ -514,12 +550,16 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     }
     if (result.metrics.min_joint_limit_margin < 0) {
       fail(result, "path", position_limit_message(c.robot, result.trajectory));
+      where = samples_past_limits(c.robot, result.trajectory);
       return false;
     }
     const std::string sample_fault = check_samples(result.trajectory, c.task.offset, timing.offset_tolerance,
                                                   timing.max_angle, timing.off_part);
     if (!sample_fault.empty()) {
       fail(result, "path", "timed trajectory: " + sample_fault);
+      for (size_t k : violating_samples(result.trajectory, c.task.offset, timing.offset_tolerance, timing.max_angle,
+                                        timing.off_part))
+        where.push_back(result.trajectory.time[k]);
       return false;
     }
     if (world) {
@@ -528,22 +568,35 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
       clock.stop("collision");
       if (result.collision.sample >= 0) {
         fail(result, "collision", describe(result.collision));
+        where = {result.collision.time, result.trajectory.time[static_cast<size_t>(result.collision.sample) + 1]};
         return false;
       }
     }
     return true;
   };
-  // The smoothed nodes first; where their curve breaks something Stage B's own nodes are timed instead
-  // (the lines Stage B checked), so Stage B feasible still means planned.
-  PathResult smooth = smoothed_path(c, result.pattern.waypoints, result.path);
-  if (time_and_check(smooth)) {
-    result.path = std::move(smooth);
-  } else {
-    result.path.smoothing_refused = result.failed_stage + ": " + result.reason;
-    result.failed_stage.clear();  // not failed yet: the unsmoothed path decides
+  // The smoothed nodes first. Where their curve breaks a check, the nodes that shape it there keep
+  // Stage B's and the rest is smoothed again, reaching a node further each round; after
+  // kSmoothingRetries rounds (or a fault of the whole profile) Stage B's own nodes are timed (the lines
+  // Stage B checked), so Stage B feasible still means planned.
+  std::vector<int> held(result.pattern.waypoints.size(), 0);
+  std::vector<double> where;
+  for (int round = 0;; ++round) {
+    PathResult smooth = smoothed_path(c, result.pattern.waypoints, result.path, held);
+    if (time_and_check(smooth, where)) {
+      result.path = std::move(smooth);
+      break;
+    }
+    if (round == kSmoothingRetries || !hold_nodes(result.trajectory.waypoint_time, where, round, held)) {
+      result.path.smoothing_refused = result.failed_stage + ": " + result.reason;
+      result.failed_stage.clear();  // not failed yet: the unsmoothed path decides
+      result.reason.clear();
+      result.collision = {};
+      if (!time_and_check(result.path, where)) return result;
+      break;
+    }
+    result.failed_stage.clear();
     result.reason.clear();
     result.collision = {};
-    if (!time_and_check(result.path)) return result;
   }
   report("timing", 1.0);
 

@@ -231,3 +231,26 @@ def test_a_profile_too_long_to_sample_fails_the_plan_instead_of_sampling_forever
     assert result.failed_stage == "path"
     assert "more than 1000000 samples" in result.reason
     assert len(result.traj_time) == 1
+
+
+def test_smoothing_keeps_stage_b_nodes_only_around_where_its_curve_breaks_a_check(tmp_path):
+    # A corpus case whose smoothed curve tilts over alpha between two nodes (the whole smoothing was
+    # refused there before): only the nodes that shape the curve at the faulted samples keep Stage B's,
+    # the rest of the path stays smoothed, every sample is judged as usual.
+    from corpus import cases
+
+    job = load_job(cases.write_case(cases.CASES_BY_NAME["bulged_panel-irr-upright_side"], tmp_path))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    r = fc.Planner(config).plan(mesh)
+    assert r.feasible, r.reason
+    assert r.path_smoothing_refused == ""
+    on_part = np.asarray(r.wp_off_part) == 0
+    joints, nodes = np.asarray(r.joints)[on_part], np.asarray(r.cell_q)[np.asarray(r.wp_cell)[on_part]]
+    at_node = np.all(joints == nodes, axis=1)
+    assert 0 < r.path_smoothing_held <= 0.1 * len(joints)
+    assert np.count_nonzero(at_node) >= r.path_smoothing_held - np.count_nonzero(~on_part)
+    assert np.count_nonzero(~at_node) >= 0.5 * len(joints)  # most of the path keeps the smoothing
+    tcp = np.array([config.robot.fk(q) @ np.asarray(config.tool) for q in np.concatenate([joints, nodes])])
+    spots = tcp[:, :3, 3] + job.task.offset * tcp[:, :3, 2]
+    assert np.linalg.norm(spots[: len(joints)] - spots[len(joints):], axis=1).max() <= 1e-4 + 1e-9

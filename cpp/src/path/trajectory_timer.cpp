@@ -551,24 +551,26 @@ std::vector<char> run_out_samples(const Trajectory& t, const std::vector<int>& o
   return out;
 }
 
+std::vector<size_t> violating_samples(const Trajectory& t, double offset, double tolerance, double max_angle,
+                                      const std::vector<int>& off_part) {
+  std::vector<size_t> out;
+  const std::vector<char> run_out = run_out_samples(t, off_part);
+  for (size_t k = 0; k < t.time.size(); ++k)
+    if (!run_out[k] && !violation(t, k, offset, tolerance, max_angle).empty()) out.push_back(k);
+  return out;
+}
+
 std::string check_samples(const Trajectory& t, double offset, double tolerance, double max_angle,
                           const std::vector<int>& off_part) {
-  std::string first;
-  size_t bad = 0;
-  const std::vector<char> run_out = run_out_samples(t, off_part);
-  for (size_t k = 0; k < t.time.size(); ++k) {
-    if (run_out[k]) continue;
-    const std::string what = violation(t, k, offset, tolerance, max_angle);
-    if (what.empty()) continue;
-    if (bad++ > 0) continue;
-    const auto it = std::upper_bound(t.waypoint_time.begin(), t.waypoint_time.end(), t.time[k]);
-    const int before = std::max(0, static_cast<int>(it - t.waypoint_time.begin()) - 1);
-    const int after = std::min(before + 1, static_cast<int>(t.waypoint_time.size()) - 1);
-    first = format("at t = %.3f s", t.time[k]) + " (waypoints " + std::to_string(before) + "-" + std::to_string(after) +
-            ") " + what;
-  }
-  if (bad == 0) return {};
-  return first + " (" + std::to_string(bad) + " of " + std::to_string(t.time.size()) + " samples violate)";
+  const std::vector<size_t> bad = violating_samples(t, offset, tolerance, max_angle, off_part);
+  if (bad.empty()) return {};
+  const size_t k = bad.front();
+  const auto it = std::upper_bound(t.waypoint_time.begin(), t.waypoint_time.end(), t.time[k]);
+  const int before = std::max(0, static_cast<int>(it - t.waypoint_time.begin()) - 1);
+  const int after = std::min(before + 1, static_cast<int>(t.waypoint_time.size()) - 1);
+  return format("at t = %.3f s", t.time[k]) + " (waypoints " + std::to_string(before) + "-" + std::to_string(after) +
+         ") " + violation(t, k, offset, tolerance, max_angle) + " (" + std::to_string(bad.size()) + " of " +
+         std::to_string(t.time.size()) + " samples violate)";
 }
 
 }  // namespace freecover

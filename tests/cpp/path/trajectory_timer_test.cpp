@@ -293,6 +293,13 @@ TEST(TimeTrajectory, SamplesAreCheckedForTiltAndStandoff) {
   const std::string tilt = check_samples(tilted, 0.10, 1e-3, 0.1);
   EXPECT_NE(tilt.find("tilts 11.46 deg"), std::string::npos) << tilt;
   EXPECT_NE(tilt.find("(1 of "), std::string::npos) << tilt;
+  // Every faulted sample by index (the planner holds the nodes around each): only the tilted one here.
+  EXPECT_TRUE(violating_samples(tr, 0.10, 1e-3, 0.01).empty());
+  EXPECT_EQ(violating_samples(tilted, 0.10, 1e-3, 0.1), std::vector<size_t>{tr.time.size() / 2});
+  const std::vector<size_t> off_band = violating_samples(tr, 0.12, 1e-3, 0.01);
+  ASSERT_FALSE(off_band.empty());
+  EXPECT_EQ(off_band.front(), 0u);
+  EXPECT_NE(standoff.find("(" + std::to_string(off_band.size()) + " of "), std::string::npos) << standoff;
 }
 
 // A surface whose normal leans away from the tool as the spot leaves the straight joint-space lines

@@ -61,6 +61,7 @@ struct PathResult {
   /// The planner's node smoothing before timing (path/node_smoothing.hpp): empty when the timed path is
   /// the smoothed one, else why Stage B's own nodes were timed instead.
   std::string smoothing_refused;
+  int smoothing_held = 0;  ///< waypoints the smoothing left at Stage B's nodes, where its curve broke a check
 };
 
 /// Runs Algorithm 3 over the waypoints (h_i and b_i in the base frame, b toward the tool) from

@@ -95,6 +95,11 @@ Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::Vec
 /// all 0 when off_part is empty.
 std::vector<char> run_out_samples(const Trajectory& trajectory, const std::vector<int>& off_part);
 
+/// The samples (indices, ascending) check_samples faults: the tool axis meets the surface farther than
+/// tolerance (m) from offset (m) or tilts more than max_angle (rad); misses and run-outs left out.
+std::vector<size_t> violating_samples(const Trajectory& trajectory, double offset, double tolerance, double max_angle,
+                                      const std::vector<int>& off_part = {});
+
 /// The first sample where the tool axis meets the surface farther than tolerance (m) from offset
 /// (m), or tilts more than max_angle (rad) from -normal: names the time and the waypoints around it
 /// and counts the others. Samples whose axis misses the part (past an edge) are not judged here
