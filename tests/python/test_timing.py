@@ -183,9 +183,13 @@ def check_timed_samples(job, mesh, config, r):
     speed = np.linalg.norm(np.diff(spot, axis=0), axis=1) / np.diff(t)
     on = (spray[1:] == 1) & (spray[:-1] == 1) & hit[1:] & hit[:-1]
     assert speed[on].max() <= 1.05 * job.task.speed
-    # The planner's own figure agrees with the one measured here.
+    # The planner's own figure agrees with the one measured here, on the part: a run-out's samples past
+    # the edge (between two off-part waypoints) are where the gun speeds up and slows down.
+    k = np.clip(np.searchsorted(np.asarray(r.waypoint_time), t, side="right") - 1, 0, len(off_part) - 2)
+    past_edge = (off_part[k] != 0) & (off_part[k + 1] != 0)
+    counted = on & ~past_edge[1:]
     step = np.linalg.norm(np.diff(spot, axis=0), axis=1)
-    within = step[on & (np.abs(speed - job.task.speed) <= 0.05 * job.task.speed)].sum() / step[on].sum()
+    within = step[counted & (np.abs(speed - job.task.speed) <= 0.05 * job.task.speed)].sum() / step[counted].sum()
     assert r.metrics["spot_within_5pct_on_pass"] == pytest.approx(within, abs=0.01)
     return within
 

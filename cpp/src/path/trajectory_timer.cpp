@@ -104,6 +104,22 @@ struct Excess {
 
 const char* rate_name(int order) { return order == 1 ? "velocity" : order == 2 ? "acceleration" : "jerk"; }
 
+// Per sample: 1 where one (`both` false) or both (`both` true) of the waypoints around it have off_part
+// nonzero; all 0 when off_part is empty.
+std::vector<char> samples_off_part(const Trajectory& t, const std::vector<int>& off_part, bool both) {
+  std::vector<char> out(t.time.size(), 0);
+  if (off_part.empty()) return out;
+  for (size_t k = 0; k < t.time.size(); ++k) {
+    const auto it = std::upper_bound(t.waypoint_time.begin(), t.waypoint_time.end(), t.time[k]);
+    const size_t before = std::min(static_cast<size_t>(std::max<std::ptrdiff_t>(0, it - t.waypoint_time.begin() - 1)),
+                                   off_part.size() - 1);
+    const size_t after = std::min(before + 1, off_part.size() - 1);
+    const bool a = off_part[before] != 0, b = off_part[after] != 0;
+    out[k] = both ? a && b : a || b;
+  }
+  return out;
+}
+
 class Timer {
  public:
   Timer(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints, const std::vector<int>& spray,
@@ -440,11 +456,15 @@ class Timer {
     summarise(t);
   }
 
-  // within_5pct_on_pass, min_on_pass and the slowdown runs.
+  // within_5pct_on_pass, min_on_pass and the slowdown runs. A run-out's samples past the part's edge
+  // (between two off-part waypoints) are left out: the gun speeds up and slows down there, off the part.
   void summarise(Trajectory& t) const {
     const double v = options_.speed;
     const Eigen::Index n = t.q.rows();
-    auto on_pass = [&](Eigen::Index k) { return k > 0 && t.spray[k] && t.spray[k - 1] && std::isfinite(t.spot_speed[k]); };
+    const std::vector<char> past_edge = samples_off_part(t, options_.off_part, true);
+    auto on_pass = [&](Eigen::Index k) {
+      return k > 0 && t.spray[k] && t.spray[k - 1] && !past_edge[k] && std::isfinite(t.spot_speed[k]);
+    };
     auto on_speed = [&](Eigen::Index k) { return std::abs(t.spot_speed[k] - v) <= kOnSpeedBand * v; };
     auto slow = [&](Eigen::Index k) { return t.spot_speed[k] < (1 - kOnSpeedBand) * v; };
     double length = 0, within = 0;
@@ -540,15 +560,7 @@ Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::Vec
 }
 
 std::vector<char> run_out_samples(const Trajectory& t, const std::vector<int>& off_part) {
-  std::vector<char> out(t.time.size(), 0);
-  if (off_part.empty()) return out;
-  for (size_t k = 0; k < t.time.size(); ++k) {
-    const auto it = std::upper_bound(t.waypoint_time.begin(), t.waypoint_time.end(), t.time[k]);
-    const size_t before = static_cast<size_t>(std::max<std::ptrdiff_t>(0, it - t.waypoint_time.begin() - 1));
-    const size_t after = std::min(before + 1, off_part.size() - 1);
-    out[k] = off_part[std::min(before, off_part.size() - 1)] != 0 || off_part[after] != 0;
-  }
-  return out;
+  return samples_off_part(t, off_part, false);
 }
 
 std::vector<size_t> violating_samples(const Trajectory& t, double offset, double tolerance, double max_angle,

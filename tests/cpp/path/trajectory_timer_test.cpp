@@ -243,6 +243,32 @@ TEST(TimeTrajectory, SpotSpeedIsHeldOnAStraightPass) {
   }
 }
 
+// A pass whose first and last 3 cm are run-outs past the part's edge (off_part): the start from rest
+// and the stop fall there, and the pass figure counts only the samples with a waypoint on the part.
+TEST(TimeTrajectory, SpotSpeedLeavesOutTheRunOutsPastTheEdge) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const auto joints = plan(raster(table_at(0.10), 0.20, 0.0, 0.03, 1, 0.01), panda_ready());
+  TimingOptions o = timing(0.20, 0.005);
+  const Trajectory whole = time_trajectory(robot, joints, {}, o, table_spot(0.10));
+  o.off_part.assign(joints.size(), 0);
+  for (size_t i = 0; i < 4; ++i) o.off_part[i] = o.off_part[joints.size() - 1 - i] = 1;
+  const Trajectory tr = time_trajectory(robot, joints, {}, o, table_spot(0.10));
+  double length = 0, within = 0;
+  for (size_t s = 1; s < tr.time.size(); ++s) {
+    const auto it = std::upper_bound(tr.waypoint_time.begin(), tr.waypoint_time.end(), tr.time[s]);
+    const size_t before = std::min<size_t>(static_cast<size_t>(it - tr.waypoint_time.begin()) - 1, joints.size() - 2);
+    if (o.off_part[before] && o.off_part[before + 1]) continue;
+    const double step = tr.spot_speed[s] * (tr.time[s] - tr.time[s - 1]);
+    length += step;
+    if (std::abs(tr.spot_speed[s] - o.speed) <= 0.05 * o.speed) within += step;
+  }
+  EXPECT_NEAR(length, 0.40 - 0.06, 0.006);  // to the middle of the sample steps across the two edges
+  EXPECT_NEAR(tr.within_5pct_on_pass, within / length, 1e-9);
+  EXPECT_GT(tr.within_5pct_on_pass, whole.within_5pct_on_pass);
+  EXPECT_GE(tr.within_5pct_on_pass, 0.99);
+  EXPECT_TRUE(tr.slowdowns.empty());
+}
+
 TEST(TimeTrajectory, ConnectingMovesAreUncappedAndDoNotSpray) {
   const RobotModel robot = RobotModel::builtin("panda");
   const auto& r = table_raster();

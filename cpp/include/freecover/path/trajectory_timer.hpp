@@ -64,7 +64,10 @@ struct Trajectory {
   std::vector<double> offset;        ///< m per sample: TCP to spot along the tool axis (NaN: missed)
   std::vector<double> waypoint_time; ///< s, time at each waypoint (first 0, last the duration)
   std::vector<Slowdown> slowdowns;
-  double within_5pct_on_pass = 1.0;  ///< share of the spot's pass length travelled within +-5 % of the speed
+  /// Share of the spot's pass length travelled within +-5 % of the speed; the samples between two
+  /// off-part waypoints (a run-out past the part's edge, TimingOptions::off_part) are left out, here,
+  /// in min_on_pass and in the slowdowns.
+  double within_5pct_on_pass = 1.0;
   double min_on_pass = 0.0;          ///< m/s, lowest spot speed on the passes, start from rest and final stop left out
   int rescale_rounds = 0;            ///< times the limits were lowered locally before every sample held
   int narrowed_blends = 0;           ///< corner blends narrowed so that the on-part samples hold max_angle and the offset, or clear the bodies (collides)
