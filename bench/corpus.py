@@ -68,15 +68,19 @@ def run_ladder(result, job):
 def spot_on_speed(result, speed: float) -> dict:
     """The planner's share of the pass length with the spray spot within +-5 % of task.speed
     (r.metrics), and the same share on the worst pass: a pass is a run of samples whose spray flags
-    are all 1, each sample's step (spot speed x period) counted toward its run; `passes_below` counts
-    the runs under 95 %. NaN where nothing was timed."""
-    spot = {"spot_within_5pct": float(dict(result.metrics).get("spot_within_5pct_on_pass", float("nan"))),
-            "spot_worst_pass": float("nan"), "passes_below": 0,
+    are all 1, each sample's step (spot speed x period) counted toward its run, the samples between
+    two off-part waypoints (a run-out past the edge) left out as the planner leaves them out;
+    `passes_below` counts the runs under 95 %. NaN where nothing was timed."""
+    spot = {"spot_within_5pct": float("nan"), "spot_worst_pass": float("nan"), "passes_below": 0,
             "smoothing_refused": result.path_smoothing_refused}
     t, v, spray = np.asarray(result.traj_time), np.asarray(result.traj_spot_speed), np.asarray(result.traj_spray)
     if not result.feasible or len(t) < 2:
         return spot
-    on = (spray[1:] == 1) & (spray[:-1] == 1) & np.isfinite(v[1:])
+    spot["spot_within_5pct"] = float(dict(result.metrics)["spot_within_5pct_on_pass"])
+    off = np.asarray(result.wp_off_part)
+    k = np.clip(np.searchsorted(np.asarray(result.waypoint_time), t, side="right") - 1, 0, len(off) - 2)
+    past_edge = (off[k] != 0) & (off[k + 1] != 0)
+    on = (spray[1:] == 1) & (spray[:-1] == 1) & np.isfinite(v[1:]) & ~past_edge[1:]
     step = np.where(on, v[1:] * np.diff(t), 0.0)
     within = on & (np.abs(v[1:] - speed) <= 0.05 * speed)
     starts = np.flatnonzero(on & ~np.concatenate([[False], on[:-1]]))
@@ -203,7 +207,8 @@ def write_markdown(rows, path: Path, started: str, load_before, load_after) -> N
         "- ladder: only where the planner says infeasible; over the planner's pattern when Stage C ran, else",
         "  over a serpentine raster of the grid built by the bench (raster_v: lines of constant u).",
         "- spot +-5 %: share of the pass length with the spray spot within +-5 % of task.speed (the planner's",
-        "  figure), then the worst pass's share and the number of passes under 95 %; * = the node smoothing",
+        "  figure; a run-out's samples past the part's edge left out), then the worst pass's share and the",
+        "  number of passes (runs of spraying samples on the part) under 95 %; * = the node smoothing",
         "  was refused and Stage B's own nodes were timed.",
         "",
         "| case | type | cells (area/cell) | planner outcome | time (s) | spot +-5 % (worst pass, passes < 95 %) "

@@ -8,8 +8,10 @@ is the plan's CPU time times its share of the wall time). The spot figures are m
 the ray from each sample's TCP along its tool axis is cast on the world mesh with trimesh, and the
 spot speed is the spot's travel between samples over the period. "pass" rows use the trajectory's
 spray flags when the build has them (else every sample counts). Figures: within_5pct = share of the
-spot's path length within +-5 % of task.speed; min = lowest spot speed with the start from rest and
-the final stop left out; tilt = largest angle between the tool axis and the normal it hits.
+spot's path length within +-5 % of task.speed (here the run-outs past the part's edge count; the
+planner's own figure, "planner", leaves out their samples between two off-part waypoints); min =
+lowest spot speed with the start from rest and the final stop left out; tilt = largest angle between
+the tool axis and the normal it hits; smoothing = nodes held at Stage B's, or why it was refused.
 """
 
 from __future__ import annotations
@@ -82,6 +84,8 @@ def measure(spec: str, repeats: int) -> dict:
         row.update(spot_figures(job, mesh, config, r))
         metrics = dict(r.metrics)
         row["planner_within_5pct"] = metrics.get("spot_within_5pct_on_pass", math.nan)
+        row["smoothing"] = (f"refused ({r.path_smoothing_refused[:40]})" if r.path_smoothing_refused
+                            else f"{r.path_smoothing_held} held")
         row["slowdowns"] = [f"{s['from_waypoint']}-{s['to_waypoint']} {100 * s['speed']:.1f} cm/s {s['limit']}"
                             for s in r.slowdowns]
     return row
@@ -94,13 +98,15 @@ def main() -> None:
     parser.add_argument("arrangements", nargs="*", default=ARRANGEMENTS)
     args = parser.parse_args()
     rows = []
-    print("| arrangement | outcome | within +-5 % | min cm/s | max tilt deg | exec s | timing ms (CPU) | plan ms (CPU) |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| arrangement | outcome | within +-5 % | planner | smoothing | min cm/s | max tilt deg | exec s "
+          "| timing ms (CPU) | plan ms (CPU) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for spec in args.arrangements:
         row = measure(spec, args.repeats)
         rows.append(row)
         outcome = "feasible" if row["feasible"] else f"{row['failed_stage']}: {row['reason'][:70]}"
-        print(f"| {spec} | {outcome} | {100 * row.get('within_5pct', math.nan):.1f} % | {row.get('min_cm_s', math.nan):.2f} "
+        print(f"| {spec} | {outcome} | {100 * row.get('within_5pct', math.nan):.1f} % "
+              f"| {100 * row.get('planner_within_5pct', math.nan):.1f} % | {row.get('smoothing', '-')} | {row.get('min_cm_s', math.nan):.2f} "
               f"| {row.get('max_tilt_deg', math.nan):.2f} | {row['exec_s']:.1f} | {row['timing_ms']:.0f} ({row['timing_cpu_ms']:.0f}) "
               f"| {row['plan_ms']:.0f} ({row['plan_cpu_ms']:.0f}) |", flush=True)
     if args.json:
