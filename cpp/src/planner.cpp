@@ -568,7 +568,8 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
       clock.stop("collision");
       if (result.collision.sample >= 0) {
         fail(result, "collision", describe(result.collision));
-        where = {result.collision.time, result.trajectory.time[static_cast<size_t>(result.collision.sample) + 1]};
+        const size_t next = std::min(static_cast<size_t>(result.collision.sample) + 1, result.trajectory.time.size() - 1);
+        where = {result.collision.time, result.trajectory.time[next]};
         return false;
       }
     }
