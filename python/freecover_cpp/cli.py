@@ -213,7 +213,7 @@ SLOWDOWNS_SHOWN = 5  # the slowest ones; the report lists every one
 def _print_spot_speed(result, speed: float) -> None:
     """The spray spot's speed on the passes, and each slowdown a joint limit forces."""
     m = result.metrics
-    print(f"spot speed: {100 * m['spot_within_5pct_on_pass']:.1f} % of the pass length within +-5 % of "
+    print(f"spot speed: {100 * m['spot_within_5pct_on_pass']:.1f} % of the pass length on the part within +-5 % of "
           f"{100 * speed:.1f} cm/s; lowest {100 * m['spot_min_on_pass_m_s']:.1f} cm/s on a pass")
     slowest = sorted(result.slowdowns, key=lambda s: s["speed"])
     for s in slowest[:SLOWDOWNS_SHOWN]:
