@@ -183,9 +183,13 @@ def check_timed_samples(job, mesh, config, r):
     speed = np.linalg.norm(np.diff(spot, axis=0), axis=1) / np.diff(t)
     on = (spray[1:] == 1) & (spray[:-1] == 1) & hit[1:] & hit[:-1]
     assert speed[on].max() <= 1.05 * job.task.speed
-    # The planner's own figure agrees with the one measured here.
+    # The planner's own figure agrees with the one measured here, on the part: a run-out's samples past
+    # the edge (between two off-part waypoints) are where the gun speeds up and slows down.
+    k = np.clip(np.searchsorted(np.asarray(r.waypoint_time), t, side="right") - 1, 0, len(off_part) - 2)
+    past_edge = (off_part[k] != 0) & (off_part[k + 1] != 0)
+    counted = on & ~past_edge[1:]
     step = np.linalg.norm(np.diff(spot, axis=0), axis=1)
-    within = step[on & (np.abs(speed - job.task.speed) <= 0.05 * job.task.speed)].sum() / step[on].sum()
+    within = step[counted & (np.abs(speed - job.task.speed) <= 0.05 * job.task.speed)].sum() / step[counted].sum()
     assert r.metrics["spot_within_5pct_on_pass"] == pytest.approx(within, abs=0.01)
     return within
 
@@ -231,3 +235,26 @@ def test_a_profile_too_long_to_sample_fails_the_plan_instead_of_sampling_forever
     assert result.failed_stage == "path"
     assert "more than 1000000 samples" in result.reason
     assert len(result.traj_time) == 1
+
+
+def test_smoothing_keeps_stage_b_nodes_only_around_where_its_curve_breaks_a_check(tmp_path):
+    # A corpus case whose smoothed curve tilts over alpha between two nodes (the whole smoothing was
+    # refused there before): only the nodes that shape the curve at the faulted samples keep Stage B's,
+    # the rest of the path stays smoothed, every sample is judged as usual.
+    from corpus import cases
+
+    job = load_job(cases.write_case(cases.CASES_BY_NAME["bulged_panel-irr-upright_side"], tmp_path))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    r = fc.Planner(config).plan(mesh)
+    assert r.feasible, r.reason
+    assert r.path_smoothing_refused == ""
+    on_part = np.asarray(r.wp_off_part) == 0
+    joints, nodes = np.asarray(r.joints)[on_part], np.asarray(r.cell_q)[np.asarray(r.wp_cell)[on_part]]
+    at_node = np.all(joints == nodes, axis=1)
+    assert 0 < r.path_smoothing_held <= 0.1 * len(joints)
+    assert np.count_nonzero(at_node) >= r.path_smoothing_held - np.count_nonzero(~on_part)
+    assert np.count_nonzero(~at_node) >= 0.5 * len(joints)  # most of the path keeps the smoothing
+    tcp = np.array([config.robot.fk(q) @ np.asarray(config.tool) for q in np.concatenate([joints, nodes])])
+    spots = tcp[:, :3, 3] + job.task.offset * tcp[:, :3, 2]
+    assert np.linalg.norm(spots[: len(joints)] - spots[len(joints):], axis=1).max() <= 1e-4 + 1e-9
