@@ -88,7 +88,7 @@ std::vector<GuideFoot> GuideCurve::feet(const Vertices& points) const {
   Hint hint{points_[0], 0};  // mesh vertices come in runs of neighbours: the last foot is a tight bound
   for (Eigen::Index v = 0; v < points.rows(); ++v) {
     const RawFoot f = raw_foot(points.row(v), hint);
-    out.push_back({Eigen::Vector3d(f.normal.x(), f.normal.y(), 0.0), (f.s - p0_.s) - f.rho * (f.theta - p0_.theta)});
+    out.push_back({Eigen::Vector3d(f.normal.x(), f.normal.y(), 0.0), f.s - p0_.s, f.theta - p0_.theta, f.rho});
   }
   return out;
 }

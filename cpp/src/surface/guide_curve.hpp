@@ -12,7 +12,11 @@ namespace freecover::surface_detail {
 /// Where a point stands relative to U.
 struct GuideFoot {
   Eigen::Vector3d plane_normal;  ///< unit, horizontal, along the sweep: the normal of the plane P through the point
-  double u;                      ///< arc length along the point's level curve from the plane P through p_0, m
+  double along;                  ///< arc length of the foot along U from p_0, m
+  double turn;                   ///< angle U has turned from p_0 to the foot, rad (counter-clockwise)
+  double rho;                    ///< horizontal offset of the point from U, positive to the left, m
+  /// The arc length along the point's level curve from the plane P through p_0, m (see GuideCurve).
+  double u() const { return along - rho * turn; }
 };
 
 /// U projected onto z = 0 of S_f, with a closest-point index over its segments (CGAL AABB tree).

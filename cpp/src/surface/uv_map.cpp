@@ -54,6 +54,7 @@ using namespace surface_detail;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Above this fraction of the surface area unmapped, folded or collapsed, the grid would be garbage
 // over a large part of the surface: refuse. Below it, a fitting type and frame can still show a few
 // bad faces (slivers at the boundary, faces at the axis of a SoR), which are left out and reported.
@@ -91,7 +92,7 @@ constexpr double kLinkToleranceMax = 0.3e-3;
 // A SoR whose faces leave no angle wider than this (radians) uncovered closes around the axis: the
 // arcs of faces sharing a vertex meet exactly, so this only absorbs rounding.
 constexpr double kMinAngularGap = 1e-9;
-// level_radii (a noisy SoR): the vertices whose v lies in the same bin of this width, m, or in the
+// level_offsets (a noisy SoR or SoTR): the vertices whose v lies in the same bin of this width, m, or in the
 // bins either side, make a vertex's level circle: 5-7.5 mm of profile, over which a line is within
 // 0.1 mm of a profile curved at 5 cm radius.
 constexpr double kLevelBin = 0.25 * kSmoothingScale;
@@ -259,27 +260,118 @@ SectionPlanes uniform_planes(const FrameMesh& m, const Eigen::Vector3d& normal) 
   return planes;
 }
 
-/// SoTR: the plane P through each vertex; and u, the arc length along its level curve from C_0.
-SectionPlanes guide_planes(const FrameMesh& m, const GuideCurve& guide, UvMap& map) {
-  SectionPlanes planes;
-  planes.normal.resize(m.vertices.rows());
-  const std::vector<GuideFoot> feet = guide.feet(m.vertices);
-  for (Eigen::Index v = 0; v < m.vertices.rows(); ++v) {
-    planes.normal[v] = feet[v].plane_normal;
-    map.vertex_uv(v, 0) = feet[v].u;
+/// Sums over the vertices of a level (see level_offsets) in the plane of their profile: count, and
+/// of d (the offset from the axis or from U), z, d^2, z^2, d z.
+struct LevelSums {
+  double n = 0.0, d = 0.0, z = 0.0, dd = 0.0, zz = 0.0, dz = 0.0;
+  void add(double di, double zi) {
+    n += 1.0;
+    d += di;
+    z += zi;
+    dd += di * di;
+    zz += zi * zi;
+    dz += di * zi;
   }
+  void add(const LevelSums& o, double sign) {
+    n += sign * o.n;
+    d += sign * o.d;
+    z += sign * o.z;
+    dd += sign * o.dd;
+    zz += sign * o.zz;
+    dz += sign * o.dz;
+  }
+  /// d of the point (di, zi) moved onto the line the sums fit best (total least squares: the local
+  /// profile, whatever its slope, a flange's as well as a wall's).
+  double offset_on_line(double di, double zi) const {
+    const double mean_d = d / n, mean_z = z / n;
+    const double cdd = dd / n - mean_d * mean_d, czz = zz / n - mean_z * mean_z, cdz = dz / n - mean_d * mean_z;
+    const double along = 0.5 * std::atan2(2.0 * cdz, cdd - czz);  // the profile's direction in (d, z)
+    const double t = (di - mean_d) * std::cos(along) + (zi - mean_z) * std::sin(along);
+    return mean_d + t * std::cos(along);
+  }
+};
+
+/// The offset of each vertex's level from the axis (SoR: r) or from U (SoTR: rho), on a smoothed
+/// copy, m. u multiplies that offset by the angle swept since C_0 (u = r phi; u = s - rho Theta), and
+/// on a SoR or a SoTR it is the same all along a level (the same curve C in every section). A scan
+/// vertex's own offset keeps the noise the smoothing leaves (0.17 mm rms at 0.5 mm, at the wavelengths
+/// of 2-3 cm that Taubin passes), which the angle multiplies: up to 1.5 mm of u at phi = pi. That noise
+/// moves the vertex along its normal, which lies in the plane of its profile, across the profile; so
+/// the vertex is moved onto the profile line fitted to its level between C_0 and itself: the vertices
+/// whose v lies within a bin (kLevelBin) of its own and whose `along` (u before this, m) lies between
+/// 0 and its own, widened by a cell either side. That keeps its place along the profile and takes its
+/// noise out to the precision of hundreds of samples. A vertex without v or offset (NaN: on the axis),
+/// or with fewer than 3 on its level, keeps its own offset.
+std::vector<double> level_offsets(const FrameMesh& m, const std::vector<double>& along,
+                                  const std::vector<double>& offset, const ArcLengths& v_arc) {
+  const int n = static_cast<int>(m.vertices.rows());
+  const auto usable = [&](int i) { return std::isfinite(v_arc.value[i]) && std::isfinite(offset[i]); };
+  double v_min = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i)
+    if (usable(i)) v_min = std::min(v_min, v_arc.value[i]);
+  const auto bin_of = [&](int i) { return static_cast<int>(std::floor((v_arc.value[i] - v_min) / kLevelBin)); };
+  std::vector<std::vector<int>> bins;  // the usable vertices by v bin, sorted by `along`
+  for (int i = 0; i < n; ++i) {
+    if (!usable(i)) continue;
+    const int b = bin_of(i);
+    if (b >= static_cast<int>(bins.size())) bins.resize(b + 1);
+    bins[b].push_back(i);
+  }
+  std::vector<std::vector<double>> sorted(bins.size());
+  std::vector<std::vector<LevelSums>> prefix(bins.size());
+  for (std::size_t b = 0; b < bins.size(); ++b) {
+    std::sort(bins[b].begin(), bins[b].end(), [&](int x, int y) { return along[x] < along[y]; });
+    prefix[b].resize(bins[b].size() + 1);
+    for (std::size_t k = 0; k < bins[b].size(); ++k) {
+      sorted[b].push_back(along[bins[b][k]]);
+      prefix[b][k + 1] = prefix[b][k];
+      prefix[b][k + 1].add(offset[bins[b][k]], m.vertices(bins[b][k], 2));
+    }
+  }
+  std::vector<double> out = offset;
+  for (int i = 0; i < n; ++i) {
+    if (!usable(i)) continue;
+    const double from = std::min(0.0, along[i] - kSmoothingScale), to = std::max(0.0, along[i] + kSmoothingScale);
+    LevelSums level;
+    for (int b = std::max(0, bin_of(i) - 1); b <= std::min<int>(bin_of(i) + 1, bins.size() - 1); ++b) {
+      const auto lo = std::lower_bound(sorted[b].begin(), sorted[b].end(), from) - sorted[b].begin();
+      const auto hi = std::upper_bound(sorted[b].begin(), sorted[b].end(), to) - sorted[b].begin();
+      level.add(prefix[b][hi], 1.0);
+      level.add(prefix[b][lo], -1.0);
+    }
+    if (level.n >= 3.0) out[i] = level.offset_on_line(offset[i], m.vertices(i, 2));
+  }
+  return out;
+}
+
+/// SoTR: the plane P through each vertex.
+SectionPlanes guide_planes(const std::vector<GuideFoot>& feet) {
+  SectionPlanes planes;
+  for (const GuideFoot& f : feet) planes.normal.push_back(f.plane_normal);
   return planes;
 }
 
-/// SoTR: u measured from C_0 itself, the section by the plane y = 0, as INTERFACES.md defines it.
-/// The closed form of GuideCurve measures it from the plane P through p_0 instead, perpendicular to
-/// U's direction at that one point; a level curve at offset rho from U then starts rho times the angle
-/// between the two planes away from C_0. On a clean mesh that angle is the tilt of S_f off U; on a
-/// scan it is the direction noise of U at p_0 (about 0.03 rad at 0.5 mm of noise after U's smoothing:
-/// 1.4 mm of u on a wall leaning 48 mm off U, the same shift along the whole level curve). So every
-/// vertex's u loses the u of the point of C_0 at its own v: the same point of the curve C, on the
-/// same level curve. Vertices without v keep their u.
-void sotr_u_from_c0(const GuideCurve& guide, const Polyline& c0, const ArcLengths& v_arc, UvMap& map) {
+/// SoTR: u, the arc length along each vertex's level curve from C_0, from the closed form of
+/// GuideCurve with rho from the vertex's level on a smoothed copy (level_offsets).
+///
+/// u is measured from C_0 itself, the section by the plane y = 0, as INTERFACES.md defines it. The
+/// closed form measures it from the plane P through p_0 instead, perpendicular to U's direction at
+/// that one point; a level curve at offset rho from U then starts rho times the angle between the two
+/// planes away from C_0. On a clean mesh that angle is the tilt of S_f off U; on a scan it is the
+/// direction noise of U at p_0 (about 0.03 rad at 0.5 mm of noise after U's smoothing: 1.4 mm of u on
+/// a wall leaning 48 mm off U, the same shift along the whole level curve). So every vertex's u loses
+/// the u of the point of C_0 at its own v: the same point of the curve C, on the same level curve.
+/// Vertices without v keep the closed form.
+void sotr_u(const FrameMesh& m, const GuideCurve& guide, const std::vector<GuideFoot>& feet, const Polyline& c0,
+            const ArcLengths& v_arc, UvMap& map) {
+  const int num_vertices = static_cast<int>(feet.size());
+  std::vector<double> along(num_vertices), rho(num_vertices);
+  for (int v = 0; v < num_vertices; ++v) {
+    along[v] = feet[v].u();
+    rho[v] = feet[v].rho;
+  }
+  if (m.smoothed) rho = level_offsets(m, along, rho, v_arc);
+
   const int n = static_cast<int>(c0.points.size());
   Vertices points(n, 3);
   std::vector<double> arc(n, 0.0);
@@ -287,15 +379,16 @@ void sotr_u_from_c0(const GuideCurve& guide, const Polyline& c0, const ArcLength
     points.row(i) = c0.points[i].transpose();
     if (i > 0) arc[i] = arc[i - 1] + (c0.points[i] - c0.points[i - 1]).norm();
   }
-  const std::vector<GuideFoot> feet = guide.feet(points);
+  const std::vector<GuideFoot> on_c0 = guide.feet(points);
   const auto u_on_c0 = [&](double v) {  // linear in C_0's arc length, held at its ends
     const int i = std::clamp(static_cast<int>(std::upper_bound(arc.begin(), arc.end(), v) - arc.begin()), 1, n - 1);
     const double step = arc[i] - arc[i - 1];
     const double t = step > 0.0 ? std::clamp((v - arc[i - 1]) / step, 0.0, 1.0) : 1.0;
-    return feet[i - 1].u + t * (feet[i].u - feet[i - 1].u);
+    return on_c0[i - 1].u() + t * (on_c0[i].u() - on_c0[i - 1].u());
   };
-  for (Eigen::Index v = 0; v < map.vertex_uv.rows(); ++v)
-    if (std::isfinite(v_arc.value[v])) map.vertex_uv(v, 0) -= u_on_c0(v_arc.value[v]);
+  for (int v = 0; v < num_vertices; ++v)
+    map.vertex_uv(v, 0) = feet[v].along - rho[v] * feet[v].turn -
+                          (std::isfinite(v_arc.value[v]) ? u_on_c0(v_arc.value[v]) : 0.0);
 }
 
 /// Arc length from the v = 0 end of every section, oriented by C_0.
@@ -370,106 +463,23 @@ double rotation_cut(const FrameMesh& m, const std::vector<double>& phi) {
   return cut >= 2.0 * kPi ? cut - 2.0 * kPi : cut;
 }
 
-/// Sums over the vertices of a level (see level_radii) in the half-plane of their profile: count,
-/// r, z, r^2, z^2, r z.
-struct LevelSums {
-  double n = 0.0, r = 0.0, z = 0.0, rr = 0.0, zz = 0.0, rz = 0.0;
-  void add(double ri, double zi) {
-    n += 1.0;
-    r += ri;
-    z += zi;
-    rr += ri * ri;
-    zz += zi * zi;
-    rz += ri * zi;
-  }
-  void add(const LevelSums& o, double sign) {
-    n += sign * o.n;
-    r += sign * o.r;
-    z += sign * o.z;
-    rr += sign * o.rr;
-    zz += sign * o.zz;
-    rz += sign * o.rz;
-  }
-  /// r of the point (ri, zi) moved onto the line the sums fit best (total least squares: the local
-  /// profile, whatever its slope, a flange's as well as a wall's).
-  double radius_on_line(double ri, double zi) const {
-    const double mean_r = r / n, mean_z = z / n;
-    const double crr = rr / n - mean_r * mean_r, czz = zz / n - mean_z * mean_z, crz = rz / n - mean_r * mean_z;
-    const double along = 0.5 * std::atan2(2.0 * crz, crr - czz);  // the profile's direction in (r, z)
-    const double t = (ri - mean_r) * std::cos(along) + (zi - mean_z) * std::sin(along);
-    return mean_r + t * std::cos(along);
-  }
-};
-
-/// SoR on a smoothed copy: for each vertex, the radius of its level circle, m. u = r phi is the arc
-/// length along that circle; on a scan a vertex's own r keeps the noise the smoothing leaves (0.17 mm
-/// rms at 0.5 mm, at the wavelengths of 2-3 cm that Taubin passes), which phi multiplies (up to 1.5
-/// mm of u at phi = pi). The noise moves a vertex along the normal, which lies in the half-plane of
-/// its profile, across the profile; so the vertex is moved onto the profile line fitted to its level
-/// between C_0 and itself (the vertices whose v lies within a bin, kLevelBin, of its own, and whose
-/// angle lies between 0 and its own, widened by a cell either side): that keeps its place along the
-/// profile and takes its noise out, to the precision of hundreds of samples. A vertex without v, or
-/// with fewer than 3 on its level, keeps its own r.
-std::vector<double> level_radii(const FrameMesh& m, const std::vector<double>& angle, const ArcLengths& v_arc) {
-  const int n = static_cast<int>(m.vertices.rows());
-  std::vector<double> radius(n);
-  double v_min = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < n; ++i) {
-    radius[i] = m.vertices.row(i).head<2>().norm();
-    if (std::isfinite(v_arc.value[i])) v_min = std::min(v_min, v_arc.value[i]);
-  }
-  const auto bin_of = [&](int i) { return static_cast<int>(std::floor((v_arc.value[i] - v_min) / kLevelBin)); };
-  std::vector<std::vector<int>> bins;  // vertices with an angle and a v, by v bin, by angle
-  for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(v_arc.value[i]) || !has_angle(m, i)) continue;
-    const int b = bin_of(i);
-    if (b >= static_cast<int>(bins.size())) bins.resize(b + 1);
-    bins[b].push_back(i);
-  }
-  std::vector<std::vector<double>> angles(bins.size());
-  std::vector<std::vector<LevelSums>> prefix(bins.size());
-  for (std::size_t b = 0; b < bins.size(); ++b) {
-    std::sort(bins[b].begin(), bins[b].end(), [&](int x, int y) { return angle[x] < angle[y]; });
-    prefix[b].resize(bins[b].size() + 1);
-    for (std::size_t k = 0; k < bins[b].size(); ++k) {
-      angles[b].push_back(angle[bins[b][k]]);
-      prefix[b][k + 1] = prefix[b][k];
-      prefix[b][k + 1].add(radius[bins[b][k]], m.vertices(bins[b][k], 2));
-    }
-  }
-  std::vector<double> out = radius;
-  for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(v_arc.value[i]) || !has_angle(m, i)) continue;
-    const double widen = kSmoothingScale / radius[i];
-    const double from = std::min(0.0, angle[i] - widen), to = std::max(0.0, angle[i] + widen);
-    LevelSums level;
-    for (int b = std::max(0, bin_of(i) - 1); b <= std::min<int>(bin_of(i) + 1, bins.size() - 1); ++b) {
-      const auto lo = std::lower_bound(angles[b].begin(), angles[b].end(), from) - angles[b].begin();
-      const auto hi = std::upper_bound(angles[b].begin(), angles[b].end(), to) - angles[b].begin();
-      level.add(prefix[b][hi], 1.0);
-      level.add(prefix[b][lo], -1.0);
-    }
-    if (level.n >= 3.0) out[i] = level.radius_on_line(radius[i], m.vertices(i, 2));
-  }
-  return out;
-}
-
 /// u = r phi with phi in (cut - 2 pi, cut] (see rotation_cut), on a closed surface in [0, 2 pi); a
 /// vertex within the tolerance of the half-plane phi = 0 gets phi = 0. On a smoothed copy r is the
-/// radius of the vertex's level (level_radii).
+/// radius of the vertex's level (level_offsets).
 void rotation_u(const FrameMesh& m, const ArcLengths& v_arc, UvMap& map) {
   const std::vector<double> phi = vertex_angles(m);
   const double cut = rotation_cut(m, phi);
-  std::vector<double> angle(m.vertices.rows());
-  for (Eigen::Index v = 0; v < m.vertices.rows(); ++v) {
+  const Eigen::Index n = m.vertices.rows();
+  std::vector<double> angle(n), radius(n), along(n);
+  for (Eigen::Index v = 0; v < n; ++v) {
     angle[v] = cut > 0.0 && phi[v] > cut ? phi[v] - 2.0 * kPi : phi[v];
     if (m.vertices(v, 0) > 0.0 && std::abs(m.vertices(v, 1)) <= m.tolerance) angle[v] = 0.0;
+    radius[v] = has_angle(m, static_cast<int>(v)) ? m.vertices.row(v).head<2>().norm() : kNaN;
+    along[v] = radius[v] * angle[v];
   }
-  std::vector<double> radius(m.vertices.rows());
-  for (Eigen::Index v = 0; v < m.vertices.rows(); ++v) radius[v] = m.vertices.row(v).head<2>().norm();
-  if (m.smoothed) radius = level_radii(m, angle, v_arc);
-  map.vertex_u_period.resize(m.vertices.rows());
-  for (Eigen::Index v = 0; v < m.vertices.rows(); ++v) {
+  if (m.smoothed) radius = level_offsets(m, along, radius, v_arc);
+  map.vertex_u_period.resize(n);
+  for (Eigen::Index v = 0; v < n; ++v) {
     const bool on_axis = !has_angle(m, static_cast<int>(v));
     map.vertex_uv(v, 0) = on_axis ? 0.0 : radius[v] * angle[v];
     map.vertex_u_period[v] = on_axis ? 0.0 : 2.0 * kPi * radius[v];
@@ -616,9 +626,10 @@ UvMap build_uv_map(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometr
         throw InvalidInputError("SoTR: curve U, the section of the mesh by the xy-plane of S_f, misses the mesh; " +
                                 extent_hint(m.vertices) + ": move S_f so that its xy-plane cuts the part");
       const GuideCurve guide(*u);
-      sweep = guide_planes(m, guide, map);
+      const std::vector<GuideFoot> feet = guide.feet(m.vertices);
+      sweep = guide_planes(feet);
       v_arc = v_from_start(m, sweep, *c0, Eigen::Vector3d::UnitY());
-      sotr_u_from_c0(guide, *c0, v_arc, map);
+      sotr_u(m, guide, feet, *c0, v_arc, map);
       break;
     }
   }
