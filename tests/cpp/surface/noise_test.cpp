@@ -15,6 +15,7 @@
 #include <cmath>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace freecover {
@@ -34,8 +35,13 @@ struct Case {
   double asserted_up_to;  ///< sigma, m
 };
 
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }  // gtest names the failing case
+
 AnalyticSurface make_sine(double jitter) { return testing::extruded_sine(300, 180, 11, jitter); }       // 108k faces, 2.7 mm edges
 AnalyticSurface make_bell(double jitter) { return testing::bell(testing::kPi, 200, 180, 12, jitter); }  // 72k faces, 2.5 mm edges
+AnalyticSurface make_round_bell(double jitter) {  // closed around the axis: u's seam at phi = 0
+  return testing::bell(2 * testing::kPi, 400, 180, 15, jitter);                                         // 144k faces, 2.5 mm edges
+}
 AnalyticSurface make_l_wall(double jitter) { return testing::l_wall(400, 150, 13, jitter); }            // 120k faces, 2.6 mm edges
 AnalyticSurface make_corner(double jitter) { return testing::extruded_corner(240, 120, 14, jitter); }   // 58k faces, 2.5 mm edges
 
@@ -89,12 +95,13 @@ TEST_P(NoisyGrid, MatchesTheCleanGrid) {
   std::vector<std::string> clean_kinds;
   for (const auto& w : clean_map.warnings) clean_kinds.push_back(kind(w));
 
-  for (const double sigma : {0.1e-3, 0.3e-3, 0.5e-3}) {
-    const AnalyticSurface noisy = testing::with_normal_noise(clean, sigma, 100);
+  for (const auto& [sigma, seed] : {std::pair{0.1e-3, 100u}, std::pair{0.3e-3, 100u}, std::pair{0.5e-3, 100u},
+                                     std::pair{0.5e-3, 7u}}) {
+    const AnalyticSurface noisy = testing::with_normal_noise(clean, sigma, seed);
     const MeshIndex mesh(noisy.vertices, noisy.faces);
     const UvMap map = build_uv_map(mesh, noisy.type, noisy.frame);
     const UvGrid grid(mesh, map, kCell, kCell);
-    const std::string what = noisy.name + " sigma " + std::to_string(1e3 * sigma) + " mm";
+    const std::string what = noisy.name + " sigma " + std::to_string(1e3 * sigma) + " mm, seed " + std::to_string(seed);
     const bool asserted = sigma <= GetParam().asserted_up_to + 1e-12;
     for (const auto& w : map.warnings)
       if (asserted && std::find(clean_kinds.begin(), clean_kinds.end(), kind(w)) == clean_kinds.end())
@@ -124,7 +131,7 @@ TEST_P(NoisyGrid, MatchesTheCleanGrid) {
     }
     const double fraction = double(present) / clean_grid.size();
     const auto [cv_u, cv_v] = spacing_cv(grid, clean);
-    std::cout << "    sigma " << 1e3 * sigma << " mm: " << grid.size() << " cells, " << 100 * fraction
+    std::cout << "    sigma " << 1e3 * sigma << " mm (seed " << seed << "): " << grid.size() << " cells, " << 100 * fraction
               << "% of the clean cells present, spacing CV u " << 100 * cv_u << "%, v " << 100 * cv_v
               << "%, centres off by up to " << 1e3 * worst_along << " mm along the surface (" << off
               << " cells > 1 mm; up to " << 1e3 * worst_du << " mm along u, " << 1e3 * worst_dv
@@ -140,22 +147,19 @@ TEST_P(NoisyGrid, MatchesTheCleanGrid) {
 }
 
 // Not yet reached (issue 15, measured by this test and printed), 2026-12-20:
-// - SoR (bell) at 0.5 mm: cell centres up to 1.3-1.5 mm off along u and spacing CV along u 3.6 %:
-//   u = r phi takes the noise the smoothing leaves in r (0.17 mm rms of 0.5, at wavelengths of 2-3
-//   cm that Taubin's pass band keeps) times phi (up to pi).
-// - SoTR (L wall) at 0.3 and 0.5 mm: up to 1.8 and 2.6 mm off along u near the top, where the wall
-//   leans 48 mm off U: u = s - rho Theta takes the direction noise of U left after its 1 cm
-//   smoothing (about 0.03 rad at 0.5 mm) times rho. Smoothing U at 3 cm takes the noise out but
-//   shifts u by 1.3 mm past the rounded corner (the curvature is smeared over the window).
 // - The sharp 90 deg edge at 0.1-0.5 mm: v beyond the edge 1.0-2.0 mm short: about 0.7-1.3 mm from
 //   the smoothing rounding the edge within its clamp, the rest from the section tangents there.
-// There only the presence of the clean cells is asserted.
+// There only the presence of the clean cells is asserted. The SoR and SoTR cases are asserted up to
+// 0.5 mm since u takes the offset of the vertex's level, not its own (level_offsets in uv_map.cpp),
+// and a SoTR's u starts on C_0 itself: before, the bell was 1.3-1.5 mm off along u at 0.5 mm (spacing
+// CV 3.6 %) and the L wall 1.8 and 2.6 mm at 0.3 and 0.5 mm.
 INSTANTIATE_TEST_SUITE_P(
     Surfaces, NoisyGrid,
     ::testing::Values(Case{"sine_irregular", make_sine, 0.3, 0.5e-3}, Case{"sine_regular", make_sine, 0.0, 0.5e-3},
-                      Case{"bell_irregular", make_bell, 0.3, 0.3e-3}, Case{"bell_regular", make_bell, 0.0, 0.3e-3},
-                      Case{"l_wall_irregular", make_l_wall, 0.3, 0.1e-3},
-                      Case{"l_wall_regular", make_l_wall, 0.0, 0.1e-3},
+                      Case{"bell_irregular", make_bell, 0.3, 0.5e-3}, Case{"bell_regular", make_bell, 0.0, 0.5e-3},
+                      Case{"round_bell_irregular", make_round_bell, 0.3, 0.5e-3},
+                      Case{"l_wall_irregular", make_l_wall, 0.3, 0.5e-3},
+                      Case{"l_wall_regular", make_l_wall, 0.0, 0.5e-3},
                       Case{"corner_irregular", make_corner, 0.3, 0.0}, Case{"corner_regular", make_corner, 0.0, 0.0}),
     [](const auto& info) { return std::string(info.param.name); });
 
