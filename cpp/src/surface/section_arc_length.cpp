@@ -24,19 +24,19 @@ const double kCreaseCos = std::cos(30.0 * 3.14159265358979323846 / 180.0);
 int sign_of(double x, double tolerance) { return x > tolerance ? 1 : (x < -tolerance ? -1 : 0); }
 
 /// The vertex normals averaged `passes` times over the faces around each vertex (each face brings
-/// the mean of its corners' normals, when it is within kCreaseCos of the vertex's own: a crease's two
-/// sides are not mixed), unit.
+/// those of its corners that lie within kCreaseCos of the vertex's own: a crease's two sides are not
+/// mixed, nor is a side with the normal of a vertex on the crease, which lies between them), unit.
 std::vector<Eigen::Vector3d> averaged_normals(const Faces& faces, const MeshTopology& topology, int num_vertices,
                                               int passes) {
   std::vector<Eigen::Vector3d> normal(num_vertices), sum(num_vertices);
   for (int v = 0; v < num_vertices; ++v) normal[v] = topology.vertex_normal(v);
   for (int pass = 0; pass < passes; ++pass) {
     sum = normal;
-    for (Eigen::Index f = 0; f < faces.rows(); ++f) {
-      const Eigen::Vector3d mean = (normal[faces(f, 0)] + normal[faces(f, 1)] + normal[faces(f, 2)]) / 3.0;
+    for (Eigen::Index f = 0; f < faces.rows(); ++f)
       for (int c = 0; c < 3; ++c)
-        if (mean.dot(normal[faces(f, c)]) >= kCreaseCos * mean.norm()) sum[faces(f, c)] += mean;
-    }
+        for (int other = 0; other < 3; ++other)
+          if (normal[faces(f, other)].dot(normal[faces(f, c)]) >= kCreaseCos)
+            sum[faces(f, c)] += normal[faces(f, other)];
     for (int v = 0; v < num_vertices; ++v)
       if (sum[v].norm() > 0.0) normal[v] = sum[v].normalized();
   }

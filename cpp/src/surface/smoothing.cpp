@@ -38,6 +38,13 @@ constexpr double kClampSigmas = 4.0;
 // a curve of radius R by scale / R (4 deg at R = 15 cm).
 constexpr double kCurveCornerDeg = 30.0;
 
+// The umbrella steps average a vertex with the neighbours whose normals lie within 30 deg of its own:
+// the two sides of a crease (a machined edge turns the normal by 60 deg or more) are not mixed, and a
+// vertex on the crease (its normal between the sides', 30 deg or more from each) stays, so the edge
+// is not rounded. The noise tilts the normals of the mesh being smoothed by a few degrees (up to
+// about 10 deg on the scan's own at 0.5 mm on 2.5 mm edges), a neighbour across a crease by tens.
+const double kCreaseSideCos = std::cos(30.0 * kPi / 180.0);
+
 /// Vertex one-rings in compressed rows: the neighbours of v with the number of faces that share the
 /// edge (2 inside, 1 on the boundary), so that the umbrella mean weighs them as the faces do.
 struct Rings {
@@ -69,11 +76,17 @@ struct Rings {
     }
   }
 
-  /// Mean of the one-ring of v minus p[v]: the umbrella vector.
-  Eigen::Vector3d umbrella(const Vertices& p, int v) const {
+  /// The umbrella vector (mean of the one-ring of v minus p[v]) over the neighbours on v's side of a crease only (normals within
+  /// kCreaseSideCos of v's); zero when none is (v on the crease: it stays).
+  Eigen::Vector3d side_umbrella(const Vertices& p, const std::vector<Eigen::Vector3d>& normal, int v) const {
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    for (int i = offset[v]; i < offset[v + 1]; ++i) sum += weight[i] * p.row(neighbour[i]).transpose();
-    return sum * inverse_total[v] - p.row(v).transpose();
+    int total = 0;
+    for (int i = offset[v]; i < offset[v + 1]; ++i)
+      if (normal[neighbour[i]].dot(normal[v]) >= kCreaseSideCos) {
+        sum += weight[i] * p.row(neighbour[i]).transpose();
+        total += weight[i];
+      }
+    return total > 0 ? Eigen::Vector3d(sum / total - p.row(v).transpose()) : Eigen::Vector3d::Zero();
   }
 };
 
@@ -95,7 +108,7 @@ void umbrella_step(Vertices& p, const Rings& rings, const std::vector<Eigen::Vec
                    const std::vector<int>& interior, double factor, std::vector<double>& step) {
   for (std::size_t i = 0; i < interior.size(); ++i) {
     const int v = interior[i];
-    step[i] = factor * rings.umbrella(p, v).dot(normal[v]);
+    step[i] = factor * rings.side_umbrella(p, normal, v).dot(normal[v]);
   }
   for (std::size_t i = 0; i < interior.size(); ++i) p.row(interior[i]) += step[i] * normal[interior[i]].transpose();
 }

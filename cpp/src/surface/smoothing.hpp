@@ -22,6 +22,10 @@
 //   estimated noise. Noise needs no more; a real feature (the sharp edge of a machined part, a
 //   crease, a small step) would need more to be rounded, so it keeps its shape to within a few
 //   sigma, the accuracy to which the scan knows it anyway.
+// - At a crease (the normal turns by 60 deg or more from one vertex to the next) the two sides are
+//   smoothed each on its own, and the vertices on the crease with each other: an umbrella step
+//   averages a vertex with the neighbours whose normals are within 30 deg of its own only. Rounded
+//   within the clamp, a 90 deg edge made every section across it 1-2 mm short at 0.1-0.5 mm of noise.
 //
 // How: Taubin's lambda|mu smoothing (G. Taubin, "A signal processing approach to fair surface
 // design", SIGGRAPH 1995): a shrinking umbrella step and an expanding one, so curved surfaces keep

@@ -147,12 +147,16 @@ TEST_P(NoisyGrid, MatchesTheCleanGrid) {
 }
 
 // Not yet reached (issue 15, measured by this test and printed), 2026-12-20:
-// - The sharp 90 deg edge at 0.1-0.5 mm: v beyond the edge 1.0-2.0 mm short: about 0.7-1.3 mm from
-//   the smoothing rounding the edge within its clamp, the rest from the section tangents there.
+// - The sharp 90 deg edge at 0.5 mm: cell centres up to 0.8-1.0 mm off along v beyond the edge, cell
+//   normals up to 4.5-6.8 deg off the clean ones (cells astride the edge). The smoothing no longer
+//   rounds the edge (each side is smoothed alone, see kCreaseSideCos in smoothing.cpp); what is left
+//   is the noise of the vertices on the edge itself (a vertex moved by d along the bisector shortens
+//   the section through it by about 1.4 d): they are smoothed with each other only, along the edge.
 // There only the presence of the clean cells is asserted. The SoR and SoTR cases are asserted up to
 // 0.5 mm since u takes the offset of the vertex's level, not its own (level_offsets in uv_map.cpp),
 // and a SoTR's u starts on C_0 itself: before, the bell was 1.3-1.5 mm off along u at 0.5 mm (spacing
-// CV 3.6 %) and the L wall 1.8 and 2.6 mm at 0.3 and 0.5 mm.
+// CV 3.6 %) and the L wall 1.8 and 2.6 mm at 0.3 and 0.5 mm. The edge was 1.1-2.0 mm off at 0.1-0.5
+// mm before the smoothing kept its sides apart.
 INSTANTIATE_TEST_SUITE_P(
     Surfaces, NoisyGrid,
     ::testing::Values(Case{"sine_irregular", make_sine, 0.3, 0.5e-3}, Case{"sine_regular", make_sine, 0.0, 0.5e-3},
@@ -160,7 +164,8 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"round_bell_irregular", make_round_bell, 0.3, 0.5e-3},
                       Case{"l_wall_irregular", make_l_wall, 0.3, 0.5e-3},
                       Case{"l_wall_regular", make_l_wall, 0.0, 0.5e-3},
-                      Case{"corner_irregular", make_corner, 0.3, 0.0}, Case{"corner_regular", make_corner, 0.0, 0.0}),
+                      Case{"corner_irregular", make_corner, 0.3, 0.3e-3},
+                      Case{"corner_regular", make_corner, 0.0, 0.3e-3}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
