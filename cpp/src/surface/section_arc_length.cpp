@@ -33,10 +33,14 @@ std::vector<Eigen::Vector3d> averaged_normals(const Faces& faces, const MeshTopo
   for (int pass = 0; pass < passes; ++pass) {
     sum = normal;
     for (Eigen::Index f = 0; f < faces.rows(); ++f)
-      for (int c = 0; c < 3; ++c)
-        for (int other = 0; other < 3; ++other)
-          if (normal[faces(f, other)].dot(normal[faces(f, c)]) >= kCreaseCos)
-            sum[faces(f, c)] += normal[faces(f, other)];
+      for (int c = 0; c < 3; ++c) {
+        const int a = faces(f, c), b = faces(f, (c + 1) % 3);  // each pair of corners once, both ways
+        sum[a] += normal[a];
+        if (normal[a].dot(normal[b]) >= kCreaseCos) {
+          sum[a] += normal[b];
+          sum[b] += normal[a];
+        }
+      }
     for (int v = 0; v < num_vertices; ++v)
       if (sum[v].norm() > 0.0) normal[v] = sum[v].normalized();
   }

@@ -49,11 +49,9 @@ const double kCreaseSideCos = std::cos(30.0 * kPi / 180.0);
 /// edge (2 inside, 1 on the boundary), so that the umbrella mean weighs them as the faces do.
 struct Rings {
   std::vector<int> offset, neighbour, weight;
-  std::vector<double> inverse_total;  // 1 / sum of the weights (0 for an isolated vertex)
 
   Rings(const Faces& f, const MeshTopology& topology, Eigen::Index num_vertices) {
     offset.assign(num_vertices + 1, 0);
-    inverse_total.assign(num_vertices, 0.0);
     std::vector<int> around;
     for (int v = 0; v < static_cast<int>(num_vertices); ++v) {
       around.clear();
@@ -72,21 +70,16 @@ struct Rings {
         i = j;
       }
       offset[v + 1] = static_cast<int>(neighbour.size());
-      if (!around.empty()) inverse_total[v] = 1.0 / static_cast<double>(around.size());
     }
   }
 
-  /// The umbrella vector (mean of the one-ring of v minus p[v]) over the neighbours on v's side of a crease only (normals within
-  /// kCreaseSideCos of v's); zero when none is (v on the crease: it stays).
-  Eigen::Vector3d side_umbrella(const Vertices& p, const std::vector<Eigen::Vector3d>& normal, int v) const {
+  /// The umbrella vector, the mean of the one-ring of v minus p[v], with the weights `side_weight`
+  /// (entry by entry of `weight`) and 1 / their sum.
+  Eigen::Vector3d umbrella(const Vertices& p, const std::vector<int>& side_weight, double inverse_total, int v) const {
+    if (inverse_total == 0.0) return Eigen::Vector3d::Zero();
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-    int total = 0;
-    for (int i = offset[v]; i < offset[v + 1]; ++i)
-      if (normal[neighbour[i]].dot(normal[v]) >= kCreaseSideCos) {
-        sum += weight[i] * p.row(neighbour[i]).transpose();
-        total += weight[i];
-      }
-    return total > 0 ? Eigen::Vector3d(sum / total - p.row(v).transpose()) : Eigen::Vector3d::Zero();
+    for (int i = offset[v]; i < offset[v + 1]; ++i) sum += side_weight[i] * p.row(neighbour[i]).transpose();
+    return sum * inverse_total - p.row(v).transpose();
   }
 };
 
@@ -102,13 +95,36 @@ void vertex_normals(const Vertices& p, const Faces& f, std::vector<Eigen::Vector
     if (n.norm() > 0.0) n.normalize();
 }
 
-/// One umbrella step of `factor` on the interior vertices, along the normals:
-/// p += factor ((mean of the one-ring - p) . n) n.
-void umbrella_step(Vertices& p, const Rings& rings, const std::vector<Eigen::Vector3d>& normal,
+/// The ring weights of the neighbours on each interior vertex's side of a crease (normals within
+/// kCreaseSideCos of its own, 0 for the others), and 1 / their sum (0: on the crease, the vertex stays).
+struct SideWeights {
+  std::vector<int> weight;
+  std::vector<double> inverse_total;  // per entry of `interior`
+};
+
+void side_weights(const Rings& rings, const std::vector<Eigen::Vector3d>& normal, const std::vector<int>& interior,
+                  SideWeights& out) {
+  out.weight.assign(rings.weight.size(), 0);
+  out.inverse_total.assign(interior.size(), 0.0);
+  for (std::size_t k = 0; k < interior.size(); ++k) {
+    const int v = interior[k];
+    int total = 0;
+    for (int i = rings.offset[v]; i < rings.offset[v + 1]; ++i)
+      if (normal[rings.neighbour[i]].dot(normal[v]) >= kCreaseSideCos) {
+        out.weight[i] = rings.weight[i];
+        total += rings.weight[i];
+      }
+    if (total > 0) out.inverse_total[k] = 1.0 / total;
+  }
+}
+
+/// One umbrella step of `factor` on the interior vertices, along the normals, within each crease side:
+/// p += factor ((mean of the one-ring's side - p) . n) n.
+void umbrella_step(Vertices& p, const Rings& rings, const SideWeights& side, const std::vector<Eigen::Vector3d>& normal,
                    const std::vector<int>& interior, double factor, std::vector<double>& step) {
   for (std::size_t i = 0; i < interior.size(); ++i) {
     const int v = interior[i];
-    step[i] = factor * rings.side_umbrella(p, normal, v).dot(normal[v]);
+    step[i] = factor * rings.umbrella(p, side.weight, side.inverse_total[i], v).dot(normal[v]);
   }
   for (std::size_t i = 0; i < interior.size(); ++i) p.row(interior[i]) += step[i] * normal[interior[i]].transpose();
 }
@@ -263,10 +279,12 @@ MeasuringVertices smoothed_for_measuring(const Vertices& vertices, const Faces& 
     if (!topology.on_boundary(v) && rings.offset[v] < rings.offset[v + 1]) interior.push_back(v);
   std::vector<double> step(interior.size());
   std::vector<Eigen::Vector3d> normal(vertices.rows());
+  SideWeights side;
   for (int i = 0; i < pairs; ++i) {
     vertex_normals(p, faces, normal);  // of the positions so far: the scan's own normals carry the noise
-    umbrella_step(p, rings, normal, interior, kLambda, step);
-    umbrella_step(p, rings, normal, interior, kMu, step);
+    side_weights(rings, normal, interior, side);
+    umbrella_step(p, rings, side, normal, interior, kLambda, step);
+    umbrella_step(p, rings, side, normal, interior, kMu, step);
   }
   const double limit = kClampSigmas * noise;
   for (Eigen::Index v = 0; v < p.rows(); ++v) {

@@ -310,37 +310,38 @@ std::vector<double> level_offsets(const FrameMesh& m, const std::vector<double>&
   for (int i = 0; i < n; ++i)
     if (usable(i)) v_min = std::min(v_min, v_arc.value[i]);
   const auto bin_of = [&](int i) { return static_cast<int>(std::floor((v_arc.value[i] - v_min) / kLevelBin)); };
-  std::vector<std::vector<int>> bins;  // the usable vertices by v bin, sorted by `along`
+  std::vector<std::vector<std::pair<double, int>>> bins;  // (along, vertex) of the usable vertices by v bin
   for (int i = 0; i < n; ++i) {
     if (!usable(i)) continue;
     const int b = bin_of(i);
     if (b >= static_cast<int>(bins.size())) bins.resize(b + 1);
-    bins[b].push_back(i);
+    bins[b].emplace_back(along[i], i);
   }
-  std::vector<std::vector<double>> sorted(bins.size());
+  std::vector<std::vector<double>> sorted(bins.size());  // each bin's `along`, ascending
   std::vector<std::vector<LevelSums>> prefix(bins.size());
   for (std::size_t b = 0; b < bins.size(); ++b) {
-    std::sort(bins[b].begin(), bins[b].end(), [&](int x, int y) { return along[x] < along[y]; });
+    std::sort(bins[b].begin(), bins[b].end());
     prefix[b].resize(bins[b].size() + 1);
     for (std::size_t k = 0; k < bins[b].size(); ++k) {
-      sorted[b].push_back(along[bins[b][k]]);
+      const auto [at, v] = bins[b][k];
+      sorted[b].push_back(at);
       prefix[b][k + 1] = prefix[b][k];
-      prefix[b][k + 1].add(offset[bins[b][k]], m.vertices(bins[b][k], 2));
+      prefix[b][k + 1].add(offset[v], m.vertices(v, 2));
     }
   }
   std::vector<double> out = offset;
-  for (int i = 0; i < n; ++i) {
-    if (!usable(i)) continue;
-    const double from = std::min(0.0, along[i] - kSmoothingScale), to = std::max(0.0, along[i] + kSmoothingScale);
-    LevelSums level;
-    for (int b = std::max(0, bin_of(i) - 1); b <= std::min<int>(bin_of(i) + 1, bins.size() - 1); ++b) {
-      const auto lo = std::lower_bound(sorted[b].begin(), sorted[b].end(), from) - sorted[b].begin();
-      const auto hi = std::upper_bound(sorted[b].begin(), sorted[b].end(), to) - sorted[b].begin();
-      level.add(prefix[b][hi], 1.0);
-      level.add(prefix[b][lo], -1.0);
+  for (int bin = 0; bin < static_cast<int>(bins.size()); ++bin)
+    for (const auto& [at, i] : bins[bin]) {  // in order: the searches below stay in the cache
+      const double from = std::min(0.0, at - kSmoothingScale), to = std::max(0.0, at + kSmoothingScale);
+      LevelSums level;
+      for (int b = std::max(0, bin - 1); b <= std::min<int>(bin + 1, bins.size() - 1); ++b) {
+        const auto lo = std::lower_bound(sorted[b].begin(), sorted[b].end(), from) - sorted[b].begin();
+        const auto hi = std::upper_bound(sorted[b].begin(), sorted[b].end(), to) - sorted[b].begin();
+        level.add(prefix[b][hi], 1.0);
+        level.add(prefix[b][lo], -1.0);
+      }
+      if (level.n >= 3.0) out[i] = level.offset_on_line(offset[i], m.vertices(i, 2));
     }
-    if (level.n >= 3.0) out[i] = level.offset_on_line(offset[i], m.vertices(i, 2));
-  }
   return out;
 }
 
