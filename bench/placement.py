@@ -10,7 +10,8 @@ ranges: the job files have no `placement:` section) then searches from there on 
 Reported: the wall and CPU time, candidates (screened out, planned) and their throughput per core,
 how many plan end to end, whether best_job.yaml plans end to end when run again, and the best score
 beside arrangement 1's score, and the thread CPU time per candidate by what became of it (rejected
-without a plan by the reach bound or the IK screen, planned and infeasible, planned and feasible).
+without a plan by the reach bound or the IK screen, planned and infeasible, planned and feasible),
+and the planned, infeasible ones by the stage they failed at (PlanResult.failed_stage).
 """
 
 import argparse
@@ -127,13 +128,17 @@ class Timed:
 
     def __init__(self):
         self.cpu = {"screened": [], "infeasible": [], "feasible": []}
+        self.failed = {}  # failed_stage of the planned, infeasible candidates: their thread CPU times
         self.evaluate = placement.evaluate
 
     def __call__(self, ctx, c):
         t0 = time.thread_time()
         row = self.evaluate(ctx, c)
         kind = "screened" if row["outcome"] == "unreachable" else row["outcome"]
-        self.cpu[kind].append(time.thread_time() - t0)
+        cpu = time.thread_time() - t0
+        self.cpu[kind].append(cpu)
+        if kind == "infeasible":
+            self.failed.setdefault(row["stage"], []).append(cpu)
         return row
 
 
@@ -143,7 +148,9 @@ def cpu_row(name: str, how: str, timed: Timed) -> str:
     for kind in ("screened", "infeasible", "feasible"):
         xs = timed.cpu[kind]
         cells += [str(len(xs)), f"{statistics.median(xs):.3f}" if xs else "-", f"{sum(xs):.1f}"]
-    return f"| {name} | {how} | " + " | ".join(cells) + " |"
+    stages = "; ".join(f"{stage or '?'} {len(xs)} ({statistics.median(xs):.2f} s, {sum(xs):.1f} s)"
+                       for stage, xs in sorted(timed.failed.items(), key=lambda kv: -sum(kv[1])))
+    return f"| {name} | {how} | " + " | ".join(cells) + f" | {stages or '-'} |"
 
 
 def main() -> None:
@@ -163,8 +170,9 @@ def main() -> None:
     ]
     profile = [
         "| part | start | rejected unplanned | median CPU (s) | total CPU (s) | planned, infeasible | median CPU (s) | "
-        "total CPU (s) | planned, feasible | median CPU (s) | total CPU (s) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "total CPU (s) | planned, feasible | median CPU (s) | total CPU (s) | infeasible by failed stage: count "
+        "(median, total CPU) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     with tempfile.TemporaryDirectory() as folder:
         for name, job, how in starts(args, Path(folder)):

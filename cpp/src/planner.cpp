@@ -204,19 +204,38 @@ std::string uncovered_reason(const PatternResult& pattern, const UvGrid& grid, c
 
 /// Does the timed motion from sample k to k + 1 come nearer a body than its threshold? The chord between
 /// them, plus the spline's bow off it (dt^2 / 8 * |ddq| at the ends), checked by CollisionWorld::check_segment.
-CollisionCheck sample_step_collision(const CollisionWorld& world, const Trajectory& t, Eigen::Index k) {
-  if (k + 1 >= t.q.rows()) return world.check(t.q.row(k).transpose());
-  const double dt = t.time[static_cast<std::size_t>(k + 1)] - t.time[static_cast<std::size_t>(k)];
-  const Eigen::VectorXd bow = (dt * dt / 8.0) * t.ddq.row(k).cwiseAbs().cwiseMax(t.ddq.row(k + 1).cwiseAbs()).transpose();
-  return world.check_segment(t.q.row(k).transpose(), t.q.row(k + 1).transpose(), bow);
-}
+/// The verdict on each step of the samples last seen is kept: asked again with the same samples (the planner's
+/// check of the trajectory the timer's last round went through), a step is not searched again.
+class SampleSteps {
+ public:
+  explicit SampleSteps(const CollisionWorld& world) : world_(world) {}
+
+  CollisionCheck operator()(const Trajectory& t, Eigen::Index k) {
+    if (k + 1 >= t.q.rows()) return world_.check(t.q.row(k).transpose());
+    const double dt = t.time[static_cast<std::size_t>(k + 1)] - t.time[static_cast<std::size_t>(k)];
+    const Eigen::Index n = t.q.cols();
+    Eigen::VectorXd step(3 * n);  // a, b and the bow
+    step << t.q.row(k).transpose(), t.q.row(k + 1).transpose(),
+        (dt * dt / 8.0) * t.ddq.row(k).cwiseAbs().cwiseMax(t.ddq.row(k + 1).cwiseAbs()).transpose();
+    const std::size_t at = static_cast<std::size_t>(k);
+    if (at < seen_.size() && seen_[at].first.size() == step.size() && seen_[at].first == step) return seen_[at].second;
+    const CollisionCheck c = world_.check_segment(step.head(n), step.segment(n, n), step.tail(n));
+    if (seen_.size() <= at) seen_.resize(at + 1);
+    seen_[at] = {std::move(step), c};
+    return c;
+  }
+
+ private:
+  const CollisionWorld& world_;
+  std::vector<std::pair<Eigen::VectorXd, CollisionCheck>> seen_;  // per step k: its a, b, bow and the verdict
+};
 
 /// The first timed sample whose motion to the next one comes nearer a body than its threshold.
-CollisionHit first_collision(const CollisionWorld& world, const Trajectory& t) {
+CollisionHit first_collision(SampleSteps& steps, const Trajectory& t) {
   CollisionHit hit;
-  const Eigen::Index steps = t.q.rows() == 1 ? 1 : t.q.rows() - 1;  // one sample: a trajectory at rest
-  for (Eigen::Index k = 0; k < steps; ++k) {
-    const CollisionCheck c = sample_step_collision(world, t, k);
+  const Eigen::Index count = t.q.rows() == 1 ? 1 : t.q.rows() - 1;  // one sample: a trajectory at rest
+  for (Eigen::Index k = 0; k < count; ++k) {
+    const CollisionCheck c = steps(t, k);
     if (!c.colliding) continue;
     hit.sample = static_cast<int>(k);
     hit.time = t.time[static_cast<std::size_t>(k)];
@@ -488,10 +507,11 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   timing.offset = c.task.offset;
   timing.max_angle = c.task.max_angle;
   timing.offset_tolerance = constraints.offset_tolerance();
-  if (world)  // a blend that swings into a body is narrowed toward the lines Stage B checked
-    timing.collides = [&](const Trajectory& t, std::size_t k) {
-      return sample_step_collision(*world, t, static_cast<Eigen::Index>(k)).colliding;
-    };
+  std::optional<SampleSteps> steps;
+  if (world) {  // a blend that swings into a body is narrowed toward the lines Stage B checked
+    steps.emplace(*world);
+    timing.collides = [&](const Trajectory& t, std::size_t k) { return (*steps)(t, static_cast<Eigen::Index>(k)).colliding; };
+  }
   std::vector<int> spray;
   for (const Waypoint& w : result.pattern.waypoints) {
     spray.push_back(w.connecting ? 0 : 1);
@@ -524,7 +544,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     }
     if (world) {
       clock.start();
-      result.collision = first_collision(*world, result.trajectory);
+      result.collision = first_collision(*steps, result.trajectory);
       clock.stop("collision");
       if (result.collision.sample >= 0) {
         fail(result, "collision", describe(result.collision));

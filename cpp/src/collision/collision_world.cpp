@@ -1,6 +1,7 @@
 #include "freecover/collision/collision_world.hpp"
 
 #include "collision/link_anchors.hpp"
+#include "collision/triangle_tree.hpp"
 #include "freecover/error.hpp"
 
 #include <fcl/geometry/bvh/BVH_model.h>
@@ -26,11 +27,9 @@ constexpr int kStatic = -1;  // anchor of the base frame (= world) and of the pa
 
 enum class Role { Link, Tool, Part, Obstacle };
 
-/// A mesh's bounding volume tree: OBBRSS for distances, OBB for FCL's collide (whose OBB bound of a
-/// capsule is closed-form, where OBBRSS fits one from sample points at every query).
-template <class BV>
+/// A mesh's bounding volume tree (OBBRSS, for distances).
 std::shared_ptr<fcl::CollisionGeometryd> mesh_model(const CollisionShape& s) {
-  auto mesh = std::make_shared<fcl::BVHModel<BV>>();
+  auto mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
   std::vector<fcl::Vector3d> points(static_cast<std::size_t>(s.vertices.rows()));
   for (Eigen::Index i = 0; i < s.vertices.rows(); ++i) points[static_cast<std::size_t>(i)] = s.vertices.row(i).transpose();
   std::vector<fcl::Triangle> triangles(static_cast<std::size_t>(s.faces.rows()));
@@ -51,7 +50,7 @@ std::shared_ptr<fcl::CollisionGeometryd> geometry_of(const CollisionShape& s) {
     case CollisionShape::Kind::Capsule: return std::make_shared<fcl::Capsuled>(s.radius, s.length);
     case CollisionShape::Kind::Mesh: break;
   }
-  return mesh_model<fcl::OBBRSSd>(s);
+  return mesh_model(s);
 }
 
 /// A bounding sphere of the shape in its own frame: centre and radius, m.
@@ -111,8 +110,18 @@ struct Body {
   double radius = 0.0;
   Eigen::AlignedBox3d world_box;  // static bodies only
   Swept swept;                     // the capsule around it, body frame
-  std::shared_ptr<fcl::CollisionGeometryd> obb_tree;  // a static mesh's OBB tree for collide(), else null
+  std::shared_ptr<detail::TriangleTree> triangles;  // a static mesh's, for capsules against it; else null
 };
+
+/// A body of the tool, the part or the cell (its own owner), before add() gives it its shape.
+Body named_body(const std::string& name, Role role, int anchor = kStatic, const Eigen::Isometry3d& offset = Eigen::Isometry3d::Identity()) {
+  Body b;
+  b.name = b.owner = name;
+  b.role = role;
+  b.anchor = anchor;
+  b.offset = offset;
+  return b;
+}
 
 struct Pair {
   int a = 0, b = 0;
@@ -127,6 +136,8 @@ double box_distance(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& p) {
 }  // namespace
 
 struct CollisionWorld::Impl {
+  explicit Impl(const RobotModel& arm) : robot(arm) {}
+
   RobotModel robot;
   std::vector<Body> bodies;
   std::vector<Pair> pairs;
@@ -155,6 +166,10 @@ struct CollisionWorld::Impl {
   /// Distance of the pair, searched only below `bound` (returns >= bound when nothing is nearer), m.
   double distance(const Pair& p, const std::vector<Eigen::Isometry3d>& pose, double bound) const {
     if (bound <= 0) return collides(p, pose) ? -penetration(p, pose) : bound;
+    if (bodies[static_cast<std::size_t>(p.b)].triangles && bodies[static_cast<std::size_t>(p.a)].swept.exact) {
+      const double d = mesh_gap(p, pose, bound);  // a capsule or sphere against a static mesh: closed form
+      return d > 0 ? d : -penetration(p, pose);
+    }
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
     result.min_distance = bound;  // FCL prunes every bounding volume farther than the current minimum
@@ -165,36 +180,59 @@ struct CollisionWorld::Impl {
   }
 
   /// Is the pair nearer than `threshold` (m)? Exact. The capsules around the bodies answer most pairs in
-  /// closed form (a capsule grown by the threshold is again a capsule), so FCL's distance search, the
-  /// costly part, only runs for a cylinder, box or mesh within reach of the other body.
+  /// closed form (against another capsule, or against a static mesh by its triangle tree: a capsule grown by
+  /// the threshold is again a capsule), so FCL's searches, the costly part, only run for a cylinder, box or
+  /// mesh within reach of the other body.
   bool within(const Pair& p, const std::vector<Eigen::Isometry3d>& pose, double threshold) const {
     if (bound_distance(p, pose) >= threshold) return false;
     const Body& a = bodies[static_cast<std::size_t>(p.a)];
     const Body& b = bodies[static_cast<std::size_t>(p.b)];
-    const Eigen::Isometry3d sa = pose[static_cast<std::size_t>(p.a)] * a.swept.frame;
     if (b.anchor != kStatic) {
-      const Eigen::Isometry3d sb = pose[static_cast<std::size_t>(p.b)] * b.swept.frame;
-      const Eigen::Vector3d za = a.swept.half_length * sa.linear().col(2), zb = b.swept.half_length * sb.linear().col(2);
-      double s = 0.0, t = 0.0;
-      Eigen::Vector3d ca, cb;
-      const double between = std::sqrt(fcl::detail::closestPtSegmentSegment<double>(
-          sa.translation() - za, sa.translation() + za, sb.translation() - zb, sb.translation() + zb, &s, &t, &ca, &cb));
-      if (between - a.swept.radius - b.swept.radius >= threshold) return false;
+      if (capsule_gap(p, pose) >= threshold) return false;
       if (a.swept.exact && b.swept.exact) return true;
+    } else if (b.triangles) {
+      if (mesh_gap(p, pose, threshold) >= threshold) return false;
+      if (a.swept.exact) return true;
     } else {
+      const Eigen::Isometry3d sa = pose[static_cast<std::size_t>(p.a)] * a.swept.frame;
       if (!grown_touches(a.swept, sa, b, pose[static_cast<std::size_t>(p.b)], threshold)) return false;
       if (a.swept.exact) return true;
     }
     return distance(p, pose, threshold) < threshold;
   }
 
-  /// Does the capsule `swept` at `at`, grown by `grow` (m), touch the static body `b`?
+  /// The distance from the capsule around the moving body to the static mesh (m), searched below `bound`
+  /// (>= bound when nothing is nearer): exact for a capsule or sphere, else a lower bound.
+  double mesh_gap(const Pair& p, const std::vector<Eigen::Isometry3d>& pose, double bound) const {
+    const Body& a = bodies[static_cast<std::size_t>(p.a)];
+    const Body& b = bodies[static_cast<std::size_t>(p.b)];
+    const Eigen::Isometry3d sa = pose[static_cast<std::size_t>(p.b)].inverse() * pose[static_cast<std::size_t>(p.a)] * a.swept.frame;
+    const Eigen::Vector3d za = a.swept.half_length * sa.linear().col(2);
+    const double grown = bound + a.swept.radius;
+    const double d = b.triangles->segment_distance(sa.translation() - za, sa.translation() + za, grown);
+    return d >= grown ? bound : d - a.swept.radius;  // (bound + r) - r may round below bound
+  }
+
+  /// The distance between the capsules around two moving bodies (m): exact for two capsules, else a lower bound.
+  double capsule_gap(const Pair& p, const std::vector<Eigen::Isometry3d>& pose) const {
+    const Swept& wa = bodies[static_cast<std::size_t>(p.a)].swept;
+    const Swept& wb = bodies[static_cast<std::size_t>(p.b)].swept;
+    const Eigen::Isometry3d sa = pose[static_cast<std::size_t>(p.a)] * wa.frame, sb = pose[static_cast<std::size_t>(p.b)] * wb.frame;
+    const Eigen::Vector3d za = wa.half_length * sa.linear().col(2), zb = wb.half_length * sb.linear().col(2);
+    double s = 0.0, t = 0.0;
+    Eigen::Vector3d ca, cb;
+    const double between = std::sqrt(fcl::detail::closestPtSegmentSegment<double>(
+        sa.translation() - za, sa.translation() + za, sb.translation() - zb, sb.translation() + zb, &s, &t, &ca, &cb));
+    return between - wa.radius - wb.radius;
+  }
+
+  /// Does the capsule `swept` at `at`, grown by `grow` (m), touch the static body `b` (a box, sphere or cylinder)?
   static bool grown_touches(const Swept& swept, const Eigen::Isometry3d& at, const Body& b, const Eigen::Isometry3d& b_pose,
                             double grow) {
     const double r = swept.radius + grow;
     fcl::CollisionRequestd request;
     fcl::CollisionResultd result;
-    const fcl::CollisionGeometryd* other = b.obb_tree ? b.obb_tree.get() : b.geometry.get();
+    const fcl::CollisionGeometryd* other = b.geometry.get();
     if (swept.half_length > 0) {
       const fcl::Capsuled grown(r, 2 * swept.half_length);
       fcl::collide(other, b_pose, &grown, at, request, result);
@@ -276,7 +314,8 @@ struct CollisionWorld::Impl {
     body.geometry = geometry_of(shape);
     std::tie(body.centre, body.radius) = bounding_sphere(shape);
     body.swept = swept_of(shape);
-    if (body.anchor == kStatic && shape.kind == CollisionShape::Kind::Mesh) body.obb_tree = mesh_model<fcl::OBBd>(shape);
+    if (body.anchor == kStatic && shape.kind == CollisionShape::Kind::Mesh)
+      body.triangles = std::make_shared<detail::TriangleTree>(shape.vertices, shape.faces);
     if (body.anchor == kStatic) {
       const fcl::AABBd& local = body.geometry->aabb_local;
       body.world_box = Eigen::AlignedBox3d();
@@ -407,7 +446,9 @@ void add_pairs(CollisionWorld::Impl& w, const CollisionOptions& options) {
       if (robot_a && robot_b) {
         if (!options.self || std::abs(group_of(a, w.robot.dof()) - group_of(b, w.robot.dof())) < 2) continue;
       }
-      Pair p{a.anchor == kStatic ? j : i, a.anchor == kStatic ? i : j, 0.0};  // the static body second
+      Pair p;  // the static body second
+      p.a = a.anchor == kStatic ? j : i;
+      p.b = a.anchor == kStatic ? i : j;
       const bool tool_part = (a.role == Role::Tool && b.role == Role::Part) || (a.role == Role::Part && b.role == Role::Tool);
       if (tool_part) p.threshold = options.clearance;
       if (is_mount(w, p)) continue;
@@ -470,7 +511,7 @@ void add_levers(CollisionWorld::Impl& w) {
 
 CollisionWorld::CollisionWorld(const RobotModel& robot, const Vertices& part_vertices, const Faces& part_faces,
                                const CollisionOptions& options)
-    : impl_(std::make_unique<Impl>(Impl{robot, {}, {}, {}, 0.0, {}})) {
+    : impl_(std::make_unique<Impl>(robot)) {
   if (!(std::isfinite(options.clearance) && options.clearance >= 0))
     throw InvalidInputError("collision.clearance must be >= 0 m, got " + std::to_string(options.clearance));
   if (!(std::isfinite(options.margin) && options.margin >= 0))
@@ -478,22 +519,21 @@ CollisionWorld::CollisionWorld(const RobotModel& robot, const Vertices& part_ver
   Impl& w = *impl_;
   add_arm(w, options);
   if (options.tool_body) {
-    Body tool{"tool", "tool", Role::Tool, robot.dof(), options.tool_body->pose};
-    w.add(std::move(tool), options.tool_body->shape);
+    w.add(named_body("tool", Role::Tool, robot.dof(), options.tool_body->pose), options.tool_body->shape);
   }
   if (part_faces.rows() > 0) {
     CollisionShape part;
     part.kind = CollisionShape::Kind::Mesh;
     part.vertices = part_vertices;
     part.faces = part_faces;
-    w.add(Body{"part", "part", Role::Part}, part);
+    w.add(named_body("part", Role::Part), part);
   }
   std::set<std::string> names;
   for (const Body& b : w.bodies) names.insert(b.name);
   for (const CollisionBody& o : options.obstacles) {
     if (o.name.empty() || !names.insert(o.name).second)
       throw InvalidInputError("cell.obstacles: obstacle name '" + o.name + "' is empty or used twice (names must be unique)");
-    w.add(Body{o.name, o.name, Role::Obstacle, kStatic, o.pose}, o.shape);
+    w.add(named_body(o.name, Role::Obstacle, kStatic, o.pose), o.shape);
   }
   for (const auto& [x, y] : options.allowed_pairs) {
     for (const std::string& name : {x, y}) {
