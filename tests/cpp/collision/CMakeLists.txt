@@ -1,2 +1,3 @@
 freecover_add_test(collision collision_world)
 freecover_add_test(collision collision_planner)
+freecover_add_test(collision triangle_tree)
