@@ -4,7 +4,8 @@
 
 Each arrangement is planned `--repeats` times with the job as bundled (collision on, the default tool body,
 no obstacles) and with `collision.enabled` off; the figure is the median total of r.timings_s (all stages,
-the collision world's construction included in Stage B's), and the ratio on / off. The outcome columns say
+the collision world's construction included in Stage B's), and the ratio on / off; the same for the process's
+CPU time (less disturbed by other processes on shared cores than the wall time). The outcome columns say
 whether both plans end the same way (a collision found only with checking on is the point of it).
 """
 
@@ -25,9 +26,9 @@ def plan(job, mesh, enabled: bool):
     collision = config.collision
     collision.enabled = enabled
     config.collision = collision
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     result = fc.Planner(config).plan(mesh)
-    return time.perf_counter() - t0, result
+    return time.perf_counter() - t0, result, time.process_time() - c0
 
 
 def outcome(r) -> str:
@@ -39,20 +40,24 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--only", nargs="*", default=ARRANGEMENTS, help="arrangements, e.g. cone/arr1")
     args = parser.parse_args()
-    print("| arrangement | off s | on s | on / off | Stage B off / on s | collision check s | off | on |")
-    print("|---|---|---|---|---|---|---|---|")
-    ratios = []
+    print("| arrangement | off s | on s | on / off | CPU off / on s | CPU on / off | Stage B off / on s | collision check s | off | on |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    ratios, cpu_ratios = [], []
     for spec in args.only:
         job = fc.load_job(examples.example_job(spec))
         mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
         runs = {on: [plan(job, mesh, on) for _ in range(args.repeats)] for on in (False, True)}
         t = {on: statistics.median(x[0] for x in runs[on]) for on in runs}
+        cpu = {on: statistics.median(x[2] for x in runs[on]) for on in runs}
         last = {on: runs[on][-1][1] for on in runs}
         b = {on: last[on].timings_s.get("feasibility", 0.0) for on in runs}
         ratios.append(t[True] / t[False])
-        print(f"| {spec} | {t[False]:.3f} | {t[True]:.3f} | {t[True] / t[False]:.2f} | {b[False]:.3f} / {b[True]:.3f} | "
+        cpu_ratios.append(cpu[True] / cpu[False])
+        print(f"| {spec} | {t[False]:.3f} | {t[True]:.3f} | {t[True] / t[False]:.2f} | {cpu[False]:.3f} / {cpu[True]:.3f} | "
+              f"{cpu[True] / cpu[False]:.2f} | {b[False]:.3f} / {b[True]:.3f} | "
               f"{last[True].timings_s.get('collision', 0.0):.3f} | {outcome(last[False])} | {outcome(last[True])} |")
-    print(f"\nmedian on / off over {len(ratios)} arrangements: {statistics.median(ratios):.2f}, max {max(ratios):.2f}")
+    print(f"\nmedian on / off over {len(ratios)} arrangements: {statistics.median(ratios):.2f}, max {max(ratios):.2f}; "
+          f"CPU: median {statistics.median(cpu_ratios):.2f}, max {max(cpu_ratios):.2f}")
 
 
 if __name__ == "__main__":
