@@ -15,11 +15,11 @@ import warnings as _warnings
 from typing import List, Optional
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.csgraph
-import trimesh
 
 from . import _core
+
+# trimesh and scipy are imported where a mesh is read or checked: `--help`, a bad job file and the
+# Python API without a mesh start without them (about 1.5 s).
 
 #: Metres per declared mesh unit.
 UNIT_SCALE = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254}
@@ -110,6 +110,8 @@ def _read_triangles(path: pathlib.Path):
         raise _core.MeshError(
             f"{path}: unsupported format '{path.suffix}' (supported: {', '.join(SUPPORTED_EXTENSIONS)})"
         )
+    import trimesh
+
     try:
         # process=False, validate=False: trimesh would otherwise merge vertices and drop bad faces;
         # maintain_order keeps an OBJ's own vertex numbering. Both let the checks name the face at fault.
@@ -130,8 +132,10 @@ def _read_triangles(path: pathlib.Path):
     return vertices, faces
 
 
-def _concatenate(scene: trimesh.Scene):
+def _concatenate(scene: "trimesh.Scene"):
     """All triangle geometry of the scene in its root frame, as one vertex and one face array."""
+    import trimesh
+
     vertices, faces, count = [], [], 0
     for node in scene.graph.nodes_geometry:
         transform, name = scene.graph[node]
@@ -252,11 +256,17 @@ SLIVER_ANGLE_DEG = 1.0
 def _face_components(faces: np.ndarray) -> np.ndarray:
     """Connected component label of every face (faces joined through shared vertices)."""
     n = int(faces.max()) + 1
-    rows = np.concatenate([faces[:, 0], faces[:, 1]])
-    cols = np.concatenate([faces[:, 1], faces[:, 2]])
-    graph = scipy.sparse.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
-    _, label = scipy.sparse.csgraph.connected_components(graph, directed=False)
+    _, label = _connected(np.concatenate([faces[:, 0], faces[:, 1]]), np.concatenate([faces[:, 1], faces[:, 2]]), n)
     return label[faces[:, 0]]
+
+
+def _connected(rows: np.ndarray, cols: np.ndarray, n: int):
+    """(count, label per node): connected components of the undirected graph on n nodes, edges rows[i]-cols[i]."""
+    import scipy.sparse
+    import scipy.sparse.csgraph
+
+    graph = scipy.sparse.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n, n))
+    return scipy.sparse.csgraph.connected_components(graph, directed=False)
 
 
 def _areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -333,8 +343,7 @@ def _holes(mesh: Mesh, welded: np.ndarray, boundary: np.ndarray) -> List[str]:
     position = np.zeros((int(welded.max()) + 1, 3))
     position[welded.reshape(-1)] = mesh.vertices[mesh.faces.reshape(-1)]
     n = len(position)
-    graph = scipy.sparse.coo_matrix((np.ones(len(boundary)), (boundary[:, 0], boundary[:, 1])), shape=(n, n))
-    _, loop = scipy.sparse.csgraph.connected_components(graph, directed=False)
+    _, loop = _connected(boundary[:, 0], boundary[:, 1], n)
     ends = np.unique(boundary)
     piece = np.zeros(n, dtype=int)
     piece[welded.reshape(-1)] = np.repeat(_face_components(welded), 3)
@@ -363,7 +372,5 @@ def _count_components(faces: np.ndarray) -> int:
     used, compact = np.unique(faces, return_inverse=True)
     compact = compact.reshape(faces.shape)
     rows = np.concatenate([compact[:, 0], compact[:, 1]])
-    cols = np.concatenate([compact[:, 1], compact[:, 2]])
-    graph = scipy.sparse.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(used), len(used)))
-    count, _ = scipy.sparse.csgraph.connected_components(graph, directed=False)
+    count, _ = _connected(rows, np.concatenate([compact[:, 1], compact[:, 2]]), len(used))
     return int(count)

@@ -18,7 +18,6 @@ from pathlib import Path
 from typing import Any, Dict, List, Sequence, Tuple
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from . import _core
 
@@ -147,6 +146,8 @@ def tcp_quaternions(poses: np.ndarray) -> np.ndarray:
     """(M, 4) unit quaternions (w, x, y, z) of the rotations of (M, 4, 4) poses, with w >= 0."""
     if len(poses) == 0:
         return np.zeros((0, 4))
+    from scipy.spatial.transform import Rotation  # scipy only when there are poses (a 0.5 s import)
+
     xyzw = Rotation.from_matrix(np.asarray(poses)[:, :3, :3]).as_quat()
     wxyz = np.column_stack([xyzw[:, 3], xyzw[:, :3]])
     return np.where(wxyz[:, :1] < 0, -wxyz, wxyz)
