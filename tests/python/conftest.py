@@ -134,7 +134,7 @@ def fake_result(stop_after: str = "") -> SimpleNamespace:
     return result
 
 
-@pytest.fixture
+@pytest.fixture(scope="session")  # stateless: module fixtures may use it too
 def run_cli():
     """Runs `python -m freecover_cpp ARGS...` in cwd; returns the CompletedProcess (text)."""
 

@@ -32,9 +32,26 @@ def cone_job(folder: Path, name: str = "job.yaml", xyz: str = AT, extra: str = "
     return job
 
 
+FAR = "xyz: [1.55, 0, 0.005]"
+
+
 @pytest.fixture
 def far_cone(tmp_path: Path) -> Path:
-    return cone_job(tmp_path / "cone", xyz="xyz: [1.55, 0, 0.005]", extra=PLACEMENT)
+    return cone_job(tmp_path / "cone", xyz=FAR, extra=PLACEMENT)
+
+
+# The whole search of the far cone (`place --workers 2`), run once for the tests that read one: under
+# pytest-xdist their group keeps them on one worker.
+WHOLE_SEARCH = pytest.mark.xdist_group("test_placement_whole_search")
+
+
+@pytest.fixture(scope="module")
+def placed(run_cli, tmp_path_factory):
+    """(job, out, process) of that search; job is the far cone's job file, out its output folder."""
+    folder = tmp_path_factory.mktemp("placed")
+    job = cone_job(folder / "cone", xyz=FAR, extra=PLACEMENT)
+    out = folder / "placed"
+    return job, out, run_cli("place", job, "--out", out, "--workers", "2", cwd=folder)
 
 
 def rows_of(path: Path):
@@ -100,9 +117,9 @@ def test_reach_bound_holds_every_tcp_and_is_not_loose():
     assert radius < 1.2 * far  # a bound this loose would let hopeless candidates through
 
 
-def test_place_finds_a_placement_that_run_plans(run_cli, far_cone, tmp_path):
-    out = tmp_path / "placed"
-    process = run_cli("place", far_cone, "--out", out, "--workers", "2", cwd=tmp_path)
+@WHOLE_SEARCH
+def test_place_finds_a_placement_that_run_plans(run_cli, placed, tmp_path):
+    _, out, process = placed
     assert process.returncode == 0, process.stderr
     assert "score " in process.stdout and "-exec_time_min" in process.stdout
     rows = rows_of(out / "placements.csv")
@@ -131,9 +148,10 @@ def test_place_out_of_reach_everywhere_is_exit_3(run_cli, far_cone, tmp_path):
     assert not (tmp_path / "p" / "best_job.yaml").exists()
 
 
-def test_interrupted_place_resumes_to_the_same_bytes(run_cli, far_cone, tmp_path):
-    whole = tmp_path / "whole"
-    assert run_cli("place", far_cone, "--out", whole, "--quiet", cwd=tmp_path).returncode == 0
+@WHOLE_SEARCH
+def test_interrupted_place_resumes_to_the_same_bytes(run_cli, placed, tmp_path):
+    far_cone, whole, process = placed
+    assert process.returncode == 0, process.stderr
     out = tmp_path / "resumed"
     stopped = run_cli("place", far_cone, "--out", out, "--quiet", "--max-candidates", "4", cwd=tmp_path)
     assert stopped.returncode == 130 and "rerun to go on" in stopped.stderr
@@ -156,11 +174,12 @@ def local_ray():
     ray.shutdown()
 
 
-def test_ray_ranking_equals_the_local_one_byte_for_byte(local_ray, far_cone, tmp_path):
-    job = load_job(far_cone)
-    placement.place(job, tmp_path / "threads", placement.ThreadEngine(2))
-    placement.place(job, tmp_path / "ray", placement.RayEngine("auto"))
-    local = (tmp_path / "threads" / "placements.csv").read_bytes()
+@WHOLE_SEARCH
+def test_ray_ranking_equals_the_local_one_byte_for_byte(local_ray, placed, tmp_path):
+    far_cone, threads, process = placed  # the local ranking: two threads
+    assert process.returncode == 0, process.stderr
+    placement.place(load_job(far_cone), tmp_path / "ray", placement.RayEngine("auto"))
+    local = (threads / "placements.csv").read_bytes()
     assert local.count(b"\n") > 6
     assert (tmp_path / "ray" / "placements.csv").read_bytes() == local
 
