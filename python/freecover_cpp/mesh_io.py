@@ -254,10 +254,11 @@ SLIVER_ANGLE_DEG = 1.0
 
 
 def _face_components(faces: np.ndarray) -> np.ndarray:
-    """Connected component label of every face (faces joined through shared vertices)."""
+    """Connected component label of every face (faces joined through shared vertices), numbered 0, 1, ...
+    over the pieces that own a face: a vertex no face uses is no piece."""
     n = int(faces.max()) + 1
     _, label = _connected(np.concatenate([faces[:, 0], faces[:, 1]]), np.concatenate([faces[:, 1], faces[:, 2]]), n)
-    return label[faces[:, 0]]
+    return np.unique(label[faces[:, 0]], return_inverse=True)[1]
 
 
 def _connected(rows: np.ndarray, cols: np.ndarray, n: int):

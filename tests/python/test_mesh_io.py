@@ -158,6 +158,16 @@ def test_several_components_warn(tmp_path):
     assert len(mesh.warnings) == 1
 
 
+def test_an_unused_vertex_between_two_pieces_is_no_island(tmp_path):
+    # Vertex 4 belongs to no face and is listed between the two pieces' vertices: it was a piece of zero
+    # area, "dropped" without a face to drop (IndexError).
+    obj = ("v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 9 9 9\nv 0 0 0.2\nv 0.1 0 0.2\nv 0 0.1 0.2\n"
+           "f 1 2 3\nf 5 6 7\n")
+    with pytest.warns(fc.MeshWarning, match="2 separate connected components"):
+        mesh = fc.load_mesh(write(tmp_path, "unused.obj", obj))
+    assert len(mesh.faces) == 2 and not any("island" in w for w in mesh.warnings)
+
+
 def test_seams_do_not_count_as_components(tmp_path, sphere):
     # The same sphere with every face's corners duplicated (as a seam-split GLB would have it). Not
     # several components; but the uv map cannot cross unjoined faces, so the duplicates are named.
