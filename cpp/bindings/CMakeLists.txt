@@ -18,6 +18,9 @@ pybind11_add_module(_core MODULE
   bind_planner.cpp
   bind_coat.cpp)
 target_link_libraries(_core PRIVATE freecover::freecover)
+# The bindings are glue (conversions, argument checks): -O1 after Release's -O3 compiles them in 70 % of
+# the time (bind_feasibility.cpp: 25 s of CPU against 36 s), and they were 44 % of the pip build.
+target_compile_options(_core PRIVATE $<$<CONFIG:Release>:-O1>)
 target_compile_definitions(_core PRIVATE FREECOVER_VERSION="${PROJECT_VERSION}")
 
 if(SKBUILD)
