@@ -134,6 +134,8 @@ void aim_at_nodes(const TaskConstraintEvaluator& constraints, const std::vector<
     if (w.cell < 0 || w.cell >= static_cast<int>(cell_q.size()) || cell_q[w.cell].size() == 0) continue;
     const ConstraintCheck check = constraints.check(cell_q[w.cell]);
     if (!check.ok()) continue;
+    if (w.line_chord_uv.norm() > 0)  // a pass end: its run-out still ends where Stage C counted it along the line
+      w.run_out = std::max(0.0, w.run_out + (w.uv - check.uv).dot(w.line_chord_uv.normalized()));
     w.point = check.hit.point;
     w.normal = constraints.normal_sign() * constraints.mesh().surface_normal(check.hit.face, check.hit.barycentric);
     w.face = check.hit.face;
@@ -523,13 +525,14 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
         add_overshoot(c.robot, c.tool, result.pattern.waypoints, result.path, c.spray.resolved_overshoot(),
                       c.path.max_joint_step, blocked);
     result.pattern.note += overshoot.note;
-    if (overshoot.shortened > 0) {  // Stage C counted on the whole run-out: check again with what was reached
-      result.pattern.uncovered_cells = uncovered_cells(grid, result.pattern.waypoints, result.pattern.coverage_radius);
-      result.pattern.uncovered = static_cast<int>(result.pattern.uncovered_cells.size());
-      if (result.pattern.uncovered > 0 && !c.allow_uncovered) {
-        fail(result, "pattern", uncovered_reason(result.pattern, grid, " once the overshoot was shortened"));
-        return result;
-      }
+    // Stage C counted on cell centres and whole run-outs: judge the waypoints as Stage D aimed and extended them.
+    result.pattern.uncovered_cells = uncovered_cells(grid, result.pattern.waypoints, result.pattern.coverage_radius);
+    result.pattern.uncovered = static_cast<int>(result.pattern.uncovered_cells.size());
+    if (result.pattern.uncovered > 0 && !c.allow_uncovered) {
+      fail(result, "pattern",
+           uncovered_reason(result.pattern, grid,
+                            overshoot.shortened > 0 ? " once the overshoot was shortened" : " as Stage D aims the waypoints"));
+      return result;
     }
   }
   if (cancelled(cancel, result)) return result;

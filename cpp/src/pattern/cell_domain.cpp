@@ -327,7 +327,7 @@ std::vector<PassEnd> pass_ends(const CellDomain& domain, const std::vector<Step>
   std::vector<PassEnd> out;
   auto add = [&](std::size_t end, std::size_t inner) {
     const Eigen::Vector2d d = domain.uv(steps[end].cell) - domain.uv(steps[inner].cell);
-    if (d.norm() > 0) out.push_back({end, d.normalized(), run_out});
+    if (d.norm() > 0) out.push_back({end, inner, d.normalized(), run_out});
   };
   for_each_run(steps, [&](std::size_t s, std::size_t e) {
     if (e == s) return;

@@ -127,6 +127,7 @@ using Segment = std::pair<Eigen::Vector2d, Eigen::Vector2d>;
 /// Where the spray stops at one end of a pass and its run-out (or, at a pass's start, lead-in) beyond.
 struct PassEnd {
   std::size_t step = 0;                                   ///< index of the pass's end step in the sequence
+  std::size_t inner = 0;                                  ///< the step `direction` is taken from (up to two back)
   Eigen::Vector2d direction = Eigen::Vector2d::UnitX();   ///< unit, uv, outward along the pass's end direction
   double length = 0.0;                                    ///< m the run-out reaches past the end cell's centre
 };

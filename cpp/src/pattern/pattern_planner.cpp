@@ -22,6 +22,9 @@ constexpr double kPi = 3.14159265358979323846;
 // enough for a boundary down to about 1 in 2 against the scan lines, whose rows jut out about
 // spacing / slope between two lines; a longer jut (a spur) stays uncovered and is reported.
 constexpr double kMaxExtraRunOut = 2.0;
+// m a lengthened end reaches inside the coverage radius: Stage D extends it from the waypoint as aimed,
+// whose uv carries the mesh's rounding (1e-8 m on a mesh in mm), and judges coverage again.
+constexpr double kRunOutMargin = 1e-6;
 
 double degrees(double rad) { return rad * 180.0 / kPi; }
 
@@ -226,10 +229,13 @@ PatternResult PatternPlanner::plan() const {
   for (const Step& s : steps) result.waypoints.push_back(to_waypoint(grid_, s));
   result.coverage_radius = 0.5 * options_.spacing + coverage_tolerance(grid_.du(), grid_.dv());
   std::vector<pattern_detail::PassEnd> ends = pattern_detail::pass_ends(domain, steps, options_.run_out);
-  pattern_detail::extend_ends_to_cover(domain, steps, result.coverage_radius,
+  pattern_detail::extend_ends_to_cover(domain, steps, result.coverage_radius - kRunOutMargin,
                                        options_.run_out + kMaxExtraRunOut * options_.spacing, ends);
   for (const pattern_detail::PassEnd& end : ends) {
-    result.waypoints[end.step].run_out = end.length;
+    Waypoint& w = result.waypoints[end.step];
+    w.run_out = end.length;
+    w.line_chord = w.point - result.waypoints[end.inner].point;
+    w.line_chord_uv = w.uv - result.waypoints[end.inner].uv;
     if (end.length > options_.run_out) ++result.extended_ends;
   }
   result.uncovered_cells = pattern_detail::uncovered_cells(domain, pattern_detail::pass_segments(domain, steps, ends),

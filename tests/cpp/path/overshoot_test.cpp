@@ -182,6 +182,57 @@ TEST(Overshoot, AnEndThatAsksForALongerRunOutGetsItAlongItsLine) {
   }
 }
 
+TEST(Overshoot, AnEndWhoseTipCannotMoveOnGoesBackAlongItsOwnConfigurationsWithTheSprayOff) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  Planned p = planned(robot, o);
+  ASSERT_TRUE(p.path.feasible) << p.path.reason;
+  // The first pass's end and the second's start; the climb between them has two connecting waypoints.
+  std::size_t end = 0;
+  while (end + 1 < p.waypoints.size() && !p.waypoints[end + 1].connecting) ++end;
+  const std::size_t start = end + 3;
+  ASSERT_TRUE(p.waypoints[end + 1].connecting && p.waypoints[end + 2].connecting && !p.waypoints[start].connecting);
+  const Eigen::VectorXd q_end = p.path.joints[end], q_after = p.path.joints[end + 1];
+  const Eigen::VectorXd q_start = p.path.joints[start], q_before = p.path.joints[start - 1];
+  // A body between every run-out configuration and the climb: only the pass's own end and start may move on.
+  const StepBlocked blocked = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    const auto cut = [](const Eigen::VectorXd& x, const Eigen::VectorXd& y, const Eigen::VectorXd& climb,
+                        const Eigen::VectorXd& pass) { return x == climb && y != pass; };
+    return cut(a, b, q_after, q_end) || cut(b, a, q_after, q_end) || cut(a, b, q_before, q_start) ||
+           cut(b, a, q_before, q_start);
+  };
+  const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step, blocked);
+  EXPECT_EQ(r.shortened, 0) << r.note;
+  EXPECT_EQ(r.returned, 2);
+  EXPECT_NE(r.note.find("go back along their overshoot"), std::string::npos) << r.note;
+  EXPECT_EQ(r.added, 18 + 2 * 3);  // each way back: two run-out configurations and the end's own
+  expect_continuous(robot, o, p);
+
+  std::size_t e = 0;
+  while (p.path.joints[e] != q_end) ++e;
+  // Out 3 cm spraying, back through the same configurations with the spray off, to the end's own, then the climb.
+  for (int k = 1; k <= 3; ++k) EXPECT_TRUE(p.waypoints[e + k].off_part && !p.waypoints[e + k].connecting) << k;
+  EXPECT_NEAR(std::abs(p.waypoints[e + 3].point.y()), 0.13, 1e-9);
+  EXPECT_EQ(p.path.joints[e + 4], p.path.joints[e + 2]);
+  EXPECT_EQ(p.path.joints[e + 5], p.path.joints[e + 1]);
+  EXPECT_EQ(p.path.joints[e + 6], q_end);
+  for (int k = 4; k <= 6; ++k) EXPECT_TRUE(p.waypoints[e + k].connecting) << k;
+  EXPECT_TRUE(p.waypoints[e + 4].off_part && p.waypoints[e + 5].off_part && !p.waypoints[e + 6].off_part);
+  EXPECT_EQ(p.waypoints[e + 6].cell, p.waypoints[e].cell);
+  EXPECT_EQ(p.path.joints[e + 7], q_after);
+  // The lead-in mirrored: from the climb to the start's own configuration, out along the lead-in with the
+  // spray off, and back in spraying.
+  std::size_t s = e + 7;
+  while (p.path.joints[s] != q_before) ++s;
+  EXPECT_EQ(p.path.joints[s + 1], q_start);
+  EXPECT_TRUE(p.waypoints[s + 1].connecting && p.waypoints[s + 2].connecting && p.waypoints[s + 3].connecting);
+  EXPECT_EQ(p.path.joints[s + 2], p.path.joints[s + 6]);
+  EXPECT_EQ(p.path.joints[s + 3], p.path.joints[s + 5]);
+  for (int k = 4; k <= 6; ++k) EXPECT_TRUE(p.waypoints[s + k].off_part && !p.waypoints[s + k].connecting) << k;
+  EXPECT_EQ(p.path.joints[s + 7], q_start);
+  EXPECT_FALSE(p.waypoints[s + 7].connecting);
+}
+
 TEST(Overshoot, ZeroIsNoChangeAndBadInputThrows) {
   const RobotModel robot = RobotModel::builtin("panda");
   const PathOptions o = nozzle_options();

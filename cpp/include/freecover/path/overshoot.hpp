@@ -19,8 +19,9 @@ using StepBlocked = std::function<bool(const Eigen::VectorXd& a, const Eigen::Ve
 struct OvershootResult {
   int ends = 0;         ///< pass ends extended
   int shortened = 0;    ///< of those, cut short of the requested length
+  int returned = 0;     ///< of those, ends whose path goes back along the extension, spray off (see add_overshoot)
   int added = 0;        ///< waypoints inserted
-  std::string note;     ///< which ends were cut short and why; empty when none was
+  std::string note;     ///< which ends were cut short or go back, and why; empty when none was
 };
 
 /// Extends every pass (a maximal run of two or more consecutive waypoints of one pass, none connecting)
@@ -29,14 +30,17 @@ struct OvershootResult {
 /// waypoints, projected onto the surface's tangent plane there), orientation held, in steps no longer
 /// than the pass's own last step. Each configuration comes from IK seeded with the previous one; an
 /// extension stops where the IK fails, a joint comes within 0.01 rad of a position limit, or a joint
-/// moves more than `max_joint_step` rad in one step (also toward the next waypoint of the path), and the
-/// note says so. Inserted waypoints have cell = -1, connecting = false, off_part = true, the pass's
+/// moves more than `max_joint_step` rad in one step, and the note says so. Where the move between the
+/// extension's tip and the path's next waypoint beyond it would jump (or be blocked), the path goes back
+/// along the extension, through its own configurations in reverse (connecting: spray off; at worst to a
+/// connecting copy of the end waypoint), to the first from which it can move on: the run-out Stage C counted
+/// on for coverage is kept. Inserted waypoints have cell = -1, connecting = false, off_part = true, the pass's
 /// number, the end's normal and uv extrapolated along the pass; `path` (poses, joints, psi and the
 /// singularities' waypoint indices) is updated to match. Throws InvalidInputError when path and
 /// waypoints differ in size, or for a negative or non-finite overshoot.
 /// `blocked` (optional, the planner's collision check): does the straight joint move between two
-/// configurations come too near a body? An extension also stops before such a step (and gives back steps
-/// until the move on to the path's next waypoint is not blocked either).
+/// configurations come too near a body? An extension also stops before such a step (and goes back along
+/// itself where the move on to the path's next waypoint is blocked).
 OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
                               PathResult& path, double overshoot, double max_joint_step = 0.35,
                               const StepBlocked& blocked = {});

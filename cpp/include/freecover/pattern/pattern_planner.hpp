@@ -37,12 +37,17 @@ struct Waypoint {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();///< b_i, unit, toward the tool
   int face = -1;
   bool connecting = false;       ///< on a move from one pass to the next (it carries that next pass's number)
-  bool off_part = false;         ///< a pass's overshoot past the part's edge (cell = -1, spray on): spot-speed,
+  bool off_part = false;         ///< a pass's overshoot past the part's edge (cell = -1, spray on unless connecting): spot-speed,
                                  ///< tilt and coverage checks skip it
   /// On a pass end where the spray stops: m (in uv, = on the surface) its run-out or lead-in must reach
   /// past it along the pass, at least PatternOptions::run_out; longer where Stage C needs it to cover a
   /// ragged boundary's cells beside the pass's line. 0 elsewhere.
   double run_out = 0.0;
+  /// On a pass end where the spray stops: the pass's own line there, the chord from a cell up to two back to
+  /// this one over their centres, before Stage D aims the waypoints inside their cells: m, in the frame of
+  /// `point` and in uv. add_overshoot runs out along it, as Stage C's coverage counts. Zero elsewhere.
+  Eigen::Vector3d line_chord = Eigen::Vector3d::Zero();
+  Eigen::Vector2d line_chord_uv = Eigen::Vector2d::Zero();
 };
 
 /// Added to omega / 2 in the coverage check, m: half a cell diagonal. Waypoints sit at cell centres, and
