@@ -136,3 +136,63 @@ def test_plate_is_covered_and_every_pass_runs_out_past_both_ends(run_cli, tmp_pa
         # 2 cm on from where the pass's end node aims: the end cell's centre, or up to 0.4 of a cell inside
         # it toward the pass where the centre had no configuration, so a run-out may end on the edge itself.
         assert np.all(beyond >= -1e-6) and np.all(beyond <= 0.01 + 1e-6)
+
+
+def near_triangle_plate(folder: Path, length: float, width: float, slant: float, seed: int) -> Path:
+    """job.yaml for a plate lying face up in front of the robot whose far edge y = width / 2 - slant * x / length
+    crosses every row of cells, irregularly triangulated (Delaunay of the edge points and interior ones
+    jittered off a 2 cm grid): each row of cells ends farther in x than the one above it, so the outer row juts past the pass on
+    the row above it (lines along u, 4 cm apart on 2 cm cells)."""
+    from scipy.spatial import Delaunay
+
+    rng = np.random.default_rng(seed)
+    top = lambda x: width / 2 - slant * x / length  # noqa: E731
+    xs = np.linspace(0, length, 9)
+    edge = [(x, -width / 2) for x in xs] + [(length, y) for y in np.linspace(-width / 2, top(length), 6)[1:]]
+    edge += [(x, top(x)) for x in xs[::-1][1:]] + [(0, y) for y in np.linspace(top(0), -width / 2, 6)[1:-1]]
+    grid = [(x, y) for x in np.arange(0.015, length - 0.01, 0.02) for y in np.arange(-width / 2 + 0.015, width / 2, 0.02)]
+    jittered = [(x + rng.uniform(-0.004, 0.004), y + rng.uniform(-0.004, 0.004)) for x, y in grid]
+    inner = [(x, y) for x, y in jittered if y < top(x) - 0.01]
+    points = np.array(edge + inner)
+    faces = Delaunay(points).simplices
+    a, b, c = (points[faces[:, i]] for i in range(3))
+    flip = (b - a)[:, 0] * (c - a)[:, 1] - (b - a)[:, 1] * (c - a)[:, 0] < 0
+    faces[flip] = faces[flip][:, [0, 2, 1]]  # normals +z, toward the tool
+    lines = [f"v {1000 * x:.4f} {1000 * y:.4f} 0" for x, y in points] + [f"f {i + 1} {j + 1} {k + 1}" for i, j, k in faces]
+    (folder / "tab.obj").write_text("\n".join(lines) + "\n")
+    job = folder / "job.yaml"
+    job.write_text("path: {roll: minimal_change}\n" + TAB_JOB.replace("[0, -150, 0]", f"[0, {-500 * width}, 0]")
+                   .replace(", direction_deg: 90", ", direction_deg: 0"))
+    return job
+
+
+def distance_to_passes(points: np.ndarray, result) -> np.ndarray:
+    """Per uv point, m: the distance to the nearest on-pass segment of the plan's final waypoints (two
+    consecutive spraying waypoints of one pass; a lone one counts as a point), as the issue states coverage."""
+    uv, spray, passes = np.asarray(result.wp_uv), np.asarray(result.wp_spray), np.asarray(result.wp_pass)
+    on = np.flatnonzero(spray == 1)
+    joined = (on + 1 < len(uv)) & (spray[np.minimum(on + 1, len(uv) - 1)] == 1) & (passes[np.minimum(on + 1, len(uv) - 1)] == passes[on])
+    a, b = uv[on], np.where(joined[:, None], uv[np.minimum(on + 1, len(uv) - 1)], uv[on])
+    ab = b - a
+    t = np.clip(np.einsum("pij,ij->pi", points[:, None] - a[None], ab) / np.maximum((ab * ab).sum(1), 1e-30), 0, 1)
+    return np.linalg.norm(points[:, None] - (a[None] + t[..., None] * ab[None]), axis=2).min(axis=1)
+
+
+@pytest.mark.parametrize("length, width, slant, seed", [(0.19, 0.07, 0.056, 16), (0.19, 0.07, 0.0665, 17),
+                                                        (0.21, 0.07, 0.0665, 21), (0.21, 0.09, 0.0855, 23)])
+def test_a_row_jutting_past_the_last_pass_is_covered_by_the_final_waypoints(tmp_path, length, width, slant, seed):
+    # The outer row's last cell lies beyond the overshoot of the pass above it, so the pass runs out farther
+    # along its own line, planned to just within the coverage radius; the plan must hold that on the
+    # waypoints Stage D aims and extends, not only on Stage C's cell centres.
+    job = jobmod.load_job(near_triangle_plate(tmp_path, length, width, slant, seed))
+    mesh = fc.load_mesh(str(job.mesh.file), units=job.mesh.units)
+    result = fc.Planner(job.to_config(mesh)).plan(mesh)
+    assert result.feasible, result.reason
+    assert "run out farther than the overshoot" in result.pattern_note
+    assert result.pattern_uncovered == 0
+    d = distance_to_passes(np.asarray(result.cell_uv), result)
+    assert d.max() <= result.pattern_coverage_radius * (1 + 1e-9)
+    u, spray = np.asarray(result.wp_uv)[:, 0], np.asarray(result.wp_spray) == 1
+    off = np.asarray(result.wp_off_part) == 1
+    # Sprayed past the last pass cell by more than the 3 cm overshoot (half the default spray width).
+    assert u[off & spray].max() > u[spray & ~off].max() + 0.03 + 1e-6
