@@ -127,7 +127,8 @@ PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options
 
 /// Each waypoint moved to where its cell's node aims: the surface point its tool axis meets (inside the
 /// cell; off the centre where only that point was reachable) and the surface normal there, the one
-/// alpha is measured against.
+/// alpha is measured against. A pass end's run-out is lengthened (or shortened) by how far the aim moved
+/// the end back (or on) along the pass's line, so that it ends where Stage C's coverage counted it.
 void aim_at_nodes(const TaskConstraintEvaluator& constraints, const std::vector<Eigen::VectorXd>& cell_q,
                   std::vector<Waypoint>& waypoints) {
   for (Waypoint& w : waypoints) {
