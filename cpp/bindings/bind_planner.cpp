@@ -246,7 +246,7 @@ void bind_result(py::module_& m) {
                              "m, omega/2 + half a cell diagonal")
       .def_property_readonly("wp_off_part", [](const R& p) {
         return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.off_part ? 1 : 0; });
-      }, "per waypoint: 1 on a pass's overshoot past the part's edge (cell -1, spray on)")
+      }, "per waypoint: 1 on a pass's overshoot past the part's edge (cell -1; spray on, or off on the way back along it)")
       .def_property_readonly("wp_cell", [](const R& p) { return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.cell; }); })
       .def_property_readonly("wp_pass", [](const R& p) { return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.pass; }); })
       .def_property_readonly("wp_spray", [](const R& p) { return stack_int(p.r.waypoints(), [](const Waypoint& w) { return w.connecting ? 0 : 1; }); })

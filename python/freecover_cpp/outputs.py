@@ -167,7 +167,7 @@ def write_waypoints_csv(path: Path, result) -> None:
         (("px", "py", "pz"), poses[:, :3, 3] if len(poses) else np.zeros((0, 3)), FLOAT_FORMAT),
         (("qw", "qx", "qy", "qz"), tcp_quaternions(poses), FLOAT_FORMAT),
         (("psi_deg",), np.degrees(np.asarray(result.psi, dtype=float)), FLOAT_FORMAT),
-        (("off_part",), result.wp_off_part, "%d"),  # 1: a pass's overshoot past the part's edge (spray on)
+        (("off_part",), result.wp_off_part, "%d"),  # 1: a pass's overshoot past the part's edge (spray on; 0 on the way back along it)
         (_joint_names("q", joints.shape[1]), joints, FLOAT_FORMAT),
     ])
 

@@ -367,7 +367,18 @@ TEST(PatternPlanner, ARaggedBoundaryIsCoveredByRunningPassesOnAlongTheirOwnLine)
     EXPECT_TRUE(cells_beyond(*s.grid, r.waypoints, r.coverage_radius, o.run_out).empty());
     EXPECT_GT(r.extended_ends, 0);
     EXPECT_NE(r.note.find("run out farther than the overshoot"), std::string::npos) << r.note;
-    for (const Waypoint& w : r.waypoints) EXPECT_LE(w.run_out, o.run_out + 2 * o.spacing + 1e-12);
+    const Eigen::Vector2d along(std::cos(deg * kDeg), std::sin(deg * kDeg));
+    for (const Waypoint& w : r.waypoints) {
+      EXPECT_LE(w.run_out, o.run_out + 2 * o.spacing + 1e-12);
+      if (w.run_out == 0.0) {
+        EXPECT_EQ(w.line_chord_uv.norm(), 0.0);
+        continue;
+      }
+      // Each end carries its pass's own line for Stage D to run out along: the scan line, in 3D the same
+      // chord (uv = (x, y) on this plate).
+      EXPECT_NEAR(std::abs(w.line_chord_uv.normalized().dot(along)), 1.0, 1e-12);
+      EXPECT_LT((w.line_chord - Eigen::Vector3d(w.line_chord_uv.x(), w.line_chord_uv.y(), 0.0)).norm(), 1e-12);
+    }
   }
 }
 
