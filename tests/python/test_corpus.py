@@ -120,6 +120,34 @@ def test_case_stage_b_feasible_means_stage_d_plans(name, corpus_dir):
         f"{name}: Stage B found the surface feasible, then Stage D failed: {result.reason}")
 
 
+# The irregular triangulation has two sliver faces (a MeshWarning, which the suite turns into an error).
+@pytest.mark.filterwarnings("ignore::freecover_cpp.mesh_io.MeshWarning")
+def test_a_row_cut_off_in_the_start_posture_joins_it_along_the_self_motion(corpus_dir):
+    # cone_segment-irr-upright_side: the growth from the start holds panda_joint6 at its upper limit over
+    # the middle rows, a posture from which no step reaches row j = 0 (panda_joint5 about 3 rad away:
+    # infeasible until 2026-12-21, although the ladder graph finds a motion). Stage B regrows from row 0
+    # as a patch of G whose nodes drift along the self-motion toward the start's: one G holds both.
+    case = cases.CASES_BY_NAME["cone_segment-irr-upright_side"]
+    job = fc.load_job(cases.write_case(case, Path(corpus_dir) / "posture" / case.name))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    result = fc.Planner(config).plan(mesh)
+    assert result.feasible, result.reason
+    q, jk, edges = np.asarray(result.cell_q), np.asarray(result.cell_jk), np.asarray(result.edges)
+    assert np.abs(q[edges[:, 0]] - q[edges[:, 1]]).max() <= config.path.max_joint_step + 1e-9
+    upper = np.asarray(config.robot.limits.upper)[5]
+    at_limit = q[:, 5] >= upper - 0.05  # Stage B keeps its nodes 0.03 rad inside the limits
+    row0 = jk[:, 0] == 0
+    assert at_limit.sum() >= 10 and np.all(q[row0, 5] < upper - 1.0), (q[row0, 5], at_limit.sum())
+    # every node of row 0 aims at its cell within alpha, by the corpus's own kinematics
+    tcp = independent.fk(q[row0], job.robot.tool.matrix())
+    spot = tcp[:, :3, 3] + job.task.offset * tcp[:, :3, 2]
+    normals = np.asarray(result.cell_normals)[row0]
+    assert np.linalg.norm(spot - np.asarray(result.cell_points)[row0], axis=1).max() <= 0.5 * np.hypot(*job.task.cell)
+    tilt = np.arccos(np.clip(-np.einsum("ij,ij->i", tcp[:, :3, 2], normals), -1, 1))
+    assert tilt.max() <= ALPHA + 1e-9
+
+
 # --- the checkers themselves -----------------------------------------------------------------------
 
 

@@ -7,7 +7,9 @@
 // moves more than max_joint_step and every point of it one joint step apart meets the task constraints:
 // edges therefore compose, and any walk on G is a continuous joint path within offset, alpha and limits.
 // Cells the growth from the start does not reach get IK from diverse seeds; a success starts a further
-// component, which merges with the others wherever an edge links them. What stays apart is reported as
+// component, which merges with the others wherever an edge links them. A piece left apart is grown again
+// as a patch of G whose nodes drift along the self-motion from the piece's posture to the start's (one
+// posture where a cell is reached in two, the chain of nodes between them). What stays apart is reported as
 // "no configuration within alpha" (with the seeds and the best residuals) or "not connected" (with the
 // blocking pair and the joint or constraint that blocks).
 #include "feasibility/continuation.hpp"
@@ -54,6 +56,9 @@ constexpr int kProgressEveryCells = 64;
 // within max_joint_step; the large ones start a posture a further component grows from.
 constexpr double kCollisionRolls[] = {0.3, -0.3, 1.2, -1.2, 2.4, -2.4};
 constexpr double kPi = 3.14159265358979323846;
+// Of max_joint_step: how far a cell's node may drift along the self-motion toward a reference posture
+// (the regrowths that join two pieces held in different postures).
+constexpr double kDrift = 0.5;
 
 /// How the straight line between two configurations fared.
 struct LinkCheck {
@@ -118,12 +123,16 @@ std::string format_deg(double rad) {
 
 class ContinuationRun {
  public:
+  /// With a `reference` (an earlier run's G), the growth is a patch of it: each new node drifts toward the
+  /// reference node of its cell (kDrift a cell) instead of holding the start posture, a reference node
+  /// outside the start's reference component that links to the patch is taken over and not grown from,
+  /// and the cells the patch does not reach keep their reference nodes and edges.
   ContinuationRun(const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options,
                   const Eigen::VectorXd& q_start, bool keep_chains, const ProgressCallback& progress,
-                  const std::atomic<bool>* cancel)
+                  const std::atomic<bool>* cancel, const FeasibilityResult* reference = nullptr)
       : constraints_(constraints), grid_(constraints.grid()), options_(options), robot_(inside_limits(constraints.robot())),
-        keep_chains_(keep_chains), progress_(progress), cancel_(cancel), node_(grid_.size()), set_(grid_.size(), -1),
-        attempts_(grid_.size()) {
+        keep_chains_(keep_chains), progress_(progress), cancel_(cancel), reference_(reference), node_(grid_.size()),
+        set_(grid_.size(), -1), adopted_(grid_.size(), false), attempts_(grid_.size()) {
     const JointLimits& limits = robot_.limits();
     home_ = q_start.cwiseMax(limits.lower).cwiseMin(limits.upper);
     aim_tool_ = constraints.tool() * Eigen::Translation3d(0, 0, constraints.task().offset);
@@ -154,6 +163,7 @@ class ContinuationRun {
     }
     if (cancelled()) return finish_cancelled();
     if (r.start_cell >= 0 && !node_[r.start_cell]) r.start_cell = -1;
+    if (reference_ && r.start_cell >= 0) adopt_the_rest();
     if (r.start_cell >= 0 || !options_.verdict_only) rescue();  // without a start the verdict is no
     if (cancelled()) return finish_cancelled();
     label_components();
@@ -313,7 +323,8 @@ class ContinuationRun {
       for (double cone : {0.0, kConeSteps[0], kConeSteps[1], kConeSteps[2]}) {
         const IkMode mode = cone > 0 ? IkMode::ToolZCone : IkMode::FreeToolZ;
         bool unsolved = false;
-        std::optional<Eigen::VectorXd> q = solve(cell, *goal, q_from, home_, mode, cone, /*local=*/true, &unsolved);
+        std::optional<Eigen::VectorXd> q =
+            solve(cell, *goal, q_from, posture_for(cell, q_from), mode, cone, /*local=*/true, &unsolved);
         if (q && test_pair(from, cell, q_from, *q).ok) return q;
         // A local IK that never met the pose fails alike pulled toward q_from (the same descent): counted
         // as tried, not run again.
@@ -326,6 +337,53 @@ class ContinuationRun {
       }
     }
     return std::nullopt;
+  }
+
+  /// The posture the IK at `cell`, reached from q_from, is pulled toward: the start posture, or with a
+  /// reference there, q_from moved toward it by at most kDrift (largest joint), so the arm follows its
+  /// self-motion over several cells from one posture to another.
+  Eigen::VectorXd posture_for(int cell, const Eigen::VectorXd& q_from) const {
+    if (!reference_ || reference_->cell_q[cell].size() == 0) return home_;
+    const Eigen::VectorXd& target = reference_->cell_q[cell];
+    const Eigen::VectorXd move = target - q_from;
+    const double largest = move.cwiseAbs().maxCoeff();
+    const double drift = kDrift * options_.max_joint_step;
+    return largest > drift ? Eigen::VectorXd(q_from + move * (drift / largest)) : target;
+  }
+
+  /// The reference node of the unreached `cell`, outside the reference component the patch starts in
+  /// (that one is grown anew), taken over when the straight line from `from`'s node to it passes.
+  bool adopt(int cell, int from) {
+    if (!reference_ || reference_->cell_q[cell].size() == 0) return false;
+    if (reference_->component[cell] == reference_->component[result_.start_cell]) return false;
+    if (!test_pair(from, cell, *node_[from], reference_->cell_q[cell]).ok) return false;
+    place(cell, reference_->cell_q[cell], set_[from]);
+    adopted_[cell] = true;
+    add_edge(from, cell);
+    return true;
+  }
+
+  /// After the patch's growth: every cell it left keeps its reference node, every reference edge between
+  /// two reference nodes is kept, and the patch's nodes are linked to the reference nodes beside them.
+  void adopt_the_rest() {
+    for (int cell = 0; cell < grid_.size(); ++cell)
+      if (!node_[cell] && reference_->cell_q[cell].size() != 0) {
+        place(cell, reference_->cell_q[cell], sets_.add());
+        adopted_[cell] = true;
+      }
+    for (const auto& [a, b] : reference_->edges)
+      if (adopted_[a] && adopted_[b] && edges_.count(key(a, b)) == 0) {
+        add_edge(a, b);
+        sets_.unite(set_[a], set_[b]);
+      }
+    for (int cell = 0; cell < grid_.size(); ++cell) {
+      if (!node_[cell] || adopted_[cell]) continue;
+      for (int n : grid_.neighbours(cell, options_.eight_neighbours))
+        if (adopted_[n] && edges_.count(key(cell, n)) == 0 && test_pair(cell, n, *node_[cell], *node_[n]).ok) {
+          add_edge(cell, n);
+          sets_.unite(set_[cell], set_[n]);
+        }
+    }
   }
 
   /// link() between two cells' configurations, counted, and remembered when it fails.
@@ -378,6 +436,7 @@ class ContinuationRun {
           }
           continue;
         }
+        if (adopt(n, cell)) continue;  // a reference node: the patch ends there
         if (std::optional<Eigen::VectorXd> reached = reach(n, cell)) {
           place(n, std::move(*reached), set_[cell]);
           add_edge(cell, n);
@@ -605,10 +664,12 @@ class ContinuationRun {
   bool keep_chains_;
   const ProgressCallback& progress_;
   const std::atomic<bool>* cancel_;
+  const FeasibilityResult* reference_;  // the G a patch is grown into (nullptr: none)
   Eigen::VectorXd home_;           // the start posture the IK is pulled toward
   Eigen::Isometry3d aim_tool_;     // the aimed point TCP + d * a in the tip frame
   std::vector<std::optional<Eigen::VectorXd>> node_;  // per cell: its configuration
   std::vector<int> set_;           // per cell: its union-find set, -1 without a node
+  std::vector<bool> adopted_;      // per cell: its node is the reference's
   std::vector<Attempts> attempts_;
   std::vector<Failure> failures_;
   std::unordered_set<std::uint64_t> edges_;
@@ -674,18 +735,28 @@ FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, c
                                    const ProgressCallback& progress, const std::atomic<bool>* cancel) {
   FeasibilityResult first = ContinuationRun(constraints, options, q_start, keep_chains, progress, cancel).run(start_cell);
   // Every cell has a configuration but not all in one piece: the growth from the start settled its cells
-  // in a posture that another piece cannot join. Grow again from each other piece, in its posture (the
-  // first configuration found there becomes the posture the IK is pulled toward).
+  // in a posture that another piece cannot join.
   const bool all_reachable = std::none_of(first.regions.begin(), first.regions.end(),
                                           [](const UnreachableRegion& r) { return r.status == CellStatus::NoIk; });
   if (first.feasible || options.verdict_only || !all_reachable || first.start_cell < 0 || (cancel && cancel->load()))
     return first;
+  // Grow again from each other piece, joining its posture to the start's: a patch of the first G grown
+  // from the piece, its nodes drifting along the arm's self-motion toward the first G's nodes until they
+  // link to them; then the piece's posture alone, and a patch of that G grown from the start.
   constexpr std::size_t kRegrowths = 3;
   for (std::size_t i = 0; i < std::min(kRegrowths, first.regions.size()); ++i) {
     const int cell = first.regions[i].cells.front();
-    FeasibilityResult again =
-        ContinuationRun(constraints, options, first.cell_q[cell], keep_chains, progress, cancel).run(cell);
+    auto grow = [&](int from, const FeasibilityResult* reference) {
+      return ContinuationRun(constraints, options, first.cell_q[from], keep_chains, progress, cancel, reference)
+          .run(from);
+    };
+    FeasibilityResult patched = grow(cell, &first);
+    if (patched.feasible) return patched;
+    FeasibilityResult again = grow(cell, nullptr);
     if (again.feasible) return again;
+    if (cancel && cancel->load()) break;
+    patched = grow(first.start_cell, &again);
+    if (patched.feasible) return patched;
   }
   return first;
 }
