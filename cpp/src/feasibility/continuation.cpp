@@ -59,6 +59,10 @@ constexpr double kPi = 3.14159265358979323846;
 // Of max_joint_step: how far a cell's node may drift along the self-motion toward a reference posture
 // (the regrowths that join two pieces held in different postures).
 constexpr double kDrift = 0.5;
+// Of alpha: the tilt a patch's edges may take between their nodes. Its drifting nodes move the arm along
+// the self-motion, and the timed curve between them bowed 0.02 deg past alpha on a patch whose edges were
+// held to alpha itself (wavy_panel-reg-noise-upright-mm of the corpus).
+constexpr double kPatchEdgeShare = 0.95;
 
 /// How the straight line between two configurations fared.
 struct LinkCheck {
@@ -301,8 +305,9 @@ class ContinuationRun {
       const double t = static_cast<double>(i) / steps;
       const ConstraintCheck check = constraints_.check(a + t * move, step);
       ++out.checks;
-      if (!check.ok()) {
-        out.violation = check.violation;
+      const bool tilted = reference_ && check.ok() && check.angle > kPatchEdgeShare * constraints_.task().max_angle;
+      if (!check.ok() || tilted) {
+        out.violation = tilted ? ConstraintViolation::Angle : check.violation;
         out.at = t;
         return out;
       }
@@ -740,22 +745,23 @@ FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, c
                                           [](const UnreachableRegion& r) { return r.status == CellStatus::NoIk; });
   if (first.feasible || options.verdict_only || !all_reachable || first.start_cell < 0 || (cancel && cancel->load()))
     return first;
-  // Grow again from each other piece, joining its posture to the start's: a patch of the first G grown
-  // from the piece, its nodes drifting along the arm's self-motion toward the first G's nodes until they
-  // link to them; then the piece's posture alone, and a patch of that G grown from the start.
+  // Grow again from each other piece in its posture; where that leaves cells cut off too, join the two
+  // postures: a patch of the first G grown from the piece, its nodes drifting along the arm's self-motion
+  // toward the first G's nodes until they link to them, then a patch of the piece's G grown from the start.
   constexpr std::size_t kRegrowths = 3;
-  for (std::size_t i = 0; i < std::min(kRegrowths, first.regions.size()); ++i) {
-    const int cell = first.regions[i].cells.front();
-    auto grow = [&](int from, const FeasibilityResult* reference) {
-      return ContinuationRun(constraints, options, first.cell_q[from], keep_chains, progress, cancel, reference)
-          .run(from);
-    };
-    FeasibilityResult patched = grow(cell, &first);
+  const std::size_t regrowths = std::min(kRegrowths, first.regions.size());
+  auto grow = [&](int from, const FeasibilityResult* reference) {
+    return ContinuationRun(constraints, options, first.cell_q[from], keep_chains, progress, cancel, reference).run(from);
+  };
+  std::vector<FeasibilityResult> pieces;
+  for (std::size_t i = 0; i < regrowths; ++i) {
+    pieces.push_back(grow(first.regions[i].cells.front(), nullptr));
+    if (pieces.back().feasible) return std::move(pieces.back());
+  }
+  for (std::size_t i = 0; i < regrowths && !(cancel && cancel->load()); ++i) {
+    FeasibilityResult patched = grow(first.regions[i].cells.front(), &first);
     if (patched.feasible) return patched;
-    FeasibilityResult again = grow(cell, nullptr);
-    if (again.feasible) return again;
-    if (cancel && cancel->load()) break;
-    patched = grow(first.start_cell, &again);
+    patched = grow(first.start_cell, &pieces[i]);
     if (patched.feasible) return patched;
   }
   return first;
