@@ -142,25 +142,28 @@ void aim_at_nodes(const TaskConstraintEvaluator& constraints, const std::vector<
 }
 
 // Stage D's joints smoothed (path/node_smoothing.hpp): an on-part waypoint's tool axis may turn by half
-// what alpha leaves it (the other half is for the curve between the nodes), a run-out's keeps its axis;
-// the waypoints with `held[i]` nonzero keep Stage B's nodes.
+// what alpha leaves it (the other half is for the curve between the nodes); the run-outs are then solved
+// again from their smoothed pass ends (resolve_run_outs: so the joint path goes on across the edge). The
+// waypoints with `held[i]` nonzero keep Stage B's nodes (a held run-out, add_overshoot's).
 PathResult smoothed_path(const PlannerConfig& c, const std::vector<Waypoint>& waypoints, const PathResult& path,
-                         const std::vector<int>& held) {
+                         const std::vector<int>& held, const StepBlocked& blocked) {
   std::vector<double> tilt;
+  std::vector<int> fixed = held;
   for (size_t i = 0; i < waypoints.size(); ++i) {
     const bool free = !waypoints[i].off_part && i < path.psi.size() && std::isfinite(path.psi[i]);
     tilt.push_back(free ? std::max(0.0, 0.5 * (c.task.max_angle - path.psi[i])) : 0.0);
+    if (waypoints[i].off_part) fixed[i] = 1;
   }
   detail::NodeSmoothing options;
   options.offset = c.task.offset;
   options.tool = c.tool;
   options.max_joint_step = c.path.max_joint_step;
   PathResult out = path;
-  out.joints = detail::smooth_nodes(c.robot, path.joints, tilt, held, options);
-  for (size_t i = 0; i < out.joints.size(); ++i) {
-    out.poses[i] = c.robot.fk(out.joints[i]) * c.tool;
+  out.joints = detail::smooth_nodes(c.robot, path.joints, tilt, fixed, options);
+  for (size_t i = 0; i < out.joints.size(); ++i) out.poses[i] = c.robot.fk(out.joints[i]) * c.tool;
+  resolve_run_outs(c.robot, c.tool, waypoints, out, c.path.max_joint_step, blocked, held);
+  for (size_t i = 0; i < out.joints.size(); ++i)
     out.psi[i] = detail::angle_between(out.poses[i].linear().col(2), -waypoints[i].normal.normalized());
-  }
   out.smoothing_held = static_cast<int>(std::count(held.begin(), held.end(), 1));
   return out;
 }
@@ -513,12 +516,13 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     fail(result, "path", result.path.reason);
     return result;
   }
+  // A run-out is held to Stage B's check (Stage B never saw it): does a joint move come too near a body?
+  StepBlocked blocked;
+  if (world)
+    blocked = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+      return world->check_segment(a, b, curve, CollisionWorld::segment_resolution()).colliding;
+    };
   {  // passes run past the part's edge, so the gun is at speed before it reaches the part
-    StepBlocked blocked;  // a run-out is held to Stage B's check: Stage B never saw it
-    if (world)
-      blocked = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
-        return world->check_segment(a, b, curve, CollisionWorld::segment_resolution()).colliding;
-      };
     const OvershootResult overshoot =
         add_overshoot(c.robot, c.tool, result.pattern.waypoints, result.path, c.spray.resolved_overshoot(),
                       c.path.max_joint_step, blocked);
@@ -602,7 +606,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   std::vector<int> held(result.pattern.waypoints.size(), 0);
   std::vector<double> where;
   for (int round = 0;; ++round) {
-    PathResult smooth = smoothed_path(c, result.pattern.waypoints, result.path, held);
+    PathResult smooth = smoothed_path(c, result.pattern.waypoints, result.path, held, blocked);
     if (time_and_check(smooth, where)) {
       result.path = std::move(smooth);
       break;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 namespace freecover {
@@ -28,6 +29,158 @@ bool near_limit(const RobotModel& robot, const Eigen::VectorXd& q) {
 
 double largest_step(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).cwiseAbs().maxCoeff(); }
 
+bool on_pass(const Waypoint& w) { return !w.connecting && !w.off_part; }
+
+// The pass waypoint up to kTangentChord back from the pass end `end` (`outward` +1 for a run-out, -1 for a
+// lead-in), over which its tangent and rotation rate are taken; `end` itself where the pass has no other.
+int inner_of(const std::vector<Waypoint>& waypoints, int end, int outward) {
+  int inner = end;
+  for (int k = 1; k <= kTangentChord; ++k) {
+    const int i = end - k * outward;
+    if (i < 0 || i >= static_cast<int>(waypoints.size()) || !on_pass(waypoints[i]) ||
+        waypoints[i].pass != waypoints[end].pass)
+      break;
+    inner = i;
+  }
+  return inner;
+}
+
+// A run-out's motion: its spot continues the pass along its end tangent, its tool turns on at the rate
+// the pass turned over its last chord, and its joints are first sought near the joint motion continued
+// at the pass's last rate, so the joint path goes on across the edge without a kink.
+struct RunOutLine {
+  Eigen::Vector3d spot;      // m, base frame: the point on the end's tool axis nearest its waypoint
+  Eigen::Vector3d along;     // unit, base frame
+  Eigen::Vector3d rate;      // rad/m, base frame: rotation vector per m along the line
+  Eigen::Matrix3d rotation;  // the end's tool orientation
+  double reach = 0.0;        // m from the TCP to `spot` along the tool axis
+  Eigen::VectorXd q, dq;     // rad and rad/m: the end's joints and their rate over the last chord
+  Eigen::Vector2d uv_per_m;
+  double last_step = 0.0;    // m, the pass's step at its end
+};
+
+// Where a run-out cannot go on as the pass did (a joint limit, a jump to the next waypoint), it tries
+// less: the turn with the joints nearest the previous step, then the end's orientation held.
+enum class Continuation { TurnAndJoints, Turn, Hold };
+constexpr Continuation kContinuations[] = {Continuation::TurnAndJoints, Continuation::Turn, Continuation::Hold};
+
+std::optional<RunOutLine> line_of(const std::vector<Waypoint>& waypoints, const PathResult& path, int end, int inner) {
+  const Waypoint& w = waypoints[end];
+  const Eigen::Vector3d n = w.normal.normalized();
+  Eigen::Vector3d chord = w.point - waypoints[inner].point;
+  const double chord_length = chord.norm();
+  chord -= chord.dot(n) * n;
+  if (chord.norm() < 1e-9 || chord_length < 1e-9) return std::nullopt;
+  RunOutLine line;
+  const Eigen::Isometry3d& pose = path.poses[end];
+  const Eigen::Vector3d axis = pose.linear().col(2);
+  line.reach = (w.point - pose.translation()).dot(axis);
+  line.spot = pose.translation() + line.reach * axis;
+  line.along = chord.normalized();
+  const Eigen::AngleAxisd turn(pose.linear() * path.poses[inner].linear().transpose());
+  line.rate = turn.angle() * turn.axis() / chord_length;
+  line.rotation = pose.linear();
+  line.q = path.joints[end];
+  line.dq = (path.joints[end] - path.joints[inner]) / chord_length;
+  line.uv_per_m = (w.uv - waypoints[inner].uv) / chord_length;
+  const int outward = inner < end ? 1 : -1;
+  line.last_step = (w.point - waypoints[end - outward].point).norm();
+  return line;
+}
+
+Eigen::Isometry3d pose_at(const RunOutLine& line, double d, Continuation how) {
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  const double angle = how == Continuation::Hold ? 0.0 : d * line.rate.norm();
+  pose.linear() = angle > 0 ? Eigen::AngleAxisd(angle, line.rate.normalized()) * line.rotation : line.rotation;
+  pose.translation() = line.spot + d * line.along - line.reach * pose.linear().col(2);
+  return pose;
+}
+
+// The configuration d m out along `line`, one step on from `previous`: IK sought near the continued joint
+// motion (TurnAndJoints), then near `previous`; `why` empty when one passes the kinematic checks, else why
+// none does.
+Eigen::VectorXd step_out(const RobotModel& robot, const Eigen::Isometry3d& tool, const RunOutLine& line, double d,
+                         Continuation how, const Eigen::VectorXd& previous, double max_joint_step, std::string& why) {
+  IkOptions ik;
+  ik.mode = IkMode::Full;
+  ik.tool = tool;
+  const Eigen::Isometry3d pose = pose_at(line, d, how);
+  const Eigen::VectorXd continued = line.q + d * line.dq;
+  std::vector<const Eigen::VectorXd*> seeds = {&previous};
+  if (how == Continuation::TurnAndJoints) seeds.insert(seeds.begin(), &continued);
+  for (const Eigen::VectorXd* seed : seeds) {
+    const IkResult r = solve_ik(robot, pose, *seed, ik);
+    if (!r.success) why = "IK: " + r.reason;
+    else if (near_limit(robot, r.q)) why = "a joint within 0.01 rad of its position limit";
+    else if (largest_step(r.q, previous) > max_joint_step) why = "a joint jump";
+    else {
+      why.clear();
+      return r.q;
+    }
+  }
+  return previous;
+}
+
+struct RunOut {
+  std::vector<Eigen::VectorXd> joints;
+  std::vector<Eigen::Isometry3d> poses;
+  std::string stopped;  // why it is shorter than asked, empty if it is not
+
+  void give_back(const char* why) {
+    joints.pop_back();
+    poses.pop_back();
+    stopped = why;
+  }
+};
+
+// The run-out at `distances` (m, ascending) out along `line` as `how` moves it, up to the first step that
+// fails a check; the last must reach `beyond` (null: nothing follows) without a jump or a collision, or
+// steps are given back until it does. The collision checks (the costly ones) run only on a run-out
+// longer than `shorter` steps: one no longer is not kept.
+RunOut solve_run_out(const RobotModel& robot, const Eigen::Isometry3d& tool, const RunOutLine& line,
+                     const std::vector<double>& distances, Continuation how, const Eigen::VectorXd* beyond,
+                     double max_joint_step, const StepBlocked& blocked, std::size_t shorter) {
+  RunOut out;
+  Eigen::VectorXd q = line.q;
+  for (double d : distances) {
+    q = step_out(robot, tool, line, d, how, q, max_joint_step, out.stopped);
+    if (!out.stopped.empty()) break;
+    out.joints.push_back(q);
+    out.poses.push_back(pose_at(line, d, how));
+  }
+  const auto jumps = [&] { return largest_step(out.joints.back(), *beyond) > max_joint_step; };
+  while (beyond != nullptr && !out.joints.empty() && jumps()) out.give_back("a joint jump to the next waypoint");
+  if (!blocked || out.joints.size() <= shorter) return out;
+  for (std::size_t k = 0; k < out.joints.size(); ++k)
+    if (blocked(k == 0 ? line.q : out.joints[k - 1], out.joints[k])) {
+      while (out.joints.size() > k) out.give_back("a collision");
+      break;
+    }
+  while (beyond != nullptr && !out.joints.empty()) {
+    const bool jump = jumps();
+    if (!jump && !blocked(out.joints.back(), *beyond)) break;
+    out.give_back(jump ? "a joint jump to the next waypoint" : "a collision on the move to the next waypoint");
+  }
+  return out;
+}
+
+// The first continuation (kContinuations) that reaches every distance, else (unless `whole`: only a run-out
+// that reaches every distance counts) the one that reaches farthest.
+RunOut best_run_out(const RobotModel& robot, const Eigen::Isometry3d& tool, const RunOutLine& line,
+                    const std::vector<double>& distances, const Eigen::VectorXd* beyond, double max_joint_step,
+                    const StepBlocked& blocked, bool whole) {
+  RunOut best;
+  bool first = true;
+  for (Continuation how : kContinuations) {
+    const std::size_t shorter = whole ? distances.size() - 1 : first ? 0 : best.joints.size();
+    RunOut r = solve_run_out(robot, tool, line, distances, how, beyond, max_joint_step, blocked, shorter);
+    if (first || r.joints.size() > best.joints.size()) best = std::move(r);
+    first = false;
+    if (best.stopped.empty()) break;
+  }
+  return best;
+}
+
 // The run-out from waypoint `end` of a pass whose inner neighbour (kTangentChord back, or fewer) is `inner`;
 // `beyond` is the path's next waypoint past the end (-1 for none), which the last configuration must reach
 // without a jump.
@@ -35,61 +188,57 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
                  const PathResult& path, int end, int inner, int beyond, double overshoot, double max_joint_step,
                  const StepBlocked& blocked) {
   Extension ext;
-  const Waypoint& w = waypoints[end];
-  const Eigen::Vector3d n = w.normal.normalized();
-  Eigen::Vector3d chord = w.point - waypoints[inner].point;
-  const double chord_length = chord.norm();
-  chord -= chord.dot(n) * n;
-  if (chord.norm() < 1e-9 || chord_length < 1e-9) {
+  const std::optional<RunOutLine> line = line_of(waypoints, path, end, inner);
+  if (!line) {
     ext.stopped = "no pass direction";
     return ext;
   }
-  const Eigen::Vector3d along = chord.normalized();
-  const Eigen::Vector2d uv_per_m = (w.uv - waypoints[inner].uv) / chord_length;
-  const double last_step = (w.point - waypoints[end + (inner < end ? -1 : 1)].point).norm();
-  const int steps = std::max(1, static_cast<int>(std::ceil(overshoot / std::max(last_step, 1e-3) - 1e-9)));
-  IkOptions ik;
-  ik.mode = IkMode::Full;
-  ik.tool = tool;
-  Eigen::VectorXd q = path.joints[end];
-  for (int s = 1; s <= steps; ++s) {
-    const double d = overshoot * s / steps;
-    Eigen::Isometry3d pose = path.poses[end];
-    pose.translation() += d * along;
-    const IkResult r = solve_ik(robot, pose, q, ik);
-    if (!r.success) ext.stopped = "IK: " + r.reason;
-    else if (near_limit(robot, r.q)) ext.stopped = "a joint within 0.01 rad of its position limit";
-    else if (largest_step(r.q, q) > max_joint_step) ext.stopped = "a joint jump";
-    else if (blocked && blocked(q, r.q)) ext.stopped = "a collision";
-    if (!ext.stopped.empty()) break;
-    q = r.q;
+  const int steps = std::max(1, static_cast<int>(std::ceil(overshoot / std::max(line->last_step, 1e-3) - 1e-9)));
+  std::vector<double> distances;
+  for (int s = 1; s <= steps; ++s) distances.push_back(overshoot * s / steps);
+  RunOut r = best_run_out(robot, tool, *line, distances, beyond >= 0 ? &path.joints[beyond] : nullptr, max_joint_step,
+                          blocked, false);
+  ext.joints = std::move(r.joints);
+  ext.poses = std::move(r.poses);
+  ext.stopped = std::move(r.stopped);
+  const Waypoint& w = waypoints[end];
+  for (std::size_t s = 0; s < ext.joints.size(); ++s) {
+    const double d = distances[s];
     Waypoint x = w;
     x.cell = -1;
     x.face = -1;
     x.connecting = false;
     x.off_part = true;
     x.run_out = 0.0;
-    x.point = w.point + d * along;
-    x.uv = w.uv + d * uv_per_m;
+    x.point = w.point + d * line->along;
+    x.uv = w.uv + d * line->uv_per_m;
     ext.waypoints.push_back(x);
-    ext.poses.push_back(pose);
-    ext.joints.push_back(q);
     ext.length = d;
-  }
-  // The move on to the path's next waypoint must not jump either: give back steps until it does not.
-  while (beyond >= 0 && !ext.joints.empty()) {
-    const bool jump = largest_step(ext.joints.back(), path.joints[beyond]) > max_joint_step;
-    if (!jump && !(blocked && blocked(ext.joints.back(), path.joints[beyond]))) break;
-    ext.waypoints.pop_back();
-    ext.poses.pop_back();
-    ext.joints.pop_back();
-    ext.length = ext.joints.empty() ? 0.0 : ext.length - overshoot / steps;
-    ext.stopped = jump ? "a joint jump to the next waypoint" : "a collision on the move to the next waypoint";
   }
   return ext;
 }
 
-bool on_pass(const Waypoint& w) { return !w.connecting && !w.off_part; }
+// Solves the run-out [first, last] of pass end `end` (`outward` +1: after it, -1: before it) again from
+// the path's configuration there; false, and the path unchanged, where a step fails a check.
+bool resolve(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
+             PathResult& path, int end, int outward, int first, int last, double max_joint_step,
+             const StepBlocked& blocked) {
+  const std::optional<RunOutLine> line = line_of(waypoints, path, end, inner_of(waypoints, end, outward));
+  if (!line) return false;
+  const int count = last - first + 1;
+  std::vector<double> distances;
+  for (int k = 1; k <= count; ++k) distances.push_back((waypoints[end + k * outward].point - waypoints[end].point).norm());
+  const int beyond = end + (count + 1) * outward;
+  const bool has_beyond = beyond >= 0 && beyond < static_cast<int>(waypoints.size());
+  const RunOut r = best_run_out(robot, tool, *line, distances, has_beyond ? &path.joints[beyond] : nullptr,
+                                max_joint_step, blocked, true);
+  if (!r.stopped.empty()) return false;
+  for (int k = 1; k <= count; ++k) {
+    path.joints[end + k * outward] = r.joints[k - 1];
+    path.poses[end + k * outward] = r.poses[k - 1];
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -131,12 +280,12 @@ OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& 
     // Only where the spray stops: at the path's ends and next to a connecting move (a spiral's turns
     // run on into each other).
     if (e > s && (s == 0 || waypoints[s - 1].connecting) && length(s) > 0) {
-      before[s] = extend(robot, tool, waypoints, path, s, std::min(e, s + kTangentChord), s > 0 ? s - 1 : -1,
+      before[s] = extend(robot, tool, waypoints, path, s, inner_of(waypoints, s, -1), s > 0 ? s - 1 : -1,
                          length(s), max_joint_step, blocked);
       record(before[s], s, "start");
     }
     if (e > s && (e + 1 == m || waypoints[e + 1].connecting) && length(e) > 0) {
-      after[e] = extend(robot, tool, waypoints, path, e, std::max(s, e - kTangentChord), e + 1 < m ? e + 1 : -1,
+      after[e] = extend(robot, tool, waypoints, path, e, inner_of(waypoints, e, 1), e + 1 < m ? e + 1 : -1,
                         length(e), max_joint_step, blocked);
       record(after[e], e, "end");
     }
@@ -175,6 +324,36 @@ OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& 
     out.note = head.str() + note.str();
   }
   return out;
+}
+
+int resolve_run_outs(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
+                     PathResult& path, double max_joint_step, const StepBlocked& blocked, const std::vector<int>& keep) {
+  const int m = static_cast<int>(waypoints.size());
+  if (path.joints.size() != waypoints.size() || path.poses.size() != waypoints.size() ||
+      (!keep.empty() && keep.size() != waypoints.size()))
+    throw InvalidInputError("resolve_run_outs: the path has " + std::to_string(path.joints.size()) +
+                            " configurations and " + std::to_string(keep.size()) + " keep flags for " +
+                            std::to_string(m) + " waypoints");
+  const auto kept = [&](int a, int b) {
+    return !keep.empty() && std::any_of(keep.begin() + a, keep.begin() + b + 1, [](int k) { return k != 0; });
+  };
+  int failed = 0;
+  for (int first = 0; first < m;) {
+    if (!waypoints[first].off_part) {
+      ++first;
+      continue;
+    }
+    int last = first;
+    while (last + 1 < m && waypoints[last + 1].off_part) ++last;
+    // A run-out follows its pass's last waypoint; a lead-in comes before its pass's first.
+    const bool after = first > 0 && on_pass(waypoints[first - 1]);
+    const int end = after ? first - 1 : last + 1;
+    if (end < m && on_pass(waypoints[end]) && !kept(std::min(first, end), std::max(last, end)) &&
+        !resolve(robot, tool, waypoints, path, end, after ? 1 : -1, first, last, max_joint_step, blocked))
+      ++failed;
+    first = last + 1;
+  }
+  return failed;
 }
 
 }  // namespace freecover

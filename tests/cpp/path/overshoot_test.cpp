@@ -2,17 +2,22 @@
 #include <freecover/error.hpp>
 #include <freecover/path/overshoot.hpp>
 #include <freecover/path/path_planner.hpp>
+#include <freecover/robot/ik.hpp>
 #include <freecover/robot/robot_model.hpp>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "path/synthetic_paths.hpp"
 
 namespace freecover {
 namespace {
 
+using testing::cylinder_at;
+using testing::panda_facing_wall;
 using testing::panda_ready;
 using testing::raster;
 using testing::table_at;
@@ -71,6 +76,7 @@ std::size_t extended_end(const std::vector<Waypoint>& w, std::size_t i) {
   return j;
 }
 
+// On the flat table the passes do not turn, so neither do their run-outs.
 TEST(Overshoot, EveryPassRunsPastBothEndsAlongItsLineWithTheOrientationHeld) {
   const RobotModel robot = RobotModel::builtin("panda");
   const PathOptions o = nozzle_options();
@@ -180,6 +186,166 @@ TEST(Overshoot, AnEndThatAsksForALongerRunOutGetsItAlongItsLine) {
       }
     EXPECT_NEAR(farthest, 0.07, 1e-9);
   }
+}
+
+// Three passes along the arc of a vertical cylinder of radius 0.25 m facing the base: the tool turns with the
+// normal, 4 rad per m of pass.
+constexpr double kRadius = 0.25;
+constexpr double kHalfArc = 0.10;
+
+Planned cylinder_planned(const RobotModel& robot, const PathOptions& o) {
+  Planned p{raster(cylinder_at(0.65, kRadius), kHalfArc, 0.75, kSpacing, 3, 0.01), {}};
+  // The climbs between passes (constant arc position, changing height) connect.
+  for (std::size_t i = 1; i < p.waypoints.size(); ++i)
+    p.waypoints[i].connecting = std::abs(p.waypoints[i].point.z() - (0.75 + p.waypoints[i].pass * kSpacing)) > 1e-9;
+  p.path = plan_path(robot, p.waypoints, panda_facing_wall(), o);
+  return p;
+}
+
+double turn(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b) {
+  return Eigen::AngleAxisd(a.linear() * b.linear().transpose()).angle();
+}
+
+// The pass end a run-out (or lead-in) waypoint i belongs to, and the pass waypoint two back from that end.
+std::pair<std::size_t, std::size_t> end_and_inner(const std::vector<Waypoint>& w, std::size_t i) {
+  const std::size_t end = extended_end(w, i);
+  return {end, end > i ? end + 2 : end - 2};
+}
+
+// The joints' rate (rad/m of spot travel) over the step from waypoint a to b.
+Eigen::VectorXd rate(const Planned& p, std::size_t a, std::size_t b) {
+  return (p.path.joints[b] - p.path.joints[a]) / (p.waypoints[b].point - p.waypoints[a].point).norm();
+}
+
+// The largest change of the joints' rate at each pass end with a run-out, rad/m: from the pass's last step to
+// the run-out's first.
+double largest_rate_change_at_the_ends(const Planned& p) {
+  double worst = 0.0;
+  for (std::size_t i = 1; i + 1 < p.waypoints.size(); ++i) {
+    const Waypoint& w = p.waypoints[i];
+    if (w.off_part || w.connecting) continue;
+    for (int out : {-1, 1}) {
+      const std::size_t o = i + out, in = i - out;
+      if (!p.waypoints[o].off_part || p.waypoints[in].off_part || p.waypoints[in].connecting) continue;
+      worst = std::max(worst, (rate(p, i, o) - rate(p, in, i)).cwiseAbs().maxCoeff());
+    }
+  }
+  return worst;
+}
+
+// Blocks any move that turns the tool with its spot past the cylinder passes' ends (world |y| beyond the arc's).
+StepBlocked turning_past_the_end(const RobotModel& robot, const PathOptions& o) {
+  const double y_end = kRadius * std::sin(kHalfArc / kRadius) + 1e-6;
+  return [&robot, o, y_end](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    const Eigen::Isometry3d ta = robot.fk(a) * o.tool, tb = robot.fk(b) * o.tool;
+    const Eigen::Vector3d spot = tb.translation() + o.offset * tb.linear().col(2);
+    return std::abs(spot.y()) > y_end && turn(ta, tb) > 1e-4;  // above the IK's orientation error
+  };
+}
+
+TEST(Overshoot, ARunOutTurnsOnAtItsPasssRateSoTheJointsCrossTheEdgeWithoutAKink) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  Planned p = cylinder_planned(robot, o);
+  ASSERT_TRUE(p.path.feasible) << p.path.reason;
+  const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step);
+  EXPECT_EQ(r.ends, 6);
+  EXPECT_EQ(r.shortened, 0) << r.note;
+  expect_continuous(robot, o, p);
+  int run_out = 0;
+  for (std::size_t i = 0; i < p.waypoints.size(); ++i) {
+    if (!p.waypoints[i].off_part) continue;
+    ++run_out;
+    const auto [end, inner] = end_and_inner(p.waypoints, i);
+    const double rate_per_m =
+        turn(p.path.poses[end], p.path.poses[inner]) / (p.waypoints[end].point - p.waypoints[inner].point).norm();
+    EXPECT_NEAR(rate_per_m, 1 / kRadius, 0.05 / kRadius);  // the pass turns with the cylinder's normal
+    const double d = (p.waypoints[i].point - p.waypoints[end].point).norm();
+    EXPECT_NEAR(turn(p.path.poses[i], p.path.poses[end]), d * rate_per_m, 1e-6);
+  }
+  EXPECT_EQ(run_out, 24);  // 3 cm in 4 steps: a 1 cm arc's chord is a little shorter than 1 cm
+  // Held at the end's orientation (where the turn is blocked, next test), the run-outs change the joints'
+  // rate at the edge by 7.1 rad/m; turning on, by 0.7 (the rate is the one over the pass's last two steps).
+  Planned held = cylinder_planned(robot, o);
+  add_overshoot(robot, o.tool, held.waypoints, held.path, 0.03, o.max_joint_step, turning_past_the_end(robot, o));
+  EXPECT_LT(largest_rate_change_at_the_ends(p), 0.2 * largest_rate_change_at_the_ends(held));
+}
+
+TEST(Overshoot, WhereTheTurnIsBlockedARunOutHoldsTheEndsOrientation) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  Planned p = cylinder_planned(robot, o);
+  ASSERT_TRUE(p.path.feasible) << p.path.reason;
+  const OvershootResult r =
+      add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step, turning_past_the_end(robot, o));
+  EXPECT_EQ(r.ends, 6);
+  EXPECT_EQ(r.shortened, 0) << r.note;
+  EXPECT_EQ(r.added, 24);
+  expect_continuous(robot, o, p);
+  for (std::size_t i = 0; i < p.waypoints.size(); ++i)
+    if (p.waypoints[i].off_part) EXPECT_LT(turn(p.path.poses[i], p.path.poses[extended_end(p.waypoints, i)]), 1e-9);
+}
+
+TEST(Overshoot, RunOutsSolvedAgainFromMovedPassEndsGoOnFromThem) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  Planned p = cylinder_planned(robot, o);
+  ASSERT_TRUE(p.path.feasible) << p.path.reason;
+  add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step);
+  const std::size_t m = p.waypoints.size();
+  // Each pass's last two waypoints turned 2 deg about the spot (as the node smoothing may turn them), so
+  // the pass turns faster at its end than its run-out, which went on at the old rate.
+  Planned moved = p;
+  IkOptions ik;
+  ik.tool = o.tool;
+  std::vector<int> end_of_pass(m, 0);
+  for (std::size_t i = 0; i + 1 < m; ++i) {
+    const Waypoint& w = p.waypoints[i];
+    if (w.off_part || w.connecting || !p.waypoints[i + 1].off_part) continue;
+    end_of_pass[i] = 1;
+    for (std::size_t k : {i - 1, i}) {
+      const double angle = (k == i ? 2.0 : 1.0) * 3.14159265358979323846 / 180;
+      Eigen::Isometry3d pose = p.path.poses[k];
+      const Eigen::Vector3d spot = p.waypoints[k].point;
+      pose.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()) * pose.linear();
+      pose.translation() = spot - o.offset * pose.linear().col(2);
+      const IkResult r = solve_ik(robot, pose, p.path.joints[k], ik);
+      ASSERT_TRUE(r.success) << r.reason;
+      moved.path.joints[k] = r.q;
+      moved.path.poses[k] = pose;
+    }
+  }
+  ASSERT_EQ(std::count(end_of_pass.begin(), end_of_pass.end(), 1), 3);
+  const double kink_before = largest_rate_change_at_the_ends(moved);
+
+  Planned kept = moved;
+  EXPECT_EQ(resolve_run_outs(robot, o.tool, kept.waypoints, kept.path, o.max_joint_step, {}, end_of_pass), 0);
+  for (std::size_t i = 0; i + 1 < m; ++i)
+    if (end_of_pass[i]) EXPECT_EQ(kept.path.joints[i + 1], moved.path.joints[i + 1]);  // kept as flagged
+
+  EXPECT_EQ(resolve_run_outs(robot, o.tool, moved.waypoints, moved.path, o.max_joint_step), 0);
+  expect_continuous(robot, o, moved);
+  for (std::size_t i = 0; i < m; ++i) {
+    if (!moved.waypoints[i].off_part) {
+      EXPECT_EQ(moved.path.joints[i], kept.path.joints[i]);  // only run-outs change
+      continue;
+    }
+    const auto [end, inner] = end_and_inner(moved.waypoints, i);
+    const double rate_per_m = turn(moved.path.poses[end], moved.path.poses[inner]) /
+                              (moved.waypoints[end].point - moved.waypoints[inner].point).norm();
+    const double d = (moved.waypoints[i].point - moved.waypoints[end].point).norm();
+    EXPECT_NEAR(turn(moved.path.poses[i], moved.path.poses[end]), d * rate_per_m, 1e-6);
+  }
+  EXPECT_GT(kink_before, 1.0);
+  EXPECT_LT(largest_rate_change_at_the_ends(moved), 0.2 * kink_before);  // 10.0 -> 0.8 rad/m
+
+  // A run-out whose steps are all blocked keeps its configurations and is counted.
+  Planned blocked = kept;
+  const StepBlocked everything = [](const Eigen::VectorXd&, const Eigen::VectorXd&) { return true; };
+  EXPECT_EQ(resolve_run_outs(robot, o.tool, blocked.waypoints, blocked.path, o.max_joint_step, everything), 6);
+  for (std::size_t i = 0; i < m; ++i) EXPECT_EQ(blocked.path.joints[i], kept.path.joints[i]);
+  EXPECT_THROW(resolve_run_outs(robot, o.tool, blocked.waypoints, blocked.path, o.max_joint_step, {}, {1, 0}),
+               InvalidInputError);
 }
 
 TEST(Overshoot, ZeroIsNoChangeAndBadInputThrows) {

@@ -25,10 +25,12 @@ struct OvershootResult {
 
 /// Extends every pass (a maximal run of two or more consecutive waypoints of one pass, none connecting)
 /// by `overshoot` m, or the end waypoint's Waypoint::run_out where that is longer, at each end where the spray stops (the path's first or last waypoint, or next to a
-/// connecting move; not between a spiral's turns): the TCP continues along the pass's end tangent (the chord over its last three
-/// waypoints, projected onto the surface's tangent plane there), orientation held, in steps no longer
-/// than the pass's own last step. Each configuration comes from IK seeded with the previous one; an
-/// extension stops where the IK fails, a joint comes within 0.01 rad of a position limit, or a joint
+/// connecting move; not between a spiral's turns): the spot (the point on the end's tool axis nearest its
+/// waypoint) continues along the pass's end tangent (the chord over its last three waypoints, projected
+/// onto the surface's tangent plane there), the tool turning on at the rate (rad/m) it turned over that
+/// chord, in steps no longer than the pass's own last step. Each configuration comes from IK seeded with
+/// the joints continued at their rate over that chord (so the joint path has no kink at the edge), else
+/// with the previous configuration; an extension stops where the IK fails, a joint comes within 0.01 rad of a position limit, or a joint
 /// moves more than `max_joint_step` rad in one step (also toward the next waypoint of the path), and the
 /// note says so. Inserted waypoints have cell = -1, connecting = false, off_part = true, the pass's
 /// number, the end's normal and uv extrapolated along the pass; `path` (poses, joints, psi and the
@@ -40,5 +42,16 @@ struct OvershootResult {
 OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
                               PathResult& path, double overshoot, double max_joint_step = 0.35,
                               const StepBlocked& blocked = {});
+
+/// Solves each run-out of `waypoints` (a run of off-part waypoints after a pass's last waypoint or before
+/// its first, as add_overshoot inserts them) again from `path`'s configurations at its pass end, as
+/// add_overshoot does, at the same distances and with the same checks (`blocked` included): for a path
+/// whose nodes moved after add_overshoot (Stage D's node smoothing). A run-out that does not reach its
+/// whole length so, or with a waypoint or its pass end flagged in `keep` (empty, or one flag per
+/// waypoint), keeps its configurations; returns the number kept for a failed check. Updates path.joints
+/// and path.poses (not psi). Throws InvalidInputError when path, waypoints and keep differ in size.
+int resolve_run_outs(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
+                     PathResult& path, double max_joint_step, const StepBlocked& blocked = {},
+                     const std::vector<int>& keep = {});
 
 }  // namespace freecover

@@ -94,8 +94,8 @@ Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::Vec
                            const std::vector<int>& spray, const TimingOptions& options, const SpotFunction& spot = {});
 
 /// Per sample: 1 where it lies between two waypoints of which one has `off_part[i]` nonzero (a pass's
-/// run-out past the part's edge, where the orientation is held and the axis may graze the edge), else 0;
-/// all 0 when off_part is empty.
+/// run-out past the part's edge, where the tool turns on at the pass's rate and the axis may graze the
+/// edge), else 0; all 0 when off_part is empty.
 std::vector<char> run_out_samples(const Trajectory& trajectory, const std::vector<int>& off_part);
 
 /// The samples (indices, ascending) check_samples faults: the tool axis meets the surface farther than
@@ -107,8 +107,8 @@ std::vector<size_t> violating_samples(const Trajectory& trajectory, double offse
 /// (m), or tilts more than max_angle (rad) from -normal: names the time and the waypoints around it
 /// and counts the others. Samples whose axis misses the part (past an edge) are not judged here
 /// (PlanMetrics::samples_off_surface counts them), nor are samples next to a waypoint whose
-/// `off_part[i]` is nonzero (a pass's run-out past the part's edge: the orientation is held there and the
-/// axis may graze the edge; empty = every waypoint on the part). Empty when every sample holds.
+/// `off_part[i]` is nonzero (a pass's run-out past the part's edge: the tool turns on at the pass's rate
+/// there and the axis may graze the edge; empty = every waypoint on the part). Empty when every sample holds.
 std::string check_samples(const Trajectory& trajectory, double offset, double tolerance, double max_angle,
                           const std::vector<int>& off_part = {});
 
