@@ -59,8 +59,8 @@ struct RunOutLine {
   double last_step = 0.0;    // m, the pass's step at its end
 };
 
-// Where a run-out cannot go on as the pass did (a joint limit, a jump to the next waypoint), it tries
-// less: the turn with the joints nearest the previous step, then the end's orientation held.
+// Where a run-out cannot go on as the pass did (a joint limit, a jump to the next waypoint, a collision),
+// it tries less: the turn with the joints nearest the previous step, then the end's orientation held.
 enum class Continuation { TurnAndJoints, Turn, Hold };
 constexpr Continuation kContinuations[] = {Continuation::TurnAndJoints, Continuation::Turn, Continuation::Hold};
 
