@@ -3,7 +3,7 @@
 #include "freecover/geometry/mesh_index.hpp"
 #include "freecover/robot/ik.hpp"
 #include "path/node_smoothing.hpp"
-#include "path/angle.hpp"
+#include "geometry/angle.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -16,7 +16,7 @@ namespace freecover {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using detail::kPi;
 constexpr int kSmoothingRetries = 4;  // rounds that hold more of Stage B's nodes where the smoothed curve fails
 
 std::string field_problem(const std::string& field, const std::string& rule, double value) {

@@ -1,4 +1,5 @@
 #include "freecover/coat/coat_simulator.hpp"
+#include "geometry/angle.hpp"
 
 #include "freecover/error.hpp"
 
@@ -11,7 +12,7 @@ namespace freecover {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using detail::kPi;
 // Gaussian: r = width / 2 holds kGaussianWidthShare of the flux, 1 - exp(-r^2 / 2 sigma^2) = share.
 const double kGaussianWidthSigmas = std::sqrt(-2.0 * std::log(1.0 - kGaussianWidthShare));
 // The Gaussian is cut where it falls below 1e-3 of its peak (99.9 % of the flux inside).

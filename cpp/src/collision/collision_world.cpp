@@ -1,4 +1,5 @@
 #include "freecover/collision/collision_world.hpp"
+#include "geometry/angle.hpp"
 
 #include "collision/link_anchors.hpp"
 #include "collision/triangle_tree.hpp"
@@ -22,7 +23,7 @@ namespace freecover {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846;
+using detail::kPi;
 constexpr int kStatic = -1;  // anchor of the base frame (= world) and of the part and obstacles
 
 enum class Role { Link, Tool, Part, Obstacle };

@@ -11,6 +11,9 @@
 // "no configuration within alpha" (with the seeds and the best residuals) or "not connected" (with the
 // blocking pair and the joint or constraint that blocks).
 #include "feasibility/continuation.hpp"
+#include "geometry/angle.hpp"
+#include "robot/limit_margin.hpp"
+#include "text.hpp"
 
 #include "freecover/robot/ik.hpp"
 
@@ -53,7 +56,6 @@ constexpr int kProgressEveryCells = 64;
 // (the spray is symmetric about the tool axis). The small ones keep an edge to the neighbour's node
 // within max_joint_step; the large ones start a posture a further component grows from.
 constexpr double kCollisionRolls[] = {0.3, -0.3, 1.2, -1.2, 2.4, -2.4};
-constexpr double kPi = 3.14159265358979323846;
 
 /// How the straight line between two configurations fared.
 struct LinkCheck {
@@ -99,29 +101,12 @@ class UnionFind {
   std::vector<int> parent_;
 };
 
-RobotModel inside_limits(const RobotModel& robot) {
-  RobotModel copy = robot;
-  JointLimits limits = robot.limits();
-  const Eigen::VectorXd margin =
-      (kLimitMargin * Eigen::VectorXd::Ones(robot.dof())).cwiseMin(0.25 * (limits.upper - limits.lower));
-  limits.lower += margin;
-  limits.upper -= margin;
-  copy.set_limits(limits);
-  return copy;
-}
-
-std::string format_deg(double rad) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.1f deg", rad * 180.0 / kPi);
-  return buffer;
-}
-
 class ContinuationRun {
  public:
   ContinuationRun(const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options,
                   const Eigen::VectorXd& q_start, bool keep_chains, const ProgressCallback& progress,
                   const std::atomic<bool>* cancel)
-      : constraints_(constraints), grid_(constraints.grid()), options_(options), robot_(inside_limits(constraints.robot())),
+      : constraints_(constraints), grid_(constraints.grid()), options_(options), robot_(inside_limits(constraints.robot(), kLimitMargin)),
         keep_chains_(keep_chains), progress_(progress), cancel_(cancel), node_(grid_.size()), set_(grid_.size(), -1),
         attempts_(grid_.size()) {
     const JointLimits& limits = robot_.limits();
@@ -505,8 +490,8 @@ class ContinuationRun {
     region.cause = result_.cause[region.cells.front()];
     region.evidence["ik_seeds_per_cell_min"] = seeds;
     region.evidence["best_position_error_mm"] = 1e3 * closest->position_error;
-    region.evidence["best_orientation_error_deg"] = closest->orientation_error * 180.0 / kPi;
-    region.evidence["max_tilt_deg"] = kConeShare * constraints_.task().max_angle * 180.0 / kPi;
+    region.evidence["best_orientation_error_deg"] = degrees(closest->orientation_error);
+    region.evidence["max_tilt_deg"] = degrees(kConeShare * constraints_.task().max_angle);
     region.blocking = closest->reason;
   }
 
@@ -567,7 +552,7 @@ class ContinuationRun {
       text << (region.cause == ConstraintViolation::JointLimits ? "the joint limits forbid the pose there"
                : region.cause == ConstraintViolation::Collision ? "every configuration found there collides"
                                                                 : "the part is out of the arm's reach there")
-           << " (no IK within " << format_deg(kConeShare * constraints_.task().max_angle) << " of the normal from "
+           << " (no IK within " << format_deg(kConeShare * constraints_.task().max_angle, 1) << " of the normal from "
            << static_cast<int>(region.evidence.at("ik_seeds_per_cell_min")) << " or more seeds per cell; closest: "
            << region.blocking << ")";
     }

@@ -1,5 +1,6 @@
 #include <freecover/error.hpp>
 #include <freecover/path/metrics.hpp>
+#include "geometry/angle.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +10,7 @@
 namespace freecover {
 namespace {
 
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+using detail::degrees;
 
 // Linear rows of the TCP's geometric Jacobian (3xN, base frame): the tip's, plus omega x r for the
 // lever r from the tip origin to the TCP.
@@ -107,8 +108,8 @@ PlanMetrics compute_metrics(const RobotModel& robot, const Eigen::Isometry3d& to
 
   PlanMetrics metrics;
   for (double psi : path.psi) {
-    metrics.max_psi_deg = std::max(metrics.max_psi_deg, psi * kRadToDeg);
-    metrics.avg_psi_deg += psi * kRadToDeg / path.psi.size();
+    metrics.max_psi_deg = std::max(metrics.max_psi_deg, degrees(psi));
+    metrics.avg_psi_deg += degrees(psi) / path.psi.size();
   }
   pass_spacing(waypoints, metrics);
   if (samples == 0) return metrics;
@@ -138,7 +139,7 @@ PlanMetrics compute_metrics(const RobotModel& robot, const Eigen::Isometry3d& to
   for (size_t s = 0; s < trajectory.psi.size(); ++s) {
     const double psi = trajectory.psi[s];
     if (!std::isfinite(psi)) ++metrics.samples_off_surface;
-    else if (!run_out[s]) metrics.max_psi_samples_deg = std::max(metrics.max_psi_samples_deg, psi * kRadToDeg);
+    else if (!run_out[s]) metrics.max_psi_samples_deg = std::max(metrics.max_psi_samples_deg, degrees(psi));
   }
   metrics.spot_within_5pct_on_pass = trajectory.within_5pct_on_pass;
   metrics.spot_min_on_pass_m_s = trajectory.min_on_pass;

@@ -1,5 +1,5 @@
 #include "path/node_smoothing.hpp"
-#include "path/angle.hpp"
+#include "geometry/angle.hpp"
 
 #include <freecover/error.hpp>
 

@@ -1,6 +1,7 @@
 #include <freecover/error.hpp>
 #include <freecover/path/overshoot.hpp>
 #include <freecover/robot/ik.hpp>
+#include "robot/limit_margin.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +10,7 @@
 namespace freecover {
 namespace {
 
-constexpr double kLimitMargin = 0.01;  // rad: as Stage D, so the timed spline stays within the limits
+using detail::kPathLimitMargin;
 constexpr int kTangentChord = 2;       // waypoints back from a pass end over which its tangent is taken
 constexpr std::size_t kListedEnds = 5; // shortened ends named in the note
 
@@ -23,7 +24,7 @@ struct Extension {
 
 bool near_limit(const RobotModel& robot, const Eigen::VectorXd& q) {
   const JointLimits& lim = robot.limits();
-  return ((q - lim.lower).array() < kLimitMargin).any() || ((lim.upper - q).array() < kLimitMargin).any();
+  return ((q - lim.lower).array() < kPathLimitMargin).any() || ((lim.upper - q).array() < kPathLimitMargin).any();
 }
 
 double largest_step(const Eigen::VectorXd& a, const Eigen::VectorXd& b) { return (a - b).cwiseAbs().maxCoeff(); }

@@ -1,7 +1,9 @@
 #include <freecover/error.hpp>
 #include <freecover/path/path_planner.hpp>
 #include <freecover/robot/ik.hpp>
-#include "path/angle.hpp"
+#include "geometry/angle.hpp"
+#include "robot/limit_margin.hpp"
+#include "text.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,30 +15,11 @@
 namespace freecover {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using detail::format_deg;
+using detail::kPi;
 constexpr double kCartesianTolerance = 1e-9;  // m: FK round-off allowed when testing eq. 18
 constexpr double kLimitTouch = 1e-6;          // rad: an IK failure this close to a limit is a joint-limit one
-constexpr double kLimitMargin = 0.01;         // rad, see inside_limits
 constexpr double kTravelMin = 1e-3;           // travel within ~0.06 deg of the approach gives no roll direction
-
-// The IK keeps every joint this far inside its position limits. The timed curve keeps each joint within
-// the range of the waypoints around it (path/joint_curve.hpp), so this is slack, not a bound it needs.
-RobotModel inside_limits(const RobotModel& robot) {
-  RobotModel copy = robot;
-  JointLimits limits = robot.limits();
-  const Eigen::VectorXd margin = (kLimitMargin * Eigen::VectorXd::Ones(robot.dof()))
-                                     .cwiseMin(0.25 * (limits.upper - limits.lower));
-  limits.lower += margin;
-  limits.upper -= margin;
-  copy.set_limits(limits);
-  return copy;
-}
-
-std::string format_deg(double rad) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.2f deg", rad * 180.0 / kPi);
-  return buffer;
-}
 
 using detail::angle_between;
 
@@ -76,7 +59,7 @@ class PathBuilder {
  public:
   PathBuilder(const RobotModel& robot, const std::vector<Waypoint>& waypoints, const Eigen::VectorXd& q_start,
               const PathOptions& options, const std::vector<Eigen::VectorXd>& cell_seeds)
-      : robot_(inside_limits(robot)),
+      : robot_(detail::inside_limits(robot, detail::kPathLimitMargin)),
         waypoints_(waypoints),
         q_start_(q_start),
         options_(options),
@@ -114,7 +97,7 @@ class PathBuilder {
       }
       if (kind)
         return infeasible(singular, *kind + " persists after " + std::to_string(options_.max_smoothing_rounds) +
-                                        " smoothing rounds within max_angle " + format_deg(options_.max_angle));
+                                        " smoothing rounds within max_angle " + format_deg(options_.max_angle, 2));
       for (size_t s = episode_start; s < result_.singularities.size(); ++s) result_.singularities[s].fixed = true;
       result_.singularities_fixed += static_cast<int>(result_.singularities.size() - episode_start);
     }
@@ -273,7 +256,7 @@ class PathBuilder {
     for (int k = 0; k < count; ++k) result_.psi.push_back(angle_between(approach_[k], surface_approach_[k]));
   }
 
-  const RobotModel robot_;  // the arm with its position limits kLimitMargin inside
+  const RobotModel robot_;  // the arm with its position limits kPathLimitMargin inside
   const std::vector<Waypoint>& waypoints_;
   const Eigen::VectorXd& q_start_;
   const PathOptions& options_;

@@ -1,5 +1,5 @@
 #include <freecover/path/spot.hpp>
-#include "path/angle.hpp"
+#include "geometry/angle.hpp"
 
 #include <cmath>
 

@@ -2,6 +2,8 @@
 #include <freecover/path/trajectory_timer.hpp>
 
 #include "path/joint_curve.hpp"
+#include "geometry/angle.hpp"
+#include "text.hpp"
 #include "path/time_law.hpp"
 #include "path/toppra.hpp"
 
@@ -38,7 +40,8 @@ constexpr double kNarrowing = 0.25;
 constexpr int kMaxNarrowings = 6;
 // The share a blend under a sample that collides is cut to at once (the least the rounds above reach).
 const double kLeastShare = detail::kBlendShare * std::pow(kNarrowing, kMaxNarrowings);
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+using detail::degrees;
+using detail::format;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 void validate(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints, const std::vector<int>& spray,
@@ -67,12 +70,6 @@ void validate(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joint
          " waypoints");
 }
 
-std::string format(const char* pattern, double a, double b = 0, double c = 0) {
-  char buffer[160];
-  std::snprintf(buffer, sizeof buffer, pattern, a, b, c);
-  return buffer;
-}
-
 // What sample k breaks of the standoff band and alpha, or empty (also where its axis misses the part).
 std::string violation(const Trajectory& t, size_t k, double offset, double tolerance, double max_angle) {
   if (!std::isfinite(t.offset[k])) return {};  // off the part (past an edge): nothing to hold there
@@ -80,8 +77,8 @@ std::string violation(const Trajectory& t, size_t k, double offset, double toler
     return format("the tool axis meets the surface at %.1f mm, outside the standoff %.1f +- %.1f mm", 1e3 * t.offset[k],
                   1e3 * offset, 1e3 * tolerance);
   if (t.psi[k] > max_angle + 1e-9)
-    return format("the tool axis tilts %.2f deg from the surface normal, over max_angle %.2f deg", t.psi[k] * kRadToDeg,
-                  max_angle * kRadToDeg);
+    return format("the tool axis tilts %.2f deg from the surface normal, over max_angle %.2f deg", degrees(t.psi[k]),
+                  degrees(max_angle));
   return {};
 }
 

@@ -1,6 +1,8 @@
 #include <freecover/pattern/pattern_planner.hpp>
 
 #include "pattern/patterns.hpp"
+#include "geometry/angle.hpp"
+#include "text.hpp"
 
 #include <freecover/error.hpp>
 
@@ -17,13 +19,13 @@ using pattern_detail::CellDomain;
 using pattern_detail::LineScan;
 using pattern_detail::Step;
 
-constexpr double kPi = 3.14159265358979323846;
+using detail::format_deg;
+using detail::kPi;
 // A pass end runs out at most this many spacings farther than the overshoot to cover the cells beside it:
 // enough for a boundary down to about 1 in 2 against the scan lines, whose rows jut out about
 // spacing / slope between two lines; a longer jut (a spur) stays uncovered and is reported.
 constexpr double kMaxExtraRunOut = 2.0;
 
-double degrees(double rad) { return rad * 180.0 / kPi; }
 
 // Lines are undirected: a start direction lives in [0, pi).
 double wrap_direction(double rad) {
@@ -35,13 +37,6 @@ double wrap_direction(double rad) {
 double direction_distance(double a, double b) {
   const double d = std::abs(wrap_direction(a) - wrap_direction(b));
   return std::min(d, kPi - d);
-}
-
-std::string format_deg(double rad) {
-  std::ostringstream out;
-  out.precision(3);
-  out << degrees(rad) << " deg";
-  return out.str();
 }
 
 void check_spacing(const UvGrid& grid, double spacing) {
@@ -109,15 +104,15 @@ void plan_raster(const CellDomain& domain, const PatternOptions& options, Patter
 
   std::ostringstream note;
   if (options.direction && !result.direction_checks.front().valid() && scan.check.valid())
-    note << "start direction " << format_deg(*options.direction) << " has scan lines crossing the domain boundary "
+    note << "start direction " << format_deg(*options.direction, 1) << " has scan lines crossing the domain boundary "
          << "more than twice (" << result.direction_checks.front().breaks << " breaks); rotated to "
-         << format_deg(result.direction) << ". ";
+         << format_deg(result.direction, 1) << ". ";
   if (std::abs(scan.spacing - options.spacing) > 1e-12)
     note << "scan lines " << scan.spacing << " m apart: the spacing " << options.spacing
          << " m rounded down to whole rows of cells, so that each pass runs along cell centres. ";
   if (!scan.check.valid())
     note << "no start direction gives scan lines that cross the domain boundary only twice (best "
-         << format_deg(result.direction) << " with " << scan.check.breaks << " breaks); the domain was split into "
+         << format_deg(result.direction, 1) << " with " << scan.check.breaks << " breaks); the domain was split into "
          << raster.pieces << " monotone pieces, each rastered at that direction and linked in order. ";
   result.note = note.str();
 }

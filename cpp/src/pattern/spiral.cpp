@@ -1,4 +1,5 @@
 #include "pattern/patterns.hpp"
+#include "geometry/angle.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +8,7 @@ namespace freecover::pattern_detail {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using detail::kPi;
 
 using Turn = std::vector<Eigen::Vector2d>;
 

@@ -8,6 +8,7 @@
 // with joints pinned at a limit is restarted (IkOptions::restarts) from the seed with those joints
 // at mid-range: the arm then reaches around the limit instead of into it.
 #include "freecover/robot/ik.hpp"
+#include "geometry/angle.hpp"
 
 #include "robot/checks.hpp"
 
@@ -33,7 +34,8 @@ constexpr double kProjectionDamping = 1e-9;  // regularises the null-space proje
 // Once a solution is found, a step toward the seed may leave the tolerances by this factor: the
 // null space is curved, and the next step's task part corrects the second-order error.
 constexpr double kRefineSlack = 1e3;
-constexpr double kPi = 3.14159265358979323846;
+using detail::degrees;
+using detail::kPi;
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
   Eigen::Matrix3d m;
@@ -186,7 +188,7 @@ Eigen::VectorXd capped(const Eigen::VectorXd& dq) {
 std::string format_errors(const TaskState& s, int iterations) {
   char text[160];
   std::snprintf(text, sizeof text, "position error %.3g mm, orientation error %.3g deg after %d iterations",
-                s.position_error * 1e3, s.orientation_error * 180.0 / kPi, iterations);
+                s.position_error * 1e3, degrees(s.orientation_error), iterations);
   return text;
 }
 

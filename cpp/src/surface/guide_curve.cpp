@@ -1,4 +1,5 @@
 #include "surface/guide_curve.hpp"
+#include "geometry/angle.hpp"
 
 #include <CGAL/AABB_segment_primitive.h>
 #include <CGAL/AABB_traits.h>
@@ -17,7 +18,7 @@ using SegmentIterator = std::vector<Segment>::const_iterator;
 using Primitive = CGAL::AABB_segment_primitive<Kernel, SegmentIterator>;
 using AabbTree = CGAL::AABB_tree<CGAL::AABB_traits<Kernel, Primitive>>;
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+using detail::cross2;
 double signed_angle(const Eigen::Vector2d& from, const Eigen::Vector2d& to) {
   return std::atan2(cross2(from, to), from.dot(to));
 }

@@ -13,18 +13,18 @@ namespace freecover::surface_detail {
 namespace {
 
 /// One straight piece of a section inside one face; its ends lie on two edges of the face.
-struct Segment {
+struct FaceSegment {
   std::uint64_t key[2];
   Eigen::Vector3d point[2];
   int face;
 };
 
-std::vector<Segment> face_segments(const Vertices& vertices, const Faces& faces, const std::vector<double>& height,
+std::vector<FaceSegment> face_segments(const Vertices& vertices, const Faces& faces, const std::vector<double>& height,
                                    bool zero_counts_above) {
   const auto above = [&](int v) { return zero_counts_above ? height[v] >= 0.0 : height[v] > 0.0; };
-  std::vector<Segment> segments;
+  std::vector<FaceSegment> segments;
   for (int f = 0; f < static_cast<int>(faces.rows()); ++f) {
-    Segment s{};
+    FaceSegment s{};
     int found = 0;
     for (int c = 0; c < 3; ++c) {
       const int a = faces(f, c);
@@ -44,7 +44,7 @@ std::vector<Segment> face_segments(const Vertices& vertices, const Faces& faces,
 }
 
 /// Chains segments that share an edge crossing. Slot 2*s + e is end e of segment s.
-std::vector<Polyline> chain(const std::vector<Segment>& segments) {
+std::vector<Polyline> chain(const std::vector<FaceSegment>& segments) {
   const int num_slots = 2 * static_cast<int>(segments.size());
   std::vector<std::pair<std::uint64_t, int>> slots;
   slots.reserve(num_slots);
@@ -120,7 +120,7 @@ std::vector<Polyline> plane_section(const Vertices& vertices, const Faces& faces
     height[v] = normal.dot(Eigen::Vector3d(vertices.row(v))) - offset;
     if (std::abs(height[v]) <= tolerance) height[v] = 0.0;
   }
-  std::vector<Segment> segments = face_segments(vertices, faces, height, false);
+  std::vector<FaceSegment> segments = face_segments(vertices, faces, height, false);
   if (segments.empty()) segments = face_segments(vertices, faces, height, true);
   return chain(segments);
 }

@@ -1,4 +1,5 @@
 #include "surface/smoothing.hpp"
+#include "geometry/angle.hpp"
 
 #include <Eigen/Geometry>  // cross()
 #include <algorithm>
@@ -10,7 +11,8 @@ namespace freecover::surface_detail {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using detail::kPi;
+using detail::radians;
 // Taubin's pass-band pair (k_PB = 1 / lambda + 1 / mu ~ 0.1): what varies over more than about ten
 // edges passes, the vertex-to-vertex zig-zag is damped.
 constexpr double kLambda = 0.6307;
@@ -43,7 +45,7 @@ constexpr double kCurveCornerDeg = 30.0;
 // vertex on the crease (its normal between the sides', 30 deg or more from each) stays, so the edge
 // is not rounded. The noise tilts the normals of the mesh being smoothed by a few degrees (up to
 // about 10 deg on the scan's own at 0.5 mm on 2.5 mm edges), a neighbour across a crease by tens.
-const double kCreaseSideCos = std::cos(30.0 * kPi / 180.0);
+const double kCreaseSideCos = std::cos(radians(30.0));
 
 /// Vertex one-rings in compressed rows: the neighbours of v with the number of faces that share the
 /// edge (2 inside, 1 on the boundary), so that the umbrella mean weighs them as the faces do.
@@ -317,7 +319,7 @@ Eigen::Vector3d point_at(const std::vector<Eigen::Vector3d>& p, const std::vecto
 /// chords turn by more than the limit, the one that turns most.
 std::vector<std::size_t> curve_corners(const std::vector<Eigen::Vector3d>& p, const std::vector<double>& s,
                                        double scale) {
-  const double limit = std::cos(kCurveCornerDeg * kPi / 180.0);
+  const double limit = std::cos(radians(kCurveCornerDeg));
   std::vector<std::size_t> corners;
   double best = 1.0;
   std::size_t best_at = 0;

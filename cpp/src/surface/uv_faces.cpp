@@ -1,4 +1,5 @@
 #include "surface/uv_faces.hpp"
+#include "geometry/angle.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,7 +12,7 @@ namespace {
 // the uv maps here preserve area (det = 1), so a healthy face keeps a ratio near 1.
 constexpr double kCollapsedRatio = 1e-3;
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+using detail::cross2;
 
 std::array<Eigen::Vector2d, 3> corner_uv(const Faces& faces, const VertexUv& uv, const Eigen::VectorXd& period,
                                          int f) {

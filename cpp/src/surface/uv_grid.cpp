@@ -1,6 +1,7 @@
 // Paper Section III-D: cells of du x dv on the uv domain; uv -> surface by barycentric lookup in the
 // uv triangles (a uniform bucket grid over the uv bounding box), surface -> uv by interpolation.
 #include "freecover/surface/uv_grid.hpp"
+#include "geometry/angle.hpp"
 
 #include "freecover/error.hpp"
 #include "surface/mesh_topology.hpp"
@@ -21,7 +22,7 @@ namespace {
 constexpr double kInsideTolerance = 1e-9;  // barycentric slack so that a point on a shared edge is found
 constexpr double kMaxPositions = 1e8;
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+using detail::cross2;
 
 /// Faces binned by their uv bounding boxes; each bin lists the faces that may contain its points.
 class UvLocator {

@@ -30,6 +30,8 @@
 // point. On a cylinder (dr/dv = 0) the cells are exact squares. The same shear appears on a SoTR
 // after a rounded corner when the profile leans (u then depends on the offset from U).
 #include "freecover/surface/uv_map.hpp"
+#include "geometry/angle.hpp"
+#include "text.hpp"
 
 #include "freecover/error.hpp"
 #include "surface/guide_curve.hpp"
@@ -53,7 +55,9 @@ using namespace surface_detail;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using detail::degrees;
+using detail::format;
+using detail::kPi;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Above this fraction of the surface area unmapped, folded or collapsed, the grid would be garbage
 // over a large part of the surface: refuse. Below it, a fitting type and frame can still show a few
@@ -98,12 +102,6 @@ constexpr double kMinAngularGap = 1e-9;
 constexpr double kLevelBin = 0.25 * kSmoothingScale;
 // A vertex on the axis of a SoR this near (relative to the diagonal) to the start of C_0 starts it.
 constexpr double kAxisStartRelative = 1e-6;
-
-std::string format(const char* fmt, double a, double b = 0.0, double c = 0.0) {
-  char text[512];
-  std::snprintf(text, sizeof text, fmt, a, b, c);
-  return text;
-}
 
 void check_frame(const Eigen::Isometry3d& frame) {
   const Eigen::Matrix3d r = frame.linear();
@@ -503,7 +501,7 @@ double mean_normal_deviation_deg(const FrameMesh& m, const SectionPlanes& sweep)
     weighted += m.topology.face_area(f) * std::asin(s);
     total += m.topology.face_area(f);
   }
-  return total > 0.0 ? weighted / total * 180.0 / kPi : 0.0;
+  return total > 0.0 ? degrees(weighted / total) : 0.0;
 }
 
 void diagnose(const FrameMesh& m, const SectionPlanes& sweep, const ArcLengths& v_arc, UvMap& map) {

@@ -1,5 +1,6 @@
 // Analytic checks of the spray model and the coat simulation on a flat plate.
 #include "freecover/coat/coat_simulator.hpp"
+#include "geometry/angle.hpp"
 
 #include "freecover/error.hpp"
 
@@ -10,7 +11,7 @@
 namespace freecover {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using freecover::detail::kPi;
 constexpr double kStandoff = 0.10;
 
 /// A plate in z = 0, x in [-a, a], y in [-b, b], vertices `step` apart, normals +z.

@@ -1,6 +1,7 @@
 #pragma once
 // Test scenes for the feasibility area: a flat rectangular plate (an SoT surface) in front of a Panda.
 #include <freecover/feasibility/feasibility_checker.hpp>
+#include "geometry/angle.hpp"
 #include <freecover/surface/uv_map.hpp>
 
 #include <Eigen/Geometry>
@@ -8,7 +9,7 @@
 
 namespace freecover::test {
 
-constexpr double kPi = 3.14159265358979323846;
+using freecover::detail::kPi;
 
 /// The Panda's common "ready" configuration, rad.
 inline Eigen::VectorXd ready_configuration() {

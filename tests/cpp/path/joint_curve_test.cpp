@@ -1,4 +1,5 @@
 #include <freecover/error.hpp>
+#include "geometry/angle.hpp"
 #include <freecover/robot/robot_model.hpp>
 
 #include "path/joint_curve.hpp"
@@ -11,7 +12,6 @@
 namespace freecover::detail {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 // The point of the polyline through the knots at s.
 Eigen::VectorXd polyline(const std::vector<double>& s, const Eigen::MatrixXd& y, double at) {

@@ -1,4 +1,5 @@
 #include <freecover/error.hpp>
+#include "geometry/angle.hpp"
 #include <freecover/path/metrics.hpp>
 
 #include <gtest/gtest.h>
@@ -15,7 +16,7 @@ using testing::panda_ready;
 using testing::raster;
 using testing::table_at;
 
-constexpr double kPi = 3.14159265358979323846;
+using freecover::detail::kPi;
 
 Eigen::Isometry3d nozzle() {
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();

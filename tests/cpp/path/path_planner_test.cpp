@@ -1,4 +1,5 @@
 #include <freecover/error.hpp>
+#include "geometry/angle.hpp"
 #include <freecover/path/path_planner.hpp>
 #include <freecover/robot/robot_model.hpp>
 
@@ -18,7 +19,7 @@ using testing::panda_ready;
 using testing::raster;
 using testing::table_at;
 
-constexpr double kPi = 3.14159265358979323846;
+using freecover::detail::kPi;
 double deg(double d) { return d * kPi / 180.0; }
 
 PathOptions nozzle_options() {

@@ -1,6 +1,7 @@
 // RobotModel: URDF conversion, builtin Pandas against an independent modified-DH model, Jacobian
 // against finite differences, errors that name what is at fault.
 #include <freecover/error.hpp>
+#include "geometry/angle.hpp"
 #include <freecover/robot/robot_model.hpp>
 
 #include "robot/robot_test_util.hpp"
@@ -22,7 +23,7 @@ namespace {
 using test::random_configuration;
 using test::rotation_angle;
 
-constexpr double kPi = 3.14159265358979323846;
+using freecover::detail::kPi;
 
 struct DhRow {
   double a, d, alpha;  // modified DH (Craig): RotX(alpha) TransX(a) RotZ(q) TransZ(d)

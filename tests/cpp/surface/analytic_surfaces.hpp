@@ -4,6 +4,7 @@
 // along the surface by a seeded generator), the analytic arc-length (u, v) of every vertex, the
 // inverse map (u, v) -> point, and the S_f frame that INTERFACES.md prescribes.
 #include <freecover/geometry/mesh.hpp>
+#include "geometry/angle.hpp"
 #include <freecover/surface/uv_map.hpp>
 
 #include <Eigen/Geometry>
@@ -17,7 +18,7 @@
 
 namespace freecover::testing {
 
-constexpr double kPi = 3.14159265358979323846;
+using freecover::detail::kPi;
 
 /// Arc length of a planar curve tabulated finely, with its inverse (linear interpolation).
 class ArcTable {
