@@ -27,6 +27,7 @@ option(FREECOVER_PYTHON "Build the pybind11 module freecover_cpp._core" ${_defau
 option(FREECOVER_TESTS "Build the GoogleTest suite" ${_default_tests})
 option(FREECOVER_BENCH "Build the C++ benchmarks in bench/" OFF)
 option(FREECOVER_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(FREECOVER_UNITY "Compile the core one translation unit per area (faster full builds; OFF for quick one-file rebuilds)" ON)
 
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(FREECOVER_SANITIZE)

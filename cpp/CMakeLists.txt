@@ -15,3 +15,17 @@ foreach(area IN ITEMS geometry surface robot feasibility pattern path collision 
   add_subdirectory(src/${area})
 endforeach()
 target_sources(freecover PRIVATE src/error.cpp src/planner.cpp src/config_io.cpp)
+
+# Unity build, one translation unit per area folder: the CGAL, KDL and FCL headers are parsed once per
+# area instead of once per file (files of one area share their namespace, so nothing leaks across areas).
+if(FREECOVER_UNITY)
+  set_target_properties(freecover PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  get_target_property(_freecover_sources freecover SOURCES)
+  foreach(_source IN LISTS _freecover_sources)
+    get_filename_component(_folder "${_source}" DIRECTORY)
+    get_filename_component(_area "${_folder}" NAME)
+    if(NOT _area STREQUAL "src")
+      set_source_files_properties("${_source}" PROPERTIES UNITY_GROUP "${_area}")
+    endif()
+  endforeach()
+endif()
