@@ -127,13 +127,16 @@ PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options
 
 /// Each waypoint moved to where its cell's node aims: the surface point its tool axis meets (inside the
 /// cell; off the centre where only that point was reachable) and the surface normal there, the one
-/// alpha is measured against.
+/// alpha is measured against. A pass end's run-out is lengthened (or shortened) by how far the aim moved
+/// the end back (or on) along the pass's line, so that it ends where Stage C's coverage counted it.
 void aim_at_nodes(const TaskConstraintEvaluator& constraints, const std::vector<Eigen::VectorXd>& cell_q,
                   std::vector<Waypoint>& waypoints) {
   for (Waypoint& w : waypoints) {
     if (w.cell < 0 || w.cell >= static_cast<int>(cell_q.size()) || cell_q[w.cell].size() == 0) continue;
     const ConstraintCheck check = constraints.check(cell_q[w.cell]);
     if (!check.ok()) continue;
+    if (w.line_chord_uv.norm() > 0)  // a pass end: its run-out still ends where Stage C counted it along the line
+      w.run_out = std::max(0.0, w.run_out + (w.uv - check.uv).dot(w.line_chord_uv.normalized()));
     w.point = check.hit.point;
     w.normal = constraints.normal_sign() * constraints.mesh().surface_normal(check.hit.face, check.hit.barycentric);
     w.face = check.hit.face;
@@ -523,13 +526,14 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
         add_overshoot(c.robot, c.tool, result.pattern.waypoints, result.path, c.spray.resolved_overshoot(),
                       c.path.max_joint_step, blocked);
     result.pattern.note += overshoot.note;
-    if (overshoot.shortened > 0) {  // Stage C counted on the whole run-out: check again with what was reached
-      result.pattern.uncovered_cells = uncovered_cells(grid, result.pattern.waypoints, result.pattern.coverage_radius);
-      result.pattern.uncovered = static_cast<int>(result.pattern.uncovered_cells.size());
-      if (result.pattern.uncovered > 0 && !c.allow_uncovered) {
-        fail(result, "pattern", uncovered_reason(result.pattern, grid, " once the overshoot was shortened"));
-        return result;
-      }
+    // Stage C counted on cell centres and whole run-outs: judge the waypoints as Stage D aimed and extended them.
+    result.pattern.uncovered_cells = uncovered_cells(grid, result.pattern.waypoints, result.pattern.coverage_radius);
+    result.pattern.uncovered = static_cast<int>(result.pattern.uncovered_cells.size());
+    if (result.pattern.uncovered > 0 && !c.allow_uncovered) {
+      fail(result, "pattern",
+           uncovered_reason(result.pattern, grid,
+                            overshoot.shortened > 0 ? " once the overshoot was shortened" : " as Stage D aims the waypoints"));
+      return result;
     }
   }
   if (cancelled(cancel, result)) return result;
