@@ -72,7 +72,8 @@ struct Swept {
   Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
   double half_length = 0.0;
   double radius = 0.0;
-  bool exact = false;  // the shape is this capsule (a capsule or a sphere)
+  bool exact = false;     // the shape is this capsule (a capsule or a sphere)
+  bool cylinder = false;  // the shape is this capsule with flat ends at +-half_length (a cylinder)
 };
 
 Swept swept_of(const CollisionShape& s) {
@@ -80,7 +81,7 @@ Swept swept_of(const CollisionShape& s) {
   switch (s.kind) {
     case CollisionShape::Kind::Sphere: return {w.frame, 0.0, s.radius, true};
     case CollisionShape::Kind::Capsule: return {w.frame, 0.5 * s.length, s.radius, true};
-    case CollisionShape::Kind::Cylinder: return {w.frame, 0.5 * s.length, s.radius, false};
+    case CollisionShape::Kind::Cylinder: return {w.frame, 0.5 * s.length, s.radius, false, true};
     case CollisionShape::Kind::Box: {  // along the longest side, around the other two
       Eigen::Index k = 0;
       s.box.maxCoeff(&k);
@@ -166,9 +167,16 @@ struct CollisionWorld::Impl {
   /// Distance of the pair, searched only below `bound` (returns >= bound when nothing is nearer), m.
   double distance(const Pair& p, const std::vector<Eigen::Isometry3d>& pose, double bound) const {
     if (bound <= 0) return collides(p, pose) ? -penetration(p, pose) : bound;
-    if (bodies[static_cast<std::size_t>(p.b)].triangles && bodies[static_cast<std::size_t>(p.a)].swept.exact) {
-      const double d = mesh_gap(p, pose, bound);  // a capsule or sphere against a static mesh: closed form
-      return d > 0 ? d : -penetration(p, pose);
+    const Body& a = bodies[static_cast<std::size_t>(p.a)];
+    const Body& b = bodies[static_cast<std::size_t>(p.b)];
+    if (b.triangles && (a.swept.exact || a.swept.cylinder)) {  // against a static mesh: closed form
+      const double d = mesh_gap(p, pose, bound);
+      if (d > 0) return d;
+      if (a.swept.exact) return -penetration(p, pose);  // a cylinder whose capsule touches the mesh: FCL's
+    }
+    if (b.anchor != kStatic && a.swept.exact && b.swept.exact) {  // two capsules: closed form
+      const double d = capsule_gap(p, pose);
+      return d > 0 ? std::min(d, bound) : -penetration(p, pose);
     }
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
@@ -181,8 +189,8 @@ struct CollisionWorld::Impl {
 
   /// Is the pair nearer than `threshold` (m)? Exact. The capsules around the bodies answer most pairs in
   /// closed form (against another capsule, or against a static mesh by its triangle tree: a capsule grown by
-  /// the threshold is again a capsule), so FCL's searches, the costly part, only run for a cylinder, box or
-  /// mesh within reach of the other body.
+  /// the threshold is again a capsule; a cylinder against the mesh too), so FCL's searches, the costly part,
+  /// only run for a box or mesh within reach of the other body, and a cylinder against another moving body.
   bool within(const Pair& p, const std::vector<Eigen::Isometry3d>& pose, double threshold) const {
     if (bound_distance(p, pose) >= threshold) return false;
     const Body& a = bodies[static_cast<std::size_t>(p.a)];
@@ -191,8 +199,9 @@ struct CollisionWorld::Impl {
       if (capsule_gap(p, pose) >= threshold) return false;
       if (a.swept.exact && b.swept.exact) return true;
     } else if (b.triangles) {
-      if (mesh_gap(p, pose, threshold) >= threshold) return false;
-      if (a.swept.exact) return true;
+      const double gap = mesh_gap(p, pose, threshold, true);
+      if (gap >= threshold) return false;
+      if (a.swept.exact || (a.swept.cylinder && gap > 0)) return true;  // NaN: a cylinder FCL decides
     } else {
       const Eigen::Isometry3d sa = pose[static_cast<std::size_t>(p.a)] * a.swept.frame;
       if (!grown_touches(a.swept, sa, b, pose[static_cast<std::size_t>(p.b)], threshold)) return false;
@@ -202,14 +211,18 @@ struct CollisionWorld::Impl {
   }
 
   /// The distance from the capsule around the moving body to the static mesh (m), searched below `bound`
-  /// (>= bound when nothing is nearer): exact for a capsule or sphere, else a lower bound.
-  double mesh_gap(const Pair& p, const std::vector<Eigen::Isometry3d>& pose, double bound) const {
+  /// (>= bound when nothing is nearer; with `first`, any distance below it where there is one): exact for a
+  /// capsule or sphere, and for a cylinder (the cylinder's own, NaN where its capsule touches the mesh), else
+  /// a lower bound.
+  double mesh_gap(const Pair& p, const std::vector<Eigen::Isometry3d>& pose, double bound, bool first = false) const {
     const Body& a = bodies[static_cast<std::size_t>(p.a)];
     const Body& b = bodies[static_cast<std::size_t>(p.b)];
     const Eigen::Isometry3d sa = pose[static_cast<std::size_t>(p.b)].inverse() * pose[static_cast<std::size_t>(p.a)] * a.swept.frame;
     const Eigen::Vector3d za = a.swept.half_length * sa.linear().col(2);
+    const Eigen::Vector3d p0 = sa.translation() - za, p1 = sa.translation() + za;
+    if (a.swept.cylinder) return b.triangles->cylinder_distance(p0, p1, a.swept.radius, bound, first);
     const double grown = bound + a.swept.radius;
-    const double d = b.triangles->segment_distance(sa.translation() - za, sa.translation() + za, grown);
+    const double d = b.triangles->segment_distance(p0, p1, grown, first);
     return d >= grown ? bound : d - a.swept.radius;  // (bound + r) - r may round below bound
   }
 
@@ -554,11 +567,26 @@ CollisionCheck CollisionWorld::check(const Eigen::VectorXd& q, double margin) co
   return impl_->worst(q, [margin](const Pair&) { return margin; });
 }
 
+namespace {
+
+/// check_motion's margin of a pair (m): half of what `motion` (rad, per joint) can move one body relative to the
+/// other, plus `extra`.
+auto motion_margin(const Eigen::VectorXd& motion, int dof, double extra) {
+  if (motion.size() != dof) throw InvalidInputError("collision motion bound must have " + std::to_string(dof) + " entries");
+  return [step = Eigen::VectorXd(motion.cwiseAbs()), extra](const Pair& p) { return extra + 0.5 * p.lever.dot(step); };
+}
+
+}  // namespace
+
 CollisionCheck CollisionWorld::check_motion(const Eigen::VectorXd& q, const Eigen::VectorXd& motion, double slack) const {
-  if (motion.size() != impl_->robot.dof())
-    throw InvalidInputError("collision motion bound must have " + std::to_string(impl_->robot.dof()) + " entries");
-  const double extra = impl_->extra_margin + slack;
-  return impl_->worst(q, [&](const Pair& p) { return extra + 0.5 * p.lever.dot(motion.cwiseAbs()); });
+  return impl_->worst(q, motion_margin(motion, impl_->robot.dof(), impl_->extra_margin + slack));
+}
+
+bool CollisionWorld::collides_motion(const Eigen::VectorXd& q, const Eigen::VectorXd& motion, double slack) const {
+  const Impl& w = *impl_;
+  const auto margin_of = motion_margin(motion, w.robot.dof(), w.extra_margin + slack);
+  const std::vector<Eigen::Isometry3d> pose = w.poses(q);
+  return std::any_of(w.pairs.begin(), w.pairs.end(), [&](const Pair& p) { return w.within(p, pose, p.threshold + margin_of(p)); });
 }
 
 CollisionCheck CollisionWorld::check_segment(const Eigen::VectorXd& a, const Eigen::VectorXd& b,

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 namespace freecover::detail {
@@ -11,6 +12,8 @@ namespace freecover::detail {
 namespace {
 
 constexpr int kLeafSize = 4;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// Does the segment p0 + t d (t in [0, 1]) meet `box` grown by `grow` on every side? A point of the box
 /// nearer the segment than `grow` lies in that grown box, so a miss means none is.
@@ -38,15 +41,17 @@ double sphere_gap(const Eigen::Vector3d& p0, const Eigen::Vector3d& d, double dd
   return (p0 + t * d - centre).norm() - 0.5 * box.diagonal().norm();
 }
 
-double segment_segment(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
-                       const Eigen::Vector3d& q1) {
+/// The distance between the segments p0 - p1 and q0 - q1, and the parameter along p0 - p1 of a nearest point.
+SegmentNearest segment_segment(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                               const Eigen::Vector3d& q1) {
   double s = 0.0, t = 0.0;
   Eigen::Vector3d c0, c1;
-  return std::sqrt(fcl::detail::closestPtSegmentSegment<double>(p0, p1, q0, q1, &s, &t, &c0, &c1));
+  const double squared = fcl::detail::closestPtSegmentSegment<double>(p0, p1, q0, q1, &s, &t, &c0, &c1);
+  return {std::sqrt(squared), s};
 }
 
 /// Does x (in the triangle's plane, or anywhere: the test ignores the offset along n) project inside it?
-bool projects_inside(const Eigen::Vector3d& x, const std::array<Eigen::Vector3d, 3>& t, const Eigen::Vector3d& n) {
+bool projects_inside(const Eigen::Vector3d& x, const Triangle& t, const Eigen::Vector3d& n) {
   for (int i = 0; i < 3; ++i)
     if (n.dot((t[(i + 1) % 3] - t[i]).cross(x - t[i])) < 0) return false;
   return true;
@@ -54,21 +59,106 @@ bool projects_inside(const Eigen::Vector3d& x, const std::array<Eigen::Vector3d,
 
 }  // namespace
 
-double segment_triangle_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
-                                 const std::array<Eigen::Vector3d, 3>& t) {
+SegmentNearest segment_triangle_nearest(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Triangle& t) {
   // The nearest points lie on an edge of the triangle, or one is an end of the segment over the triangle's
   // inside, or the segment crosses the inside (distance 0). A degenerate triangle is its edges.
-  double best = std::min({segment_segment(p0, p1, t[0], t[1]), segment_segment(p0, p1, t[1], t[2]),
-                          segment_segment(p0, p1, t[2], t[0])});
+  SegmentNearest best = segment_segment(p0, p1, t[0], t[1]);
+  for (int i = 1; i < 3; ++i) {
+    const SegmentNearest e = segment_segment(p0, p1, t[i], t[(i + 1) % 3]);
+    if (e.distance < best.distance) best = e;
+  }
   const Eigen::Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]);
   const double area = n.norm();
   if (!(area > 0)) return best;
   const Eigen::Vector3d unit = n / area;
   const double s0 = unit.dot(p0 - t[0]), s1 = unit.dot(p1 - t[0]);
-  if (projects_inside(p0, t, n)) best = std::min(best, std::abs(s0));
-  if (projects_inside(p1, t, n)) best = std::min(best, std::abs(s1));
-  if ((s0 <= 0) != (s1 <= 0) && projects_inside(p0 + s0 / (s0 - s1) * (p1 - p0), t, n)) return 0.0;
+  if (std::abs(s0) < best.distance && projects_inside(p0, t, n)) best = {std::abs(s0), 0.0};
+  if (std::abs(s1) < best.distance && projects_inside(p1, t, n)) best = {std::abs(s1), 1.0};
+  if ((s0 <= 0) != (s1 <= 0) && projects_inside(p0 + s0 / (s0 - s1) * (p1 - p0), t, n)) return {0.0, s0 / (s0 - s1)};
   return best;
+}
+
+double segment_triangle_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Triangle& t) {
+  return segment_triangle_nearest(p0, p1, t).distance;
+}
+
+namespace {
+
+/// Distance (m) from the point p to the flat disk of `radius` centred at `centre` with unit normal `axis`.
+double point_disk_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, const Eigen::Vector3d& axis,
+                           double radius) {
+  const Eigen::Vector3d w = p - centre;
+  const double along = w.dot(axis);
+  const double out = (w - along * axis).norm() - radius;
+  return out <= 0 ? std::abs(along) : std::hypot(out, along);
+}
+
+/// Distance (m) from the disk to the triangle t, for a disk that does not touch it. The nearest points are a
+/// point of an edge of t and its nearest point of the disk, or a point of the disk over t's inside: the rim
+/// point lowest toward t's plane on either side of it (or, for a disk parallel to it, any point: the centre).
+/// Every candidate is the distance of a point of the disk to a point of t, so the least is the distance.
+double disk_triangle_distance(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, double radius, const Triangle& t) {
+  double best = kInf;
+  for (int i = 0; i < 3; ++i) best = std::min(best, segment_disk_distance(t[i], t[(i + 1) % 3], centre, axis, radius));
+  const Eigen::Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]);
+  const double area = n.norm();
+  if (!(area > 0)) return best;
+  const Eigen::Vector3d unit = n / area, across = unit - unit.dot(axis) * axis;
+  const double across_norm = across.norm();
+  std::array<Eigen::Vector3d, 3> points{centre, centre, centre};
+  if (across_norm > 0) {
+    points[1] -= radius / across_norm * across;
+    points[2] += radius / across_norm * across;
+  }
+  for (const Eigen::Vector3d& x : points)
+    if (projects_inside(x, t, n)) best = std::min(best, std::abs(unit.dot(x - t[0])));
+  return best;
+}
+
+}  // namespace
+
+double segment_disk_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& centre,
+                             const Eigen::Vector3d& axis, double radius) {
+  const auto at = [&](double u) { return point_disk_distance(a + u * (b - a), centre, axis, radius); };
+  constexpr double kGolden = 0.6180339887498949;
+  constexpr int kSteps = 39;  // 0.618^39 < 1e-8 of the segment
+  double lo = 0.0, hi = 1.0, x1 = hi - kGolden, x2 = lo + kGolden, f1 = at(x1), f2 = at(x2);
+  for (int i = 0; i < kSteps; ++i) {
+    if (f1 < f2) {
+      hi = x2, x2 = x1, f2 = f1, x1 = hi - kGolden * (hi - lo), f1 = at(x1);
+    } else {
+      lo = x1, x1 = x2, f1 = f2, x2 = lo + kGolden * (hi - lo), f2 = at(x2);
+    }
+  }
+  return std::min({at(0.0), at(1.0), f1, f2});
+}
+
+namespace {
+
+/// cylinder_triangle_distance, or any value >= `below` (m, measured from the axis: the cylinder's distance plus
+/// its radius) where the triangle is no nearer than that.
+double cylinder_triangle_below(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double radius, const Triangle& t,
+                               double below) {
+  // A point of the cylinder is within `radius` of the axis, so a triangle farther than that does not touch it.
+  // A nearest point of the axis inside the segment gives a nearest point of the side at `radius` toward the
+  // triangle, and the side's other points are no nearer; else the nearest points are on an end disk.
+  const SegmentNearest axis = segment_triangle_nearest(p0, p1, t);
+  const double length = (p1 - p0).norm();
+  if (!(axis.distance > radius) || !(length > 0)) return kNaN;
+  if (axis.distance >= below || (axis.s > 0 && axis.s < 1)) return axis.distance;
+  const Eigen::Vector3d unit = (p1 - p0) / length;
+  const bool near_p0 = axis.s <= 0;
+  double best = radius + disk_triangle_distance(near_p0 ? p0 : p1, unit, radius, t);
+  const Eigen::Vector3d& other = near_p0 ? p1 : p0;
+  if (segment_triangle_distance(other, other, t) < std::min(best, below))
+    best = std::min(best, radius + disk_triangle_distance(other, unit, radius, t));
+  return best;
+}
+
+}  // namespace
+
+double cylinder_triangle_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double radius, const Triangle& t) {
+  return cylinder_triangle_below(p0, p1, radius, t, kInf) - radius;
 }
 
 TriangleTree::TriangleTree(const Vertices& vertices, const Faces& faces) {
@@ -106,7 +196,9 @@ int TriangleTree::build(int first, int count) {
   return index;
 }
 
-double TriangleTree::segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double bound) const {
+template <class Leaf>
+double TriangleTree::nearest(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double bound, bool first,
+                             Leaf&& leaf) const {
   double best = bound;
   if (nodes_.empty()) return best;
   const Eigen::Vector3d d = p1 - p0, mid = 0.5 * (p0 + p1);
@@ -118,8 +210,10 @@ double TriangleTree::segment_distance(const Eigen::Vector3d& p0, const Eigen::Ve
     if (sphere_gap(p0, d, dd, node.box) >= best || !meets(p0, d, node.box, best)) continue;
     if (node.left < 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
-        best = std::min(best, segment_triangle_distance(p0, p1, triangles_[static_cast<std::size_t>(i)]));
-        if (best <= 0) return 0.0;
+        const double here = leaf(triangles_[static_cast<std::size_t>(i)], best);
+        if (!(here > 0)) return here;
+        best = std::min(best, here);
+        if (first && best < bound) return best;
       }
       continue;
     }
@@ -135,6 +229,19 @@ double TriangleTree::segment_distance(const Eigen::Vector3d& p0, const Eigen::Ve
     }
   }
   return best;
+}
+
+double TriangleTree::segment_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double bound, bool first) const {
+  return nearest(p0, p1, bound, first, [&](const Triangle& t, double) { return segment_triangle_distance(p0, p1, t); });
+}
+
+double TriangleTree::cylinder_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double radius, double bound,
+                                       bool first) const {
+  // searched in distances from the axis (the cylinder's plus its radius), which the segment's bound from below
+  const double grown = bound + radius;
+  const double d = nearest(p0, p1, grown, first,
+                           [&](const Triangle& t, double below) { return cylinder_triangle_below(p0, p1, radius, t, below); });
+  return d >= grown ? bound : d - radius;  // (bound + r) - r may round below bound; NaN stays NaN
 }
 
 }  // namespace freecover::detail

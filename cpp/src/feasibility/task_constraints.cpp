@@ -105,7 +105,7 @@ ConstraintCheck TaskConstraintEvaluator::check(const Eigen::VectorXd& q, const E
   c.uv = grid_.uv_of(hit->face, hit->barycentric);
   c.cell = grid_.cell_at(c.uv);
   if (c.cell < 0) c.violation = ConstraintViolation::OutsideGrid;
-  else if (collision_ && collision_->check_motion(q, step.cwiseAbs() + collision_curve_, CollisionWorld::segment_resolution()).colliding)
+  else if (collision_ && collision_->collides_motion(q, step.cwiseAbs() + collision_curve_, CollisionWorld::segment_resolution()))
     c.violation = ConstraintViolation::Collision;
   return c;
 }

@@ -228,6 +228,8 @@ TEST(CollisionWorld, CheckAgreesWithTheFullDistanceSearch) {
       EXPECT_EQ(c.colliding, excess < 0) << k << " " << margin << " " << nearest.body_a << " " << nearest.body_b;
       (c.colliding ? colliding : free)++;
     }
+    const Eigen::VectorXd motion = Eigen::VectorXd::Constant(panda.dof(), 0.02);  // Stage B's question, sooner
+    EXPECT_EQ(world.collides_motion(q, motion), world.check_motion(q, motion).colliding) << k;
   }
   EXPECT_GT(colliding, 50);  // both answers are exercised
   EXPECT_GT(free, 50);

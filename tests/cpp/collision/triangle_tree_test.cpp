@@ -4,6 +4,7 @@
 
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
 #include <fcl/narrowphase/distance.h>
 #include <gtest/gtest.h>
 
@@ -17,8 +18,6 @@
 
 namespace freecover::detail {
 namespace {
-
-using Triangle = std::array<Eigen::Vector3d, 3>;
 
 /// The point of triangle t nearest p (Ericson, Real-Time Collision Detection, 5.1.5): by Voronoi regions,
 /// another method than the one under test.
@@ -57,6 +56,35 @@ double reference_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, 
     else lo = m1;
   }
   return std::min({at(0.0), at(1.0), at(0.5 * (lo + hi))});
+}
+
+/// The distance from p to the solid cylinder of radius r around the segment p0 - p1 (flat ends there), by its
+/// axial and radial excess.
+double point_cylinder_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double r) {
+  const Eigen::Vector3d axis = (p1 - p0).normalized(), w = p - 0.5 * (p0 + p1);
+  const double along = w.dot(axis);
+  const double axial = std::max(0.0, std::abs(along) - 0.5 * (p1 - p0).norm());
+  const double radial = std::max(0.0, (w - along * axis).norm() - r);
+  return std::hypot(axial, radial);
+}
+
+/// The cylinder's distance to t by minimising the point distance over t: convex there, so nested ternary
+/// searches over the barycentric coordinates (u, then v in [0, 1 - u]) find it. Another method than the one
+/// under test (which takes the nearest points apart by the features they lie on).
+double reference_cylinder_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double r, const Triangle& t) {
+  const auto ternary = [](auto&& f, double lo, double hi) {
+    while (hi - lo > 1e-10) {
+      const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+      if (f(m1) < f(m2)) hi = m2;
+      else lo = m1;
+    }
+    return std::min({f(lo), f(hi), f(0.5 * (lo + hi))});
+  };
+  const auto over_v = [&](double u) {
+    return ternary([&](double v) { return point_cylinder_distance(t[0] + u * (t[1] - t[0]) + v * (t[2] - t[0]), p0, p1, r); },
+                   0.0, 1.0 - u);
+  };
+  return ternary(over_v, 0.0, 1.0);
 }
 
 Eigen::Vector3d random_point(std::mt19937& rng, double half) {
@@ -139,6 +167,111 @@ TEST(TriangleTree, TheSearchBelowABoundIsTheNearestTriangleOrTheBound) {
   EXPECT_GT(found, 100);
   EXPECT_GT(none, 100);
   EXPECT_EQ(TriangleTree(Vertices(0, 3), Faces(0, 3)).segment_distance({0, 0, 0}, {1, 0, 0}, 0.3), 0.3);
+}
+
+// Cylinders of every proportion around triangles of every shape, farther than the radius from the axis: the
+// closed form matches the reference, whether the nearest points are on the side or on an end (its face or rim).
+TEST(TriangleTree, ACylindersDistanceToATriangleMatchesTheMinimumOverTheTriangle) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> radius(0.01, 0.5);
+  int side = 0, end = 0, touching = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Triangle tri{random_point(rng, 1), random_point(rng, 1), random_point(rng, 1)};
+    const Eigen::Vector3d p0 = random_point(rng, 1.5), p1 = k % 5 == 0 ? p0 + 0.02 * random_point(rng, 1) : random_point(rng, 1.5);
+    const double r = radius(rng);
+    const double d = cylinder_triangle_distance(p0, p1, r, tri);
+    if (segment_triangle_distance(p0, p1, tri) <= r) {
+      EXPECT_TRUE(std::isnan(d)) << k;  // the capsule touches it: no answer
+      ++touching;
+      continue;
+    }
+    const double ref = reference_cylinder_distance(p0, p1, r, tri);
+    ASSERT_NEAR(d, ref, 1e-8) << k;
+    (std::abs(d - (segment_triangle_distance(p0, p1, tri) - r)) < 1e-9 ? side : end)++;  // the capsule's, or not
+  }
+  EXPECT_GT(side, 100);  // both ways the nearest points can lie are exercised
+  EXPECT_GT(end, 100);
+  EXPECT_GT(touching, 100);
+}
+
+// The tree's cylinder search below a bound is the least of the triangle distances, or the bound when none is
+// nearer, or NaN where the capsule around the cylinder touches a triangle; `first` stops at any below the bound.
+TEST(TriangleTree, TheCylinderSearchBelowABoundIsTheNearestTriangleOrTheBound) {
+  Vertices v;
+  Faces f;
+  wavy_sheet(16, v, f);
+  const TriangleTree tree(v, f);
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> len(0.0, 0.3), bound(0.005, 0.2), radius(0.005, 0.05);
+  int found = 0, none = 0, unknown = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d p0 = Eigen::Vector3d(0.5, 0.5, 0) + random_point(rng, 0.6);
+    const Eigen::Vector3d p1 = p0 + (0.001 + len(rng)) * random_point(rng, 1).normalized();
+    const double r = radius(rng), b = bound(rng);
+    double nearest = std::numeric_limits<double>::infinity();
+    bool touches = false;
+    for (Eigen::Index t = 0; t < f.rows(); ++t) {
+      const Triangle tri{v.row(f(t, 0)).transpose(), v.row(f(t, 1)).transpose(), v.row(f(t, 2)).transpose()};
+      const double d = cylinder_triangle_distance(p0, p1, r, tri);
+      if (std::isnan(d)) touches = true;
+      else nearest = std::min(nearest, d);
+    }
+    const double d = tree.cylinder_distance(p0, p1, r, b), any = tree.cylinder_distance(p0, p1, r, b, true);
+    if (touches) {
+      EXPECT_TRUE(std::isnan(d)) << k;
+      ++unknown;
+    } else if (nearest < b) {
+      EXPECT_DOUBLE_EQ(d, nearest) << k;
+      EXPECT_LT(any, b) << k;
+      EXPECT_GE(any, nearest) << k;
+      ++found;
+    } else {
+      EXPECT_EQ(d, b) << k;
+      EXPECT_EQ(any, b) << k;
+      ++none;
+    }
+  }
+  EXPECT_GT(found, 50);
+  EXPECT_GT(none, 50);
+  EXPECT_GT(unknown, 20);
+}
+
+// What the collision world replaced for the tool: FCL's distance from a cylinder to the mesh (GJK per triangle)
+// is never nearer than the closed form, and farther by no more than its GJK's tolerance.
+TEST(TriangleTree, ACylindersDistanceToTheMeshIsFclsWithinItsTolerance) {
+  Vertices v;
+  Faces f;
+  wavy_sheet(24, v, f);
+  const TriangleTree tree(v, f);
+  auto mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
+  std::vector<fcl::Vector3d> points;
+  for (Eigen::Index i = 0; i < v.rows(); ++i) points.push_back(v.row(i).transpose());
+  std::vector<fcl::Triangle> triangles;
+  for (Eigen::Index i = 0; i < f.rows(); ++i) triangles.emplace_back(f(i, 0), f(i, 1), f(i, 2));
+  mesh->beginModel();
+  mesh->addSubModel(points, triangles);
+  mesh->endModel();
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> radius(0.01, 0.08), length(0.01, 0.25), angle(-3.2, 3.2);
+  int compared = 0;
+  double worst = 0.0;  // m, FCL's distance over the tree's
+  for (int k = 0; k < 300; ++k) {
+    Eigen::Isometry3d pose = Eigen::Translation3d(Eigen::Vector3d(0.5, 0.5, 0.1) + random_point(rng, 0.4)) *
+                             Eigen::AngleAxisd(angle(rng), random_point(rng, 1).normalized());
+    const double r = radius(rng), l = length(rng);
+    const Eigen::Vector3d half = 0.5 * l * pose.linear().col(2);
+    const double d = tree.cylinder_distance(pose.translation() - half, pose.translation() + half, r, 1.0);
+    if (std::isnan(d) || d < 1e-4) continue;  // touching: FCL's distance is no depth
+    const fcl::Cylinderd cylinder(r, l);
+    fcl::DistanceRequestd request;
+    fcl::DistanceResultd result;
+    fcl::distance(mesh.get(), fcl::Transform3d::Identity(), &cylinder, pose, request, result);
+    EXPECT_LE(d, result.min_distance + 1e-9) << k;
+    worst = std::max(worst, result.min_distance - d);
+    ++compared;
+  }
+  EXPECT_LT(worst, 2e-5);
+  EXPECT_GT(compared, 150);
 }
 
 // What the collision world replaced: FCL's distance from a capsule to the mesh (GJK per triangle), against

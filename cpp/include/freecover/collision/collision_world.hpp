@@ -87,6 +87,9 @@ class CollisionWorld {
   /// CollisionOptions::margin. What Stage B asks (check_segment, the timed-trajectory check, asks it too).
   /// `slack` (m) is added to every pair's threshold on top (Stage B's, for the resolution of check_segment).
   CollisionCheck check_motion(const Eigen::VectorXd& q, const Eigen::VectorXd& motion, double slack = 0.0) const;
+  /// check_motion(q, motion, slack).colliding, sooner: stops at the first pair nearer than its threshold and
+  /// reports none (Stage B's question at every configuration it tries).
+  bool collides_motion(const Eigen::VectorXd& q, const Eigen::VectorXd& motion, double slack = 0.0) const;
   /// Is some configuration within `deviation` (rad, per joint) of a point of the straight joint-space segment
   /// a -> b nearer than its threshold (plus CollisionOptions::margin and `slack`, m)? check_motion at the
   /// midpoint with the margin covering the whole segment, bisected where that fails, until the half
