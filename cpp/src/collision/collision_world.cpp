@@ -174,7 +174,7 @@ struct CollisionWorld::Impl {
       if (d > 0) return d;
       if (a.swept.exact) return -penetration(p, pose);  // a cylinder whose capsule touches the mesh: FCL's
     }
-    if (b.anchor != kStatic && a.swept.exact && b.swept.exact) {  // two capsules: closed form
+    if (!b.triangles && a.swept.exact && b.swept.exact) {  // two capsules: closed form
       const double d = capsule_gap(p, pose);
       return d > 0 ? std::min(d, bound) : -penetration(p, pose);
     }
@@ -195,13 +195,13 @@ struct CollisionWorld::Impl {
     if (bound_distance(p, pose) >= threshold) return false;
     const Body& a = bodies[static_cast<std::size_t>(p.a)];
     const Body& b = bodies[static_cast<std::size_t>(p.b)];
-    if (b.anchor != kStatic) {
-      if (capsule_gap(p, pose) >= threshold) return false;
-      if (a.swept.exact && b.swept.exact) return true;
-    } else if (b.triangles) {
+    if (b.triangles) {
       const double gap = mesh_gap(p, pose, threshold, true);
       if (gap >= threshold) return false;
       if (a.swept.exact || (a.swept.cylinder && gap > 0)) return true;  // NaN: a cylinder FCL decides
+    } else if (b.anchor != kStatic || b.swept.exact) {  // a moving body, or a static capsule (a link on the base)
+      if (capsule_gap(p, pose) >= threshold) return false;
+      if (a.swept.exact && b.swept.exact) return true;
     } else {
       const Eigen::Isometry3d sa = pose[static_cast<std::size_t>(p.a)] * a.swept.frame;
       if (!grown_touches(a.swept, sa, b, pose[static_cast<std::size_t>(p.b)], threshold)) return false;

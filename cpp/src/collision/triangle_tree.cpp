@@ -99,7 +99,9 @@ double point_disk_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& cent
 /// Every candidate is the distance of a point of the disk to a point of t, so the least is the distance.
 double disk_triangle_distance(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, double radius, const Triangle& t) {
   double best = kInf;
-  for (int i = 0; i < 3; ++i) best = std::min(best, segment_disk_distance(t[i], t[(i + 1) % 3], centre, axis, radius));
+  for (int i = 0; i < 3; ++i)  // an edge no nearer the centre than radius + best cannot be nearer the disk than best
+    if (segment_segment(t[i], t[(i + 1) % 3], centre, centre).distance - radius < best)
+      best = std::min(best, segment_disk_distance(t[i], t[(i + 1) % 3], centre, axis, radius));
   const Eigen::Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]);
   const double area = n.norm();
   if (!(area > 0)) return best;
