@@ -236,9 +236,11 @@ TEST(TriangleTree, TheCylinderSearchBelowABoundIsTheNearestTriangleOrTheBound) {
   EXPECT_GT(unknown, 20);
 }
 
-// What the collision world replaced for the tool: FCL's distance from a cylinder to the mesh (GJK per triangle)
-// is never nearer than the closed form, and farther by no more than its GJK's tolerance.
-TEST(TriangleTree, ACylindersDistanceToTheMeshIsFclsWithinItsTolerance) {
+/// FCL's distance from a Shape(r, l) to the wavy sheet (GJK per triangle) at 300 random poses, against the tree's
+/// closed form ours(tree, p0, p1, r) for the shape around the segment p0 - p1, where the shape is clear of the
+/// sheet (FCL reports no depth): FCL's answer is never nearer, and farther by no more than its GJK's tolerance.
+template <class Shape, class Ours>
+void expect_fcl_within_its_tolerance(unsigned seed, double min_length, Ours&& ours) {
   Vertices v;
   Faces f;
   wavy_sheet(24, v, f);
@@ -251,8 +253,8 @@ TEST(TriangleTree, ACylindersDistanceToTheMeshIsFclsWithinItsTolerance) {
   mesh->beginModel();
   mesh->addSubModel(points, triangles);
   mesh->endModel();
-  std::mt19937 rng(17);
-  std::uniform_real_distribution<double> radius(0.01, 0.08), length(0.01, 0.25), angle(-3.2, 3.2);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> radius(0.01, 0.08), length(min_length, 0.25), angle(-3.2, 3.2);
   int compared = 0;
   double worst = 0.0;  // m, FCL's distance over the tree's
   for (int k = 0; k < 300; ++k) {
@@ -260,12 +262,13 @@ TEST(TriangleTree, ACylindersDistanceToTheMeshIsFclsWithinItsTolerance) {
                              Eigen::AngleAxisd(angle(rng), random_point(rng, 1).normalized());
     const double r = radius(rng), l = length(rng);
     const Eigen::Vector3d half = 0.5 * l * pose.linear().col(2);
-    const double d = tree.cylinder_distance(pose.translation() - half, pose.translation() + half, r, 1.0);
-    if (std::isnan(d) || d < 1e-4) continue;  // touching: FCL's distance is no depth
-    const fcl::Cylinderd cylinder(r, l);
+    const double d = ours(tree, pose.translation() - half, pose.translation() + half, r);
+    if (!(d >= 1e-4)) continue;  // touching (or NaN: the cylinder's capsule touches): FCL's distance is no depth
+    const Shape shape(r, l);
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
-    fcl::distance(mesh.get(), fcl::Transform3d::Identity(), &cylinder, pose, request, result);
+    fcl::distance(mesh.get(), fcl::Transform3d::Identity(), &shape, pose, request, result);
+    // FCL's GJK (libccd) stops within its tolerance above the distance: up to 13.5 um over it for capsules
     EXPECT_LE(d, result.min_distance + 1e-9) << k;
     worst = std::max(worst, result.min_distance - d);
     ++compared;
@@ -274,44 +277,21 @@ TEST(TriangleTree, ACylindersDistanceToTheMeshIsFclsWithinItsTolerance) {
   EXPECT_GT(compared, 150);
 }
 
-// What the collision world replaced: FCL's distance from a capsule to the mesh (GJK per triangle), against
-// the tree's segment distance less the radius, for capsules clear of the sheet (FCL reports no depth). FCL's
-// answer is never nearer, and farther by no more than its GJK's tolerance.
+// What the collision world replaced: FCL's distance from a capsule to the mesh, against the tree's segment
+// distance less the radius.
 TEST(TriangleTree, ACapsulesDistanceToTheMeshIsFclsWithinItsTolerance) {
-  Vertices v;
-  Faces f;
-  wavy_sheet(24, v, f);
-  const TriangleTree tree(v, f);
-  auto mesh = std::make_shared<fcl::BVHModel<fcl::OBBRSSd>>();
-  std::vector<fcl::Vector3d> points;
-  for (Eigen::Index i = 0; i < v.rows(); ++i) points.push_back(v.row(i).transpose());
-  std::vector<fcl::Triangle> triangles;
-  for (Eigen::Index i = 0; i < f.rows(); ++i) triangles.emplace_back(f(i, 0), f(i, 1), f(i, 2));
-  mesh->beginModel();
-  mesh->addSubModel(points, triangles);
-  mesh->endModel();
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> radius(0.01, 0.08), length(0.0, 0.25), angle(-3.2, 3.2);
-  int compared = 0;
-  double worst = 0.0;  // m, FCL's distance over the tree's
-  for (int k = 0; k < 300; ++k) {
-    Eigen::Isometry3d pose = Eigen::Translation3d(Eigen::Vector3d(0.5, 0.5, 0.1) + random_point(rng, 0.4)) *
-                             Eigen::AngleAxisd(angle(rng), random_point(rng, 1).normalized());
-    const double r = radius(rng), l = length(rng);
-    const Eigen::Vector3d half = 0.5 * l * pose.linear().col(2);
-    const double d = tree.segment_distance(pose.translation() - half, pose.translation() + half, 1.0) - r;
-    if (d < 1e-4) continue;  // touching: FCL's distance is no depth
-    const fcl::Capsuled capsule(r, l);
-    fcl::DistanceRequestd request;
-    fcl::DistanceResultd result;
-    fcl::distance(mesh.get(), fcl::Transform3d::Identity(), &capsule, pose, request, result);
-    // FCL's GJK (libccd) stops within its tolerance above the distance: up to 13.5 um over it here
-    EXPECT_LE(d, result.min_distance + 1e-9) << k;
-    worst = std::max(worst, result.min_distance - d);
-    ++compared;
-  }
-  EXPECT_LT(worst, 2e-5);
-  EXPECT_GT(compared, 150);
+  expect_fcl_within_its_tolerance<fcl::Capsuled>(
+      7, 0.0, [](const TriangleTree& tree, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double r) {
+        return tree.segment_distance(p0, p1, 1.0) - r;
+      });
+}
+
+// And for the tool: FCL's distance from a cylinder to the mesh, against the tree's cylinder distance.
+TEST(TriangleTree, ACylindersDistanceToTheMeshIsFclsWithinItsTolerance) {
+  expect_fcl_within_its_tolerance<fcl::Cylinderd>(
+      17, 0.01, [](const TriangleTree& tree, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double r) {
+        return tree.cylinder_distance(p0, p1, r, 1.0);
+      });
 }
 
 }  // namespace
