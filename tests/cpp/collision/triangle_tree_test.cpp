@@ -4,6 +4,7 @@
 
 #include <fcl/geometry/bvh/BVH_model.h>
 #include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/cylinder.h>
 #include <fcl/narrowphase/distance.h>
 #include <gtest/gtest.h>
 
@@ -17,8 +18,6 @@
 
 namespace freecover::detail {
 namespace {
-
-using Triangle = std::array<Eigen::Vector3d, 3>;
 
 /// The point of triangle t nearest p (Ericson, Real-Time Collision Detection, 5.1.5): by Voronoi regions,
 /// another method than the one under test.
@@ -57,6 +56,35 @@ double reference_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, 
     else lo = m1;
   }
   return std::min({at(0.0), at(1.0), at(0.5 * (lo + hi))});
+}
+
+/// The distance from p to the solid cylinder of radius r around the segment p0 - p1 (flat ends there), by its
+/// axial and radial excess.
+double point_cylinder_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double r) {
+  const Eigen::Vector3d axis = (p1 - p0).normalized(), w = p - 0.5 * (p0 + p1);
+  const double along = w.dot(axis);
+  const double axial = std::max(0.0, std::abs(along) - 0.5 * (p1 - p0).norm());
+  const double radial = std::max(0.0, (w - along * axis).norm() - r);
+  return std::hypot(axial, radial);
+}
+
+/// The cylinder's distance to t by minimising the point distance over t: convex there, so nested ternary
+/// searches over the barycentric coordinates (u, then v in [0, 1 - u]) find it. Another method than the one
+/// under test (which takes the nearest points apart by the features they lie on).
+double reference_cylinder_distance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double r, const Triangle& t) {
+  const auto ternary = [](auto&& f, double lo, double hi) {
+    while (hi - lo > 1e-10) {
+      const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+      if (f(m1) < f(m2)) hi = m2;
+      else lo = m1;
+    }
+    return std::min({f(lo), f(hi), f(0.5 * (lo + hi))});
+  };
+  const auto over_v = [&](double u) {
+    return ternary([&](double v) { return point_cylinder_distance(t[0] + u * (t[1] - t[0]) + v * (t[2] - t[0]), p0, p1, r); },
+                   0.0, 1.0 - u);
+  };
+  return ternary(over_v, 0.0, 1.0);
 }
 
 Eigen::Vector3d random_point(std::mt19937& rng, double half) {
@@ -141,10 +169,78 @@ TEST(TriangleTree, TheSearchBelowABoundIsTheNearestTriangleOrTheBound) {
   EXPECT_EQ(TriangleTree(Vertices(0, 3), Faces(0, 3)).segment_distance({0, 0, 0}, {1, 0, 0}, 0.3), 0.3);
 }
 
-// What the collision world replaced: FCL's distance from a capsule to the mesh (GJK per triangle), against
-// the tree's segment distance less the radius, for capsules clear of the sheet (FCL reports no depth). FCL's
-// answer is never nearer, and farther by no more than its GJK's tolerance.
-TEST(TriangleTree, ACapsulesDistanceToTheMeshIsFclsWithinItsTolerance) {
+// Cylinders of every proportion around triangles of every shape, farther than the radius from the axis: the
+// closed form matches the reference, whether the nearest points are on the side or on an end (its face or rim).
+TEST(TriangleTree, ACylindersDistanceToATriangleMatchesTheMinimumOverTheTriangle) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> radius(0.01, 0.5);
+  int side = 0, end = 0, touching = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Triangle tri{random_point(rng, 1), random_point(rng, 1), random_point(rng, 1)};
+    const Eigen::Vector3d p0 = random_point(rng, 1.5), p1 = k % 5 == 0 ? p0 + 0.02 * random_point(rng, 1) : random_point(rng, 1.5);
+    const double r = radius(rng);
+    const double d = cylinder_triangle_distance(p0, p1, r, tri);
+    if (segment_triangle_distance(p0, p1, tri) <= r) {
+      EXPECT_TRUE(std::isnan(d)) << k;  // the capsule touches it: no answer
+      ++touching;
+      continue;
+    }
+    const double ref = reference_cylinder_distance(p0, p1, r, tri);
+    ASSERT_NEAR(d, ref, 1e-8) << k;
+    (std::abs(d - (segment_triangle_distance(p0, p1, tri) - r)) < 1e-9 ? side : end)++;  // the capsule's, or not
+  }
+  EXPECT_GT(side, 100);  // both ways the nearest points can lie are exercised
+  EXPECT_GT(end, 100);
+  EXPECT_GT(touching, 100);
+}
+
+// The tree's cylinder search below a bound is the least of the triangle distances, or the bound when none is
+// nearer, or NaN where the capsule around the cylinder touches a triangle; `first` stops at any below the bound.
+TEST(TriangleTree, TheCylinderSearchBelowABoundIsTheNearestTriangleOrTheBound) {
+  Vertices v;
+  Faces f;
+  wavy_sheet(16, v, f);
+  const TriangleTree tree(v, f);
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> len(0.0, 0.3), bound(0.005, 0.2), radius(0.005, 0.05);
+  int found = 0, none = 0, unknown = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d p0 = Eigen::Vector3d(0.5, 0.5, 0) + random_point(rng, 0.6);
+    const Eigen::Vector3d p1 = p0 + (0.001 + len(rng)) * random_point(rng, 1).normalized();
+    const double r = radius(rng), b = bound(rng);
+    double nearest = std::numeric_limits<double>::infinity();
+    bool touches = false;
+    for (Eigen::Index t = 0; t < f.rows(); ++t) {
+      const Triangle tri{v.row(f(t, 0)).transpose(), v.row(f(t, 1)).transpose(), v.row(f(t, 2)).transpose()};
+      const double d = cylinder_triangle_distance(p0, p1, r, tri);
+      if (std::isnan(d)) touches = true;
+      else nearest = std::min(nearest, d);
+    }
+    const double d = tree.cylinder_distance(p0, p1, r, b), any = tree.cylinder_distance(p0, p1, r, b, true);
+    if (touches) {
+      EXPECT_TRUE(std::isnan(d)) << k;
+      ++unknown;
+    } else if (nearest < b) {
+      EXPECT_DOUBLE_EQ(d, nearest) << k;
+      EXPECT_LT(any, b) << k;
+      EXPECT_GE(any, nearest) << k;
+      ++found;
+    } else {
+      EXPECT_EQ(d, b) << k;
+      EXPECT_EQ(any, b) << k;
+      ++none;
+    }
+  }
+  EXPECT_GT(found, 50);
+  EXPECT_GT(none, 50);
+  EXPECT_GT(unknown, 20);
+}
+
+/// FCL's distance from a Shape(r, l) to the wavy sheet (GJK per triangle) at 300 random poses, against the tree's
+/// closed form ours(tree, p0, p1, r) for the shape around the segment p0 - p1, where the shape is clear of the
+/// sheet (FCL reports no depth): FCL's answer is never nearer, and farther by no more than its GJK's tolerance.
+template <class Shape, class Ours>
+void expect_fcl_within_its_tolerance(unsigned seed, double min_length, Ours&& ours) {
   Vertices v;
   Faces f;
   wavy_sheet(24, v, f);
@@ -157,8 +253,8 @@ TEST(TriangleTree, ACapsulesDistanceToTheMeshIsFclsWithinItsTolerance) {
   mesh->beginModel();
   mesh->addSubModel(points, triangles);
   mesh->endModel();
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> radius(0.01, 0.08), length(0.0, 0.25), angle(-3.2, 3.2);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> radius(0.01, 0.08), length(min_length, 0.25), angle(-3.2, 3.2);
   int compared = 0;
   double worst = 0.0;  // m, FCL's distance over the tree's
   for (int k = 0; k < 300; ++k) {
@@ -166,19 +262,36 @@ TEST(TriangleTree, ACapsulesDistanceToTheMeshIsFclsWithinItsTolerance) {
                              Eigen::AngleAxisd(angle(rng), random_point(rng, 1).normalized());
     const double r = radius(rng), l = length(rng);
     const Eigen::Vector3d half = 0.5 * l * pose.linear().col(2);
-    const double d = tree.segment_distance(pose.translation() - half, pose.translation() + half, 1.0) - r;
-    if (d < 1e-4) continue;  // touching: FCL's distance is no depth
-    const fcl::Capsuled capsule(r, l);
+    const double d = ours(tree, pose.translation() - half, pose.translation() + half, r);
+    if (!(d >= 1e-4)) continue;  // touching (or NaN: the cylinder's capsule touches): FCL's distance is no depth
+    const Shape shape(r, l);
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
-    fcl::distance(mesh.get(), fcl::Transform3d::Identity(), &capsule, pose, request, result);
-    // FCL's GJK (libccd) stops within its tolerance above the distance: up to 13.5 um over it here
+    fcl::distance(mesh.get(), fcl::Transform3d::Identity(), &shape, pose, request, result);
+    // FCL's GJK (libccd) stops within its tolerance above the distance: up to 13.5 um over it for capsules
     EXPECT_LE(d, result.min_distance + 1e-9) << k;
     worst = std::max(worst, result.min_distance - d);
     ++compared;
   }
   EXPECT_LT(worst, 2e-5);
   EXPECT_GT(compared, 150);
+}
+
+// What the collision world replaced: FCL's distance from a capsule to the mesh, against the tree's segment
+// distance less the radius.
+TEST(TriangleTree, ACapsulesDistanceToTheMeshIsFclsWithinItsTolerance) {
+  expect_fcl_within_its_tolerance<fcl::Capsuled>(
+      7, 0.0, [](const TriangleTree& tree, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double r) {
+        return tree.segment_distance(p0, p1, 1.0) - r;
+      });
+}
+
+// And for the tool: FCL's distance from a cylinder to the mesh, against the tree's cylinder distance.
+TEST(TriangleTree, ACylindersDistanceToTheMeshIsFclsWithinItsTolerance) {
+  expect_fcl_within_its_tolerance<fcl::Cylinderd>(
+      17, 0.01, [](const TriangleTree& tree, const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double r) {
+        return tree.cylinder_distance(p0, p1, r, 1.0);
+      });
 }
 
 }  // namespace
