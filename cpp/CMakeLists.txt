@@ -20,6 +20,11 @@ target_sources(freecover PRIVATE src/error.cpp src/planner.cpp src/config_io.cpp
 # area instead of once per file (files of one area share their namespace, so nothing leaks across areas).
 if(FREECOVER_UNITY)
   set_target_properties(freecover PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  # GCC takes the included .cpp files for headers and warns of their anonymous-namespace members, which is
+  # only a hazard for a header that several translation units include.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(freecover PRIVATE -Wno-subobject-linkage)
+  endif()
   get_target_property(_freecover_sources freecover SOURCES)
   foreach(_source IN LISTS _freecover_sources)
     get_filename_component(_folder "${_source}" DIRECTORY)
