@@ -84,13 +84,14 @@ double segment_triangle_distance(const Eigen::Vector3d& p0, const Eigen::Vector3
 
 namespace {
 
-/// Distance (m) from the point p to the flat disk of `radius` centred at `centre` with unit normal `axis`.
-double point_disk_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, const Eigen::Vector3d& axis,
-                           double radius) {
+/// Squared distance (m^2) from the point p to the flat disk of `radius` centred at `centre` with unit normal
+/// `axis` (squared: the minimisation below needs only its order, and a root per step was its main cost).
+double point_disk_distance_squared(const Eigen::Vector3d& p, const Eigen::Vector3d& centre, const Eigen::Vector3d& axis,
+                                   double radius) {
   const Eigen::Vector3d w = p - centre;
   const double along = w.dot(axis);
   const double out = (w - along * axis).norm() - radius;
-  return out <= 0 ? std::abs(along) : std::hypot(out, along);
+  return out <= 0 ? along * along : out * out + along * along;
 }
 
 /// Distance (m) from the disk to the triangle t, for a disk that does not touch it. The nearest points are a
@@ -121,7 +122,7 @@ double disk_triangle_distance(const Eigen::Vector3d& centre, const Eigen::Vector
 
 double segment_disk_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& centre,
                              const Eigen::Vector3d& axis, double radius) {
-  const auto at = [&](double u) { return point_disk_distance(a + u * (b - a), centre, axis, radius); };
+  const auto at = [&](double u) { return point_disk_distance_squared(a + u * (b - a), centre, axis, radius); };
   constexpr double kGolden = 0.6180339887498949;
   constexpr int kSteps = 39;  // 0.618^39 < 1e-8 of the segment
   double lo = 0.0, hi = 1.0, x1 = hi - kGolden, x2 = lo + kGolden, f1 = at(x1), f2 = at(x2);
@@ -132,7 +133,7 @@ double segment_disk_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
       lo = x1, x1 = x2, f1 = f2, x2 = lo + kGolden * (hi - lo), f2 = at(x2);
     }
   }
-  return std::min({at(0.0), at(1.0), f1, f2});
+  return std::sqrt(std::min({at(0.0), at(1.0), f1, f2}));
 }
 
 namespace {
