@@ -67,13 +67,14 @@ int resolve_normal_sign(const PlannerConfig& c, const MeshIndex& mesh) {
   return normal_sign_facing(mesh, (c.robot.fk(c.start) * c.tool).translation());
 }
 
-/// Measures each stage's wall time into PlanResult::timings_s.
+/// Adds each stage's wall time into PlanResult::timings_s (a stage timed in several rounds, as the
+/// timing and the collision check of each smoothing round, gets their sum).
 class StageClock {
  public:
   explicit StageClock(PlanResult& result) : result_(result) {}
   void start() { t0_ = std::chrono::steady_clock::now(); }
   void stop(const std::string& stage) {
-    result_.timings_s[stage] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+    result_.timings_s[stage] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
   }
 
  private:
