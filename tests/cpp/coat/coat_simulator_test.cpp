@@ -6,7 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <random>
+#include <vector>
 
 namespace freecover {
 namespace {
@@ -260,6 +264,53 @@ TEST_P(PlateCoat, SprayMaskOffLaysNothingAndTheFarSideStaysBare) {
 
 INSTANTIATE_TEST_SUITE_P(Profiles, PlateCoat, ::testing::Values(SprayProfile::Gaussian, SprayProfile::Beta),
                          [](const auto& info) { return std::string(to_string(info.param)); });
+
+// The band test against every edge, the plain way: the binned one must give exactly this.
+std::vector<char> inside_band_brute_force(const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor>& uv,
+                                          const std::vector<std::vector<Eigen::Vector2d>>& boundary, double band) {
+  std::vector<char> inside(static_cast<size_t>(uv.rows()), 0);
+  for (Eigen::Index i = 0; i < uv.rows(); ++i) {
+    const Eigen::Vector2d p = uv.row(i).transpose();
+    if (!p.allFinite()) continue;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& polygon : boundary)
+      for (size_t e = 0; e < polygon.size(); ++e) {
+        const Eigen::Vector2d a = polygon[e], ab = polygon[(e + 1) % polygon.size()] - a;
+        const double t = ab.squaredNorm() > 0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+        nearest = std::min(nearest, (a + t * ab - p).squaredNorm());
+      }
+    inside[static_cast<size_t>(i)] = nearest >= band * band ? 1 : 0;
+  }
+  return inside;
+}
+
+TEST(CoatStatistics, BandOnRaggedBoundariesMatchesEveryEdgeChecked) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    // A star-shaped outer loop with 40-400 ragged edges around (0.3, 0.2), a hole, a one-point "loop".
+    std::vector<std::vector<Eigen::Vector2d>> boundary(3);
+    const int n = 40 + 18 * trial;
+    for (int k = 0; k < n; ++k) {
+      const double phi = 2 * kPi * k / n, r = 0.15 + 0.1 * unit(rng);
+      boundary[0].push_back({0.3 + r * std::cos(phi), 0.2 + 0.7 * r * std::sin(phi)});
+    }
+    for (int k = 0; k < 6; ++k) boundary[1].push_back({0.3 + 0.03 * std::cos(k), 0.2 + 0.03 * std::sin(k)});
+    boundary[2].push_back({0.3 + 0.2 * unit(rng), 0.2});
+    Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> uv(3000, 2);
+    for (Eigen::Index i = 0; i < uv.rows(); ++i) uv.row(i) << 0.6 * unit(rng), 0.45 * unit(rng) - 0.02;
+    // Points on the band's edge itself, where the binning must not round an edge away.
+    const double band = 0.005 + 0.02 * unit(rng);
+    for (int i = 0; i < 200; ++i) {
+      const Eigen::Vector2d& a = boundary[0][static_cast<size_t>(i % n)];
+      uv.row(i) = (a + Eigen::Vector2d(band, 0)).transpose();
+    }
+    uv(7, 0) = std::nan("");
+    EXPECT_EQ(vertices_inside_band(uv, boundary, band), inside_band_brute_force(uv, boundary, band)) << "trial " << trial;
+  }
+  const Eigen::Matrix<double, Eigen::Dynamic, 2, Eigen::RowMajor> one = Eigen::RowVector2d(0.1, 0.1);
+  EXPECT_EQ(vertices_inside_band(one, {}, 0.01), std::vector<char>{1});  // no boundary: everything inside
+}
 
 TEST(CoatStatistics, BandAndAreaWeights) {
   const Plate plate(0.1, 0.1, 0.01);  // 21 x 21 vertices, uv = xy
