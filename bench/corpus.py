@@ -186,10 +186,12 @@ def machine() -> str:
     return f"{platform.node()}, {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
-def write_markdown(rows, path: Path, started: str, load_before, load_after) -> None:
+def write_markdown(rows, path: Path, started: str, load_before, load_after, ladder_run: bool) -> None:
     planned = sum(r["feasible"] for r in rows)
     false_inf = [r["case"] for r in rows if r["false_infeasible"]]
     b_not_d = [r["case"] for r in rows if r["b_feasible_d_failed"]]
+    false_text = (f"{len(false_inf)} ({', '.join(false_inf) or 'none'})" if ladder_run
+                  else "not checked (run with --no-ladder)")
     lines = [
         "# Corpus: the planner against independent checks",
         "",
@@ -199,7 +201,7 @@ def write_markdown(rows, path: Path, started: str, load_before, load_after) -> N
         f"- machine: {machine()}",
         f"- started {started} UTC; load average (1, 5, 15 min) before {load_before}, after {load_after}",
         f"- {planned} of {len(rows)} cases planned end to end; false \"infeasible\" (the ladder finds a "
-        f"motion): {len(false_inf)} ({', '.join(false_inf) or 'none'}); Stage B feasible but Stage D failed: "
+        f"motion): {false_text}; Stage B feasible but Stage D failed: "
         f"{len(b_not_d)} ({', '.join(b_not_d) or 'none'})",
         "- cells: in the planner's uv grid (area/cell: the mesh area over du * dv, for comparison).",
         "- IK unreach. = share of grid cells the independent IK (8 seeds) reaches with no configuration within",
@@ -250,9 +252,9 @@ def main() -> int:
             print(f"{row['case']:42s} cells {row['cells']:4d} {clip(outcome(row), 60):60s} {row['plan_s']:6.2f}s "
                   f"spot {spot_text(row)} IK-unreach {100 * row['ik_unreachable']:3.0f}% ({row['ik_s']:.0f}s) ladder {ladder_text(row)}"
                   f"{' (%.0fs)' % lr['time_s'] if lr else ''}", flush=True)
-            write_markdown(rows, args.out, started, load_before, "(still running)")
+            write_markdown(rows, args.out, started, load_before, "(still running)", not args.no_ladder)
     load_after = tuple(round(x, 1) for x in os.getloadavg())
-    write_markdown(rows, args.out, started, load_before, load_after)
+    write_markdown(rows, args.out, started, load_before, load_after, not args.no_ladder)
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1, default=str) + "\n")
     return 0
