@@ -462,8 +462,32 @@ class ContinuationRun {
   }
 
 
+  /// solve_any from each seed in turn: without `toward`, the first solution; with it, the solution nearest
+  /// to it (largest joint difference), the first within max_joint_step ending the search.
+  std::optional<Eigen::VectorXd> nearest_solution(int cell, const Aim& goal, const std::vector<Eigen::VectorXd>& seeds,
+                                                  const Eigen::VectorXd* toward) {
+    std::optional<Eigen::VectorXd> best;
+    double best_distance = std::numeric_limits<double>::infinity();
+    for (const Eigen::VectorXd& seed : seeds) {
+      std::optional<Eigen::VectorXd> q = solve_any(cell, goal, seed);
+      if (!q) continue;
+      if (!toward) return q;
+      const double distance = (*q - *toward).cwiseAbs().maxCoeff();
+      if (distance < best_distance) {
+        best_distance = distance;
+        best = std::move(q);
+      }
+      if (best_distance <= options_.max_joint_step) break;
+    }
+    return best;
+  }
+
   /// IK from diverse seeds at every cell still without a node, aiming at its centre, then (from the
   /// nearest reached cell's node) at points toward each of its four sides; a success grows a further set.
+  /// Of the centre's solutions the one nearest the nearest reached cell's node is kept: the seeds land in
+  /// several postures, and the piece grown from the nearest is the one most likely to join the others
+  /// (cone_segment-irr-noise-upright_side, seed 29: the first seed's posture, panda_joint5 3 rad from
+  /// row 1's, left row 0 cut off; the nearest, 2.1 rad away, grows over all 156 cells).
   void rescue() {
     std::vector<bool> reached(grid_.size());
     for (int cell = 0; cell < grid_.size(); ++cell) reached[cell] = node_[cell].has_value();
@@ -472,9 +496,8 @@ class ContinuationRun {
       if (node_[cell] || cancelled()) continue;
       std::optional<Eigen::VectorXd> q;
       const std::vector<Eigen::VectorXd> seeds = diverse_seeds(cell, nearest);
-      const std::optional<Aim> centre = aim(cell);
-      for (const Eigen::VectorXd& seed : seeds)
-        if (centre && (q = solve_any(cell, *centre, seed))) break;
+      if (const std::optional<Aim> centre = aim(cell))
+        q = nearest_solution(cell, *centre, seeds, nearest[cell] >= 0 ? &*node_[nearest[cell]] : nullptr);
       for (const Eigen::Vector2d& side : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1),
                                           Eigen::Vector2d(0, -1)}) {
         if (q) break;
