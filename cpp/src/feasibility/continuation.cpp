@@ -118,10 +118,12 @@ class ContinuationRun {
   /// and the cells the patch does not reach keep their reference nodes and edges.
   ContinuationRun(const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options,
                   const Eigen::VectorXd& q_start, bool keep_chains, const ProgressCallback& progress,
-                  const std::atomic<bool>* cancel, const FeasibilityResult* reference = nullptr)
+                  const std::atomic<bool>* cancel, const FeasibilityResult* reference = nullptr,
+                  bool nearest_rescue = false)
       : constraints_(constraints), grid_(constraints.grid()), options_(options), robot_(inside_limits(constraints.robot(), kLimitMargin)),
         keep_chains_(keep_chains), progress_(progress), cancel_(cancel), reference_(reference), node_(grid_.size()),
-        set_(grid_.size(), -1), adopted_(grid_.size(), false), attempts_(grid_.size()) {
+        set_(grid_.size(), -1), adopted_(grid_.size(), false), attempts_(grid_.size()),
+        nearest_rescue_(nearest_rescue) {
     const JointLimits& limits = robot_.limits();
     home_ = q_start.cwiseMax(limits.lower).cwiseMin(limits.upper);
     aim_tool_ = constraints.tool() * Eigen::Translation3d(0, 0, constraints.task().offset);
@@ -151,6 +153,7 @@ class ContinuationRun {
       }
     }
     if (cancelled()) return finish_cancelled();
+    if (r.start_cell >= 0 && !node_[r.start_cell] && !cancelled()) wide_start(r.start_cell);
     if (r.start_cell >= 0 && !node_[r.start_cell]) r.start_cell = -1;
     if (reference_ && r.start_cell >= 0) adopt_the_rest();
     if (r.start_cell >= 0 || !options_.verdict_only) rescue();  // without a start the verdict is no
@@ -162,6 +165,10 @@ class ContinuationRun {
     if (progress_) progress_("feasibility", 1.0);
     return std::move(r);
   }
+
+ /// Whether a rescue (first solutions kept) found another solution nearer the nearest reached cell's node
+  /// by more than max_joint_step: a run keeping the nearest ones may join what this one left apart.
+  bool nearer_posture() const { return nearer_posture_; }
 
  private:
   bool cancelled() const { return cancel_ != nullptr && cancel_->load(); }
@@ -253,6 +260,19 @@ class ContinuationRun {
       for (const Eigen::VectorXd& seed : {home_, turned_toward(home_, cell)})
         if (std::optional<Eigen::VectorXd> q = solve(cell, *centre, seed, home_, mode)) return q;
     return std::nullopt;
+  }
+
+  /// Where no start candidate has a node from the start posture: the first candidate's node from the
+  /// diverse seeds, the solution nearest the start posture, grown from as the start (the start posture
+  /// can hold a joint at its limit where other postures reach the cell: wavy_panel-irr-upright_side).
+  void wide_start(int cell) {
+    const std::optional<Aim> centre = aim(cell);
+    if (!centre) return;
+    const std::vector<int> none(grid_.size(), -1);
+    std::optional<Eigen::VectorXd> q = solutions(cell, *centre, diverse_seeds(cell, none), home_).nearest;
+    if (!q) return;
+    home_ = *q;
+    grow(cell, std::move(*q), sets_.add());
   }
 
   /// An existence test from `seed` (tilted within alpha, pulled toward the seed), then the same solution
@@ -462,32 +482,36 @@ class ContinuationRun {
   }
 
 
-  /// solve_any from each seed in turn: without `toward`, the first solution; with it, the solution nearest
-  /// to it (largest joint difference), the first within max_joint_step ending the search.
-  std::optional<Eigen::VectorXd> nearest_solution(int cell, const Aim& goal, const std::vector<Eigen::VectorXd>& seeds,
-                                                  const Eigen::VectorXd* toward) {
-    std::optional<Eigen::VectorXd> best;
-    double best_distance = std::numeric_limits<double>::infinity();
+  /// The first and the nearest of the solve_any solutions from each seed in turn, nearest to `toward`
+  /// (largest joint difference); the first within max_joint_step ends the search.
+  struct Solutions {
+    std::optional<Eigen::VectorXd> first, nearest;
+  };
+  Solutions solutions(int cell, const Aim& goal, const std::vector<Eigen::VectorXd>& seeds,
+                      const Eigen::VectorXd& toward) {
+    Solutions out;
+    double nearest = std::numeric_limits<double>::infinity();
     for (const Eigen::VectorXd& seed : seeds) {
       std::optional<Eigen::VectorXd> q = solve_any(cell, goal, seed);
       if (!q) continue;
-      if (!toward) return q;
-      const double distance = (*q - *toward).cwiseAbs().maxCoeff();
-      if (distance < best_distance) {
-        best_distance = distance;
-        best = std::move(q);
+      if (!out.first) out.first = q;
+      const double distance = (*q - toward).cwiseAbs().maxCoeff();
+      if (distance < nearest) {
+        nearest = distance;
+        out.nearest = std::move(q);
       }
-      if (best_distance <= options_.max_joint_step) break;
+      if (nearest <= options_.max_joint_step) break;
     }
-    return best;
+    return out;
   }
 
   /// IK from diverse seeds at every cell still without a node, aiming at its centre, then (from the
   /// nearest reached cell's node) at points toward each of its four sides; a success grows a further set.
-  /// Of the centre's solutions the one nearest the nearest reached cell's node is kept: the seeds land in
-  /// several postures, and the piece grown from the nearest is the one most likely to join the others
-  /// (cone_segment-irr-noise-upright_side, seed 29: the first seed's posture, panda_joint5 3 rad from
-  /// row 1's, left row 0 cut off; the nearest, 2.1 rad away, grows over all 156 cells).
+  /// The first solution at the centre is kept, or with nearest_rescue the one nearest the nearest reached
+  /// cell's node: the seeds land in several postures, and a piece grown from the nearest may join the
+  /// others where the first's cannot (cone_segment-irr-noise-upright_side, seed 29: the first seed's
+  /// posture, panda_joint5 3 rad from row 1's, left row 0 cut off; the nearest, 2.1 rad away, grows over
+  /// all 156 cells).
   void rescue() {
     std::vector<bool> reached(grid_.size());
     for (int cell = 0; cell < grid_.size(); ++cell) reached[cell] = node_[cell].has_value();
@@ -496,8 +520,17 @@ class ContinuationRun {
       if (node_[cell] || cancelled()) continue;
       std::optional<Eigen::VectorXd> q;
       const std::vector<Eigen::VectorXd> seeds = diverse_seeds(cell, nearest);
-      if (const std::optional<Aim> centre = aim(cell))
-        q = nearest_solution(cell, *centre, seeds, nearest[cell] >= 0 ? &*node_[nearest[cell]] : nullptr);
+      if (const std::optional<Aim> centre = aim(cell)) {
+        if (nearest[cell] >= 0) {
+          Solutions found = solutions(cell, *centre, seeds, *node_[nearest[cell]]);
+          if (found.first && !nearest_rescue_)
+            nearer_posture_ = nearer_posture_ || (*found.first - *found.nearest).cwiseAbs().maxCoeff() > options_.max_joint_step;
+          q = nearest_rescue_ ? std::move(found.nearest) : std::move(found.first);
+        } else {
+          for (const Eigen::VectorXd& seed : seeds)
+            if ((q = solve_any(cell, *centre, seed))) break;
+        }
+      }
       for (const Eigen::Vector2d& side : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1),
                                           Eigen::Vector2d(0, -1)}) {
         if (q) break;
@@ -689,6 +722,8 @@ class ContinuationRun {
   UnionFind sets_;
   FeasibilityResult result_;
   int reached_ = 0;
+  bool nearest_rescue_;         // a rescued cell keeps its nearest solution, not its first
+  bool nearer_posture_ = false;  // a rescue kept its first solution where another lay nearer
 };
 
 }  // namespace
@@ -743,10 +778,17 @@ std::vector<int> start_candidates(const TaskConstraintEvaluator& constraints, co
   return cells;
 }
 
-FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options,
-                                   const Eigen::VectorXd& q_start, int start_cell, bool keep_chains,
-                                   const ProgressCallback& progress, const std::atomic<bool>* cancel) {
-  FeasibilityResult first = ContinuationRun(constraints, options, q_start, keep_chains, progress, cancel).run(start_cell);
+namespace {
+
+/// The first growth, then the regrowths and patches of what it left apart; `nearest_rescue` as in
+/// ContinuationRun, `nearer_posture` (if given) gets the first growth's ContinuationRun::nearer_posture.
+FeasibilityResult grow_and_join(const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options,
+                                const Eigen::VectorXd& q_start, int start_cell, bool keep_chains,
+                                const ProgressCallback& progress, const std::atomic<bool>* cancel, bool nearest_rescue,
+                                bool* nearer_posture) {
+  ContinuationRun first_run(constraints, options, q_start, keep_chains, progress, cancel, nullptr, nearest_rescue);
+  FeasibilityResult first = first_run.run(start_cell);
+  if (nearer_posture) *nearer_posture = first_run.nearer_posture();
   // Every cell has a configuration but not all in one piece: the growth from the start settled its cells
   // in a posture that another piece cannot join.
   const bool all_reachable = std::none_of(first.regions.begin(), first.regions.end(),
@@ -759,7 +801,9 @@ FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, c
   constexpr std::size_t kRegrowths = 3;
   const std::size_t regrowths = std::min(kRegrowths, first.regions.size());
   auto grow = [&](int from, const FeasibilityResult* reference) {
-    return ContinuationRun(constraints, options, first.cell_q[from], keep_chains, progress, cancel, reference).run(from);
+    return ContinuationRun(constraints, options, first.cell_q[from], keep_chains, progress, cancel, reference,
+                           nearest_rescue)
+        .run(from);
   };
   std::vector<FeasibilityResult> pieces;
   for (std::size_t i = 0; i < regrowths; ++i) {
@@ -773,6 +817,22 @@ FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, c
     if (patched.feasible) return patched;
   }
   return first;
+}
+
+}  // namespace
+
+FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options,
+                                   const Eigen::VectorXd& q_start, int start_cell, bool keep_chains,
+                                   const ProgressCallback& progress, const std::atomic<bool>* cancel) {
+  bool nearer_posture = false;
+  FeasibilityResult result =
+      grow_and_join(constraints, options, q_start, start_cell, keep_chains, progress, cancel, false, &nearer_posture);
+  if (result.feasible || !nearer_posture || (cancel && cancel->load())) return result;
+  // A rescue left a piece in the first posture its seeds found where another lay nearer its neighbours:
+  // all again keeping the nearest (after the first tries, so a case they plan keeps its G).
+  FeasibilityResult again =
+      grow_and_join(constraints, options, q_start, start_cell, keep_chains, progress, cancel, true, nullptr);
+  return again.feasible ? again : result;
 }
 
 }  // namespace freecover::detail
