@@ -120,6 +120,22 @@ def test_case_stage_b_feasible_means_stage_d_plans(name, corpus_dir):
         f"{name}: Stage B found the surface feasible, then Stage D failed: {result.reason}")
 
 
+def plan_case(case: cases.Case, directory: Path):
+    """(job, config, result) of `case` planned end to end, its job written into `directory`."""
+    job = fc.load_job(cases.write_case(case, directory / case.name))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    return job, config, fc.Planner(config).plan(mesh)
+
+
+def assert_plans_on_steps_of_g(config, result):
+    """Planned end to end, every edge of G within the joint step (a walk on G is a continuous motion)."""
+    assert result.feasible, result.reason
+    assert len(result.traj_time) > 0
+    q, edges = np.asarray(result.cell_q), np.asarray(result.edges)
+    assert np.abs(q[edges[:, 0]] - q[edges[:, 1]]).max() <= config.path.max_joint_step + 1e-9
+
+
 # The irregular triangulation has two sliver faces (a MeshWarning, which the suite turns into an error).
 @pytest.mark.filterwarnings("ignore::freecover_cpp.mesh_io.MeshWarning")
 def test_a_row_cut_off_in_the_start_posture_joins_it_along_the_self_motion(corpus_dir):
@@ -128,13 +144,9 @@ def test_a_row_cut_off_in_the_start_posture_joins_it_along_the_self_motion(corpu
     # infeasible until 2026-12-21, although the ladder graph finds a motion). Stage B regrows from row 0
     # as a patch of G whose nodes drift along the self-motion toward the start's: one G holds both.
     case = cases.CASES_BY_NAME["cone_segment-irr-upright_side"]
-    job = fc.load_job(cases.write_case(case, Path(corpus_dir) / "posture" / case.name))
-    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
-    config = job.to_config(mesh)
-    result = fc.Planner(config).plan(mesh)
-    assert result.feasible, result.reason
-    q, jk, edges = np.asarray(result.cell_q), np.asarray(result.cell_jk), np.asarray(result.edges)
-    assert np.abs(q[edges[:, 0]] - q[edges[:, 1]]).max() <= config.path.max_joint_step + 1e-9
+    job, config, result = plan_case(case, Path(corpus_dir) / "posture")
+    assert_plans_on_steps_of_g(config, result)
+    q, jk = np.asarray(result.cell_q), np.asarray(result.cell_jk)
     upper = np.asarray(config.robot.limits.upper)[5]
     at_limit = q[:, 5] >= upper - 0.05  # Stage B keeps its nodes 0.03 rad inside the limits
     row0 = jk[:, 0] == 0
@@ -146,6 +158,29 @@ def test_a_row_cut_off_in_the_start_posture_joins_it_along_the_self_motion(corpu
     assert np.linalg.norm(spot - np.asarray(result.cell_points)[row0], axis=1).max() <= 0.5 * np.hypot(*job.task.cell)
     tilt = np.arccos(np.clip(-np.einsum("ij,ij->i", tcp[:, :3, 2], normals), -1, 1))
     assert tilt.max() <= ALPHA + 1e-9
+
+
+@pytest.mark.filterwarnings("ignore::freecover_cpp.mesh_io.MeshWarning")
+def test_a_row_rescued_in_a_far_posture_is_rescued_again_nearest_its_neighbours(corpus_dir):
+    # The noisy twin of the case above, in a placement of its own (seed 29, not in CASES): row 0 has no
+    # step from the growth's row 1 (panda_joint6 at its limit there), and its rescue kept the first
+    # seed's solution, panda_joint5 3 rad from row 1's, from which neither the regrowths nor the patches
+    # join it (infeasible until 2026-12-21 while the ladder graph finds a motion, max step 0.33 rad).
+    # Stage B grows and joins again with each rescued cell in its solution nearest its neighbour's node.
+    case = cases.Case("cone_segment", irregular=True, noisy=True, placement="upright_side", seed=29)
+    _, config, result = plan_case(case, Path(corpus_dir) / "nearest")
+    assert_plans_on_steps_of_g(config, result)
+
+
+@pytest.mark.filterwarnings("ignore::freecover_cpp.mesh_io.MeshWarning")
+def test_no_start_in_the_start_posture_starts_from_diverse_seeds(corpus_dir):
+    # wavy_panel-irr-upright_side in a placement of its own (seed 22, not in CASES): the IK from the
+    # start posture (the ready pose, turned toward the cell) pins panda_joint6 at its upper limit on all 16
+    # start candidates, while the independent IK reaches every cell ("no IK at the start cell" until
+    # 2026-12-21). The first candidate's node now comes from the diverse seeds.
+    case = cases.Case("wavy_panel", irregular=True, placement="upright_side", seed=22)
+    _, config, result = plan_case(case, Path(corpus_dir) / "wide_start")
+    assert_plans_on_steps_of_g(config, result)
 
 
 # --- the checkers themselves -----------------------------------------------------------------------
