@@ -9,9 +9,11 @@
 // Cells the growth from the start does not reach get IK from diverse seeds; a success starts a further
 // component, which merges with the others wherever an edge links them. A piece left apart is grown again
 // as a patch of G whose nodes drift along the self-motion from the piece's posture to the start's (one
-// posture where a cell is reached in two, the chain of nodes between them). What stays apart is reported as
-// "no configuration within alpha" (with the seeds and the best residuals) or "not connected" (with the
-// blocking pair and the joint or constraint that blocks).
+// posture where a cell is reached in two, the chain of nodes between them). Where a rescue kept its first
+// seed's solution while another lay nearer its neighbour's node, all of it runs once more keeping the
+// nearest (a start the start posture gives no IK at comes from the diverse seeds). What stays apart is
+// reported as "no configuration within alpha" (with the seeds and the best residuals) or "not connected"
+// (with the blocking pair and the joint or constraint that blocks).
 #include "feasibility/continuation.hpp"
 #include "geometry/angle.hpp"
 #include "robot/limit_margin.hpp"
@@ -523,8 +525,9 @@ class ContinuationRun {
       if (const std::optional<Aim> centre = aim(cell)) {
         if (nearest[cell] >= 0) {
           Solutions found = solutions(cell, *centre, seeds, *node_[nearest[cell]]);
-          if (found.first && !nearest_rescue_)
-            nearer_posture_ = nearer_posture_ || (*found.first - *found.nearest).cwiseAbs().maxCoeff() > options_.max_joint_step;
+          if (found.first && !nearest_rescue_ &&
+              (*found.first - *found.nearest).cwiseAbs().maxCoeff() > options_.max_joint_step)
+            nearer_posture_ = true;
           q = nearest_rescue_ ? std::move(found.nearest) : std::move(found.first);
         } else {
           for (const Eigen::VectorXd& seed : seeds)
