@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <iomanip>
+#include <iterator>
 #include <optional>
 #include <sstream>
 
@@ -240,6 +241,22 @@ std::string uncovered_reason(const PatternResult& pattern, const UvGrid& grid, c
   if (pattern.uncovered_cells.size() > kListed) out << "; ...";
   out << " (set task.allow_uncovered: true to plan anyway)";
   return out.str();
+}
+
+/// The coat is laid by the timed spray spot, not the waypoints: adds to the uncovered cells those farther
+/// than the coverage radius from its path while it sprays (cells_missed_by_spot); false (and `result` failed,
+/// saying where) when any is left and the job does not allow it.
+bool judge_spot_coverage(const PlannerConfig& c, const UvGrid& grid, PlanResult& result) {
+  PatternResult& pattern = result.pattern;
+  std::vector<int> missed = cells_missed_by_spot(result.cells, result.trajectory, pattern.coverage_radius);
+  std::vector<int> both;
+  std::set_union(pattern.uncovered_cells.begin(), pattern.uncovered_cells.end(), missed.begin(), missed.end(),
+                 std::back_inserter(both));
+  pattern.uncovered_cells = std::move(both);
+  pattern.uncovered = static_cast<int>(pattern.uncovered_cells.size());
+  if (pattern.uncovered == 0 || c.allow_uncovered) return true;
+  fail(result, "pattern", uncovered_reason(pattern, grid, " along the timed spray spot's path"));
+  return false;
 }
 
 /// Does the timed motion from sample k to k + 1 come nearer a body than its threshold? The chord between
@@ -628,6 +645,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     result.collision = {};
   }
   report("timing", 1.0);
+  if (!judge_spot_coverage(c, grid, result)) return result;
 
   clock.start();
   report("coat", 0.0);

@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <string>
+#include <unordered_map>
 
 namespace freecover {
 namespace {
@@ -144,6 +146,53 @@ PlanMetrics compute_metrics(const RobotModel& robot, const Eigen::Isometry3d& to
   metrics.spot_within_5pct_on_pass = trajectory.within_5pct_on_pass;
   metrics.spot_min_on_pass_m_s = trajectory.min_on_pass;
   return metrics;
+}
+
+std::vector<int> cells_missed_by_spot(const std::vector<UvCell>& cells, const Trajectory& trajectory, double radius) {
+  if (!(std::isfinite(radius) && radius > 0))
+    throw InvalidInputError("cells_missed_by_spot: radius must be > 0 m, got " + std::to_string(radius));
+  if (trajectory.spot.rows() != static_cast<Eigen::Index>(trajectory.spray.size()))
+    throw InvalidInputError("cells_missed_by_spot: the trajectory needs one spot and one spray flag per sample");
+  // The cell centres in buckets of `radius`: a segment looks only at the buckets its box, widened by the
+  // radius, overlaps.
+  const auto bucket_of = [radius](const Eigen::Vector3d& p) -> Eigen::Vector3i {
+    return (p / radius).array().floor().cast<int>();
+  };
+  const auto key = [](const Eigen::Vector3i& b) {
+    return (static_cast<std::int64_t>(b.x()) * 73856093) ^ (static_cast<std::int64_t>(b.y()) * 19349663) ^
+           (static_cast<std::int64_t>(b.z()) * 83492791);
+  };
+  std::unordered_map<std::int64_t, std::vector<int>> buckets;
+  for (std::size_t i = 0; i < cells.size(); ++i) buckets[key(bucket_of(cells[i].point))].push_back(static_cast<int>(i));
+  std::vector<char> covered(cells.size(), 0);
+  const auto sprays = [&](Eigen::Index k) {
+    return k < trajectory.spot.rows() && trajectory.spray[static_cast<std::size_t>(k)] != 0 &&
+           trajectory.spot.row(k).allFinite();
+  };
+  const double r2 = radius * radius * (1.0 + 1e-9);
+  for (Eigen::Index k = 0; k < trajectory.spot.rows(); ++k) {
+    if (!sprays(k)) continue;
+    const Eigen::Vector3d a = trajectory.spot.row(k).transpose();
+    const Eigen::Vector3d b = sprays(k + 1) ? Eigen::Vector3d(trajectory.spot.row(k + 1).transpose()) : a;
+    const Eigen::Vector3d ab = b - a;
+    const Eigen::Vector3i lo = bucket_of(a.cwiseMin(b).array() - radius), hi = bucket_of(a.cwiseMax(b).array() + radius);
+    for (int x = lo.x(); x <= hi.x(); ++x)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int z = lo.z(); z <= hi.z(); ++z) {
+          const auto found = buckets.find(key(Eigen::Vector3i(x, y, z)));
+          if (found == buckets.end()) continue;
+          for (int i : found->second) {
+            if (covered[i]) continue;
+            const Eigen::Vector3d& p = cells[i].point;
+            const double t = ab.squaredNorm() > 0 ? std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+            covered[i] = (a + t * ab - p).squaredNorm() <= r2;
+          }
+        }
+  }
+  std::vector<int> out;
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    if (!covered[i]) out.push_back(static_cast<int>(i));
+  return out;
 }
 
 }  // namespace freecover

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "path/synthetic_paths.hpp"
 
@@ -153,6 +154,40 @@ TEST(ComputeMetrics, MismatchedSizesAreRejected) {
   tr.q = Eigen::MatrixXd::Zero(1, 3);
   tr.dq = tr.ddq = tr.q;
   EXPECT_THROW(compute_metrics(robot, nozzle(), {}, PathResult{}, tr), InvalidInputError);
+}
+
+TEST(CellsMissedBySpot, OnlyTheSprayingStretchesOfTheSpotsPathCover) {
+  // The spot along x at 1 cm per sample from x = 0 to 0.20 m; the spray off over (0.10, 0.14) m and the
+  // axis off the part at x = 0.17 m; one sample spraying alone at x = 0.30 m.
+  Trajectory t;
+  std::vector<double> x;
+  for (int k = 0; k <= 20; ++k) x.push_back(0.01 * k);
+  x.push_back(0.30);
+  t.spot.resize(static_cast<Eigen::Index>(x.size()), 3);
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    t.spot.row(static_cast<Eigen::Index>(k)) << x[k], 0.0, 0.0;
+    t.spray.push_back(x[k] > 0.10 + 1e-9 && x[k] < 0.14 - 1e-9 ? 0 : 1);
+  }
+  t.spot.row(17).setConstant(std::numeric_limits<double>::quiet_NaN());
+  t.spray[20] = 0;  // so that the sample at x = 0.30 m sprays alone
+  const double radius = 0.005;
+  std::vector<UvCell> cells;
+  const auto cell_at = [&](double cx, double cy) {
+    UvCell c;
+    c.point = Eigen::Vector3d(cx, cy, 0.0);
+    cells.push_back(c);
+  };
+  cell_at(0.055, 0.0049);  // 0: between two spraying samples, within the radius of their chord
+  cell_at(0.055, 0.0051);  // 1: just outside it
+  cell_at(0.12, 0.0);      // 2: where the spray is off
+  cell_at(0.17, 0.0);      // 3: where the axis misses (the samples around it spray, but the path breaks there)
+  cell_at(0.30, 0.004);    // 4: beside the lone spraying sample: a point
+  cell_at(0.145, 0.0);     // 5: from the first sample spraying again, within the radius
+  EXPECT_EQ(cells_missed_by_spot(cells, t, radius), (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(cells_missed_by_spot(cells, t, 0.02), std::vector<int>{});  // 0.1 -> 0.14 and 0.16 -> 0.18 are 2 cm
+  EXPECT_THROW(cells_missed_by_spot(cells, t, 0.0), InvalidInputError);
+  t.spray.pop_back();
+  EXPECT_THROW(cells_missed_by_spot(cells, t, radius), InvalidInputError);
 }
 
 }  // namespace

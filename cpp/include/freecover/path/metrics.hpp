@@ -4,6 +4,7 @@
 #include <freecover/path/path_planner.hpp>
 #include <freecover/path/trajectory_timer.hpp>
 #include <freecover/robot/robot_model.hpp>
+#include <freecover/surface/uv_grid.hpp>
 
 namespace freecover {
 
@@ -31,5 +32,10 @@ struct PlanMetrics {
 /// sizes of path, waypoints and trajectory disagree.
 PlanMetrics compute_metrics(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
                             const PathResult& path, const Trajectory& trajectory);
+
+/// The indices of `cells` whose centre (m, base frame) lies farther than `radius` (m) from the path the
+/// spray spot takes while it sprays: the segments between consecutive samples with spray 1 whose tool axis
+/// meets the surface (a lone such sample counts as a point), as the gun lays the coat.
+std::vector<int> cells_missed_by_spot(const std::vector<UvCell>& cells, const Trajectory& trajectory, double radius);
 
 }  // namespace freecover
