@@ -248,7 +248,8 @@ std::string uncovered_reason(const PatternResult& pattern, const UvGrid& grid, c
 /// saying where) when any is left and the job does not allow it.
 bool judge_spot_coverage(const PlannerConfig& c, const UvGrid& grid, PlanResult& result) {
   PatternResult& pattern = result.pattern;
-  std::vector<int> missed = cells_missed_by_spot(result.cells, result.trajectory, pattern.coverage_radius);
+  const Eigen::MatrixXd spot = spray_spot_path(c.robot, c.tool, result.trajectory, c.task.offset);
+  std::vector<int> missed = cells_missed_by_spot(result.cells, spot, result.trajectory.spray, pattern.coverage_radius);
   std::vector<int> both;
   std::set_union(pattern.uncovered_cells.begin(), pattern.uncovered_cells.end(), missed.begin(), missed.end(),
                  std::back_inserter(both));

@@ -148,11 +148,22 @@ PlanMetrics compute_metrics(const RobotModel& robot, const Eigen::Isometry3d& to
   return metrics;
 }
 
-std::vector<int> cells_missed_by_spot(const std::vector<UvCell>& cells, const Trajectory& trajectory, double radius) {
+Eigen::MatrixXd spray_spot_path(const RobotModel& robot, const Eigen::Isometry3d& tool, const Trajectory& trajectory,
+                                double offset) {
+  Eigen::MatrixXd out = trajectory.spot;
+  const SpotFunction standoff = standoff_spot(offset);
+  for (Eigen::Index k = 0; k < out.rows(); ++k)
+    if (!out.row(k).allFinite())
+      out.row(k) = standoff(robot.fk(trajectory.q.row(k).transpose()) * tool)->point.transpose();
+  return out;
+}
+
+std::vector<int> cells_missed_by_spot(const std::vector<UvCell>& cells, const Eigen::MatrixXd& spot,
+                                      const std::vector<int>& spray, double radius) {
   if (!(std::isfinite(radius) && radius > 0))
     throw InvalidInputError("cells_missed_by_spot: radius must be > 0 m, got " + std::to_string(radius));
-  if (trajectory.spot.rows() != static_cast<Eigen::Index>(trajectory.spray.size()))
-    throw InvalidInputError("cells_missed_by_spot: the trajectory needs one spot and one spray flag per sample");
+  if (spot.rows() != static_cast<Eigen::Index>(spray.size()) || (spot.rows() > 0 && spot.cols() != 3))
+    throw InvalidInputError("cells_missed_by_spot: the spot path needs 3 columns and one row per spray flag");
   // The cell centres in buckets of `radius`: a segment looks only at the buckets its box, widened by the
   // radius, overlaps.
   const auto bucket_of = [radius](const Eigen::Vector3d& p) -> Eigen::Vector3i {
@@ -166,14 +177,13 @@ std::vector<int> cells_missed_by_spot(const std::vector<UvCell>& cells, const Tr
   for (std::size_t i = 0; i < cells.size(); ++i) buckets[key(bucket_of(cells[i].point))].push_back(static_cast<int>(i));
   std::vector<char> covered(cells.size(), 0);
   const auto sprays = [&](Eigen::Index k) {
-    return k < trajectory.spot.rows() && trajectory.spray[static_cast<std::size_t>(k)] != 0 &&
-           trajectory.spot.row(k).allFinite();
+    return k < spot.rows() && spray[static_cast<std::size_t>(k)] != 0 && spot.row(k).allFinite();
   };
   const double r2 = radius * radius * (1.0 + 1e-9);
-  for (Eigen::Index k = 0; k < trajectory.spot.rows(); ++k) {
+  for (Eigen::Index k = 0; k < spot.rows(); ++k) {
     if (!sprays(k)) continue;
-    const Eigen::Vector3d a = trajectory.spot.row(k).transpose();
-    const Eigen::Vector3d b = sprays(k + 1) ? Eigen::Vector3d(trajectory.spot.row(k + 1).transpose()) : a;
+    const Eigen::Vector3d a = spot.row(k).transpose();
+    const Eigen::Vector3d b = sprays(k + 1) ? Eigen::Vector3d(spot.row(k + 1).transpose()) : a;
     const Eigen::Vector3d ab = b - a;
     const Eigen::Vector3i lo = bucket_of(a.cwiseMin(b).array() - radius), hi = bucket_of(a.cwiseMax(b).array() + radius);
     for (int x = lo.x(); x <= hi.x(); ++x)

@@ -158,7 +158,7 @@ TEST(ComputeMetrics, MismatchedSizesAreRejected) {
 
 TEST(CellsMissedBySpot, OnlyTheSprayingStretchesOfTheSpotsPathCover) {
   // The spot along x at 1 cm per sample from x = 0 to 0.20 m; the spray off over (0.10, 0.14) m and the
-  // axis off the part at x = 0.17 m; one sample spraying alone at x = 0.30 m.
+  // path broken (a NaN row) at x = 0.17 m; one sample spraying alone at x = 0.30 m.
   Trajectory t;
   std::vector<double> x;
   for (int k = 0; k <= 20; ++k) x.push_back(0.01 * k);
@@ -180,14 +180,29 @@ TEST(CellsMissedBySpot, OnlyTheSprayingStretchesOfTheSpotsPathCover) {
   cell_at(0.055, 0.0049);  // 0: between two spraying samples, within the radius of their chord
   cell_at(0.055, 0.0051);  // 1: just outside it
   cell_at(0.12, 0.0);      // 2: where the spray is off
-  cell_at(0.17, 0.0);      // 3: where the axis misses (the samples around it spray, but the path breaks there)
+  cell_at(0.17, 0.0);      // 3: where the path breaks (the samples around it spray)
   cell_at(0.30, 0.004);    // 4: beside the lone spraying sample: a point
   cell_at(0.145, 0.0);     // 5: from the first sample spraying again, within the radius
-  EXPECT_EQ(cells_missed_by_spot(cells, t, radius), (std::vector<int>{1, 2, 3}));
-  EXPECT_EQ(cells_missed_by_spot(cells, t, 0.02), std::vector<int>{});  // 0.1 -> 0.14 and 0.16 -> 0.18 are 2 cm
-  EXPECT_THROW(cells_missed_by_spot(cells, t, 0.0), InvalidInputError);
+  EXPECT_EQ(cells_missed_by_spot(cells, t.spot, t.spray, radius), (std::vector<int>{1, 2, 3}));
+  // 0.10 -> 0.14 and 0.16 -> 0.18 m are 2 cm gaps
+  EXPECT_EQ(cells_missed_by_spot(cells, t.spot, t.spray, 0.02), std::vector<int>{});
+  EXPECT_THROW(cells_missed_by_spot(cells, t.spot, t.spray, 0.0), InvalidInputError);
   t.spray.pop_back();
-  EXPECT_THROW(cells_missed_by_spot(cells, t, radius), InvalidInputError);
+  EXPECT_THROW(cells_missed_by_spot(cells, t.spot, t.spray, radius), InvalidInputError);
+}
+
+TEST(SpraySpotPath, WhereTheAxisMissesThePartTheStandoffPointStandsIn) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  Trajectory t;
+  t.q = Eigen::MatrixXd(2, 7);
+  t.q.row(0) = panda_ready().transpose();
+  t.q.row(1) = panda_ready().transpose();
+  t.spot = Eigen::MatrixXd::Constant(2, 3, std::numeric_limits<double>::quiet_NaN());
+  t.spot.row(0) << 0.1, 0.2, 0.3;
+  const Eigen::MatrixXd path = spray_spot_path(robot, nozzle(), t, 0.08);
+  EXPECT_EQ(path.row(0), t.spot.row(0));
+  const Eigen::Isometry3d tcp = robot.fk(panda_ready()) * nozzle();
+  EXPECT_NEAR((path.row(1).transpose() - (tcp.translation() + 0.08 * tcp.linear().col(2))).norm(), 0.0, 1e-12);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 /// The figures of the paper's Table II for a planned path and its timed trajectory, and what it omits.
 
 #include <freecover/path/path_planner.hpp>
+#include <freecover/path/spot.hpp>
 #include <freecover/path/trajectory_timer.hpp>
 #include <freecover/robot/robot_model.hpp>
 #include <freecover/surface/uv_grid.hpp>
@@ -33,9 +34,17 @@ struct PlanMetrics {
 PlanMetrics compute_metrics(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
                             const PathResult& path, const Trajectory& trajectory);
 
-/// The indices of `cells` whose centre (m, base frame) lies farther than `radius` (m) from the path the
-/// spray spot takes while it sprays: the segments between consecutive samples with spray 1 whose tool axis
-/// meets the surface (a lone such sample counts as a point), as the gun lays the coat.
-std::vector<int> cells_missed_by_spot(const std::vector<UvCell>& cells, const Trajectory& trajectory, double radius);
+/// Per sample (rows, m, base frame): where the spray spot lays paint, Trajectory::spot, or where the tool
+/// axis misses the part (past an edge, where the spray fan still reaches it), the point `offset` m along
+/// the axis (standoff_spot). `tool` is the TCP in the tip frame.
+Eigen::MatrixXd spray_spot_path(const RobotModel& robot, const Eigen::Isometry3d& tool, const Trajectory& trajectory,
+                                double offset);
+
+/// The indices of `cells` whose centre (m, base frame) lies farther than `radius` (m) from the path `spot`
+/// (rows, m, base frame, one per sample: spray_spot_path) while it sprays: the segments between consecutive
+/// samples with spray 1 (a lone such sample counts as a point; a row with NaN breaks the path), as the gun
+/// lays the coat. Throws InvalidInputError for a radius <= 0 or sizes that disagree.
+std::vector<int> cells_missed_by_spot(const std::vector<UvCell>& cells, const Eigen::MatrixXd& spot,
+                                      const std::vector<int>& spray, double radius);
 
 }  // namespace freecover
