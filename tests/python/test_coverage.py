@@ -42,15 +42,24 @@ task:
 # A smaller plate without a tab, 160 x 120 mm, that Stage D plans end to end.
 PLATE_VERTICES = [(-60, 0), (60, 0), (-60, 160), (60, 160)]
 PLATE_QUADS = [(1, 2, 4, 3)]
+# The same plate with a 20 x 40 mm spike on its edge y = 60 mm at x = 60..80 mm: with lines along u (x) on
+# rows 1, 3, 5 and 7 of the 20 mm cells, the last line crosses only the spike's outer cell, 40 mm from the
+# line before it: a pass of one waypoint between two connecting moves.
+SPIKE_VERTICES = PLATE_VERTICES + [(-60, 60), (60, 60), (-60, 80), (60, 80), (100, 60), (100, 80)]
+SPIKE_QUADS = [(1, 2, 6, 5), (5, 6, 8, 7), (7, 8, 4, 3), (6, 9, 10, 8)]
+# shape: (vertices (y, x) mm, quads, S_f's offset, the pattern's direction key)
+SHAPES = {"tab": (TAB_VERTICES, TAB_QUADS, "[0, -150, 0]", ", direction_deg: 90"),
+          "plate": (PLATE_VERTICES, PLATE_QUADS, "[0, -60, 0]", ""),
+          "spike": (SPIKE_VERTICES, SPIKE_QUADS, "[0, -60, 0]", ", direction_deg: 0")}
 
 
-def write_tab_job(folder: Path, extra: str = "", tab: bool = True) -> Path:
-    vertices, quads = (TAB_VERTICES, TAB_QUADS) if tab else (PLATE_VERTICES, PLATE_QUADS)
+def write_tab_job(folder: Path, extra: str = "", shape: str = "tab") -> Path:
+    vertices, quads, frame, direction = SHAPES[shape]
     lines = [f"v {x} {y} 0" for y, x in vertices]
     lines += [f"f {a} {c} {b}\nf {a} {d} {c}" for a, b, c, d in quads]
     (folder / "tab.obj").write_text("\n".join(lines) + "\n")
     job = folder / "job.yaml"
-    text = TAB_JOB if tab else TAB_JOB.replace("[0, -150, 0]", "[0, -60, 0]").replace(", direction_deg: 90", "")
+    text = TAB_JOB.replace("[0, -150, 0]", frame).replace(", direction_deg: 90", direction)
     job.write_text("path: {roll: minimal_change}  # the roll that Stage D plans these plates with\n" + text + extra)
     return job
 
@@ -114,7 +123,7 @@ def test_allow_uncovered_plans_on_and_marks_the_cells(tmp_path):
 
 
 def test_plate_is_covered_and_every_pass_runs_out_past_both_ends(run_cli, tmp_path):
-    job = write_tab_job(tmp_path, "spray: {overshoot: 0.02}\n", tab=False)
+    job = write_tab_job(tmp_path, "spray: {overshoot: 0.02}\n", shape="plate")
     done = run_cli("run", job, "--out", tmp_path / "out", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     rep = json.loads((tmp_path / "out" / "report.json").read_text())
@@ -196,3 +205,23 @@ def test_a_row_jutting_past_the_last_pass_is_covered_by_the_final_waypoints(tmp_
     off = np.asarray(result.wp_off_part) == 1
     # Sprayed past the last pass cell by more than the 3 cm overshoot (half the default spray width).
     assert u[off & spray].max() > u[spray & ~off].max() + 0.03 + 1e-6
+
+
+def test_a_pass_the_timed_spot_never_sprays_fails_the_plan_though_its_waypoints_cover(run_cli, tmp_path):
+    # The spike's outer cell is the last pass, one waypoint: the final waypoints cover every cell in uv (a lone
+    # one counts as a point), but the timer sprays only between two spraying waypoints, so the spot never
+    # passes that cell. The plan is judged on the spot: it fails (exit 3) and names the cell.
+    job = write_tab_job(tmp_path, shape="spike")
+    done = run_cli("run", job, "--out", tmp_path / "out", cwd=tmp_path)
+    assert done.returncode == 3, done.stderr
+    assert "(pattern): 1 cells lie farther than" in done.stderr and "timed spray spot" in done.stderr
+    job.write_text(job.read_text() + "  allow_uncovered: true\n")
+    loaded = jobmod.load_job(job)
+    mesh = fc.load_mesh(str(loaded.mesh.file), units=loaded.mesh.units)
+    result = fc.Planner(loaded.to_config(mesh)).plan(mesh)
+    assert result.feasible, result.reason
+    uv = np.asarray(result.cell_uv)
+    assert distance_to_passes(uv, result).max() <= result.pattern_coverage_radius  # the waypoint check alone passes
+    missed = np.asarray(result.pattern_uncovered_cells)
+    assert result.pattern_uncovered == len(missed) == 1
+    np.testing.assert_allclose(uv[missed[0]], [0.07, 0.15], atol=1e-9)  # the spike's outer cell

@@ -53,7 +53,8 @@ def test_edges_restrict_the_steps(grid):
     r = fc.plan_pattern(grid, edges=g, spacing=SPACING, direction_deg=90.0)
     linked = {tuple(e) for e in g.tolist()}
     steps = np.sort(np.column_stack([r.cells[:-1], r.cells[1:]]), axis=1)
-    assert all(tuple(e) in linked for e in steps.tolist())
+    # (a lone pass step is doubled, the same cell twice, so that it runs out along its line both ways)
+    assert all(tuple(e) in linked for e in steps.tolist() if e[0] != e[1])
     assert r.excluded == len(grid) - len(set(first.cells.tolist()))
     assert not r.ok and "not connected" in r.reason
 

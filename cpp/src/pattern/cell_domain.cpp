@@ -320,7 +320,34 @@ void for_each_run(const std::vector<Step>& steps, F run) {
   }
 }
 
+// The nearest on-pass step of steps[from]'s pass before `from` (`toward` -1) or after it (+1) while the steps
+// keep to that pass (a detour's connecting steps carry it too), or -1.
+int same_pass_step(const std::vector<Step>& steps, std::size_t from, int toward) {
+  const int pass = steps[from].pass;
+  for (int i = static_cast<int>(from) + toward; i >= 0 && i < static_cast<int>(steps.size()) && steps[i].pass == pass;
+       i += toward)
+    if (!steps[i].connecting) return i;
+  return -1;
+}
+
 }  // namespace
+
+int double_lone_steps(std::vector<Step>& steps) {
+  std::vector<Step> out;
+  out.reserve(steps.size());
+  int doubled = 0;
+  std::size_t next = 0;  // the first step of `steps` not yet in `out`
+  for_each_run(steps, [&](std::size_t s, std::size_t e) {
+    for (; next <= e; ++next) out.push_back(steps[next]);
+    if (e == s && (same_pass_step(steps, s, -1) >= 0 || same_pass_step(steps, s, +1) >= 0)) {
+      out.push_back(steps[s]);
+      ++doubled;
+    }
+  });
+  for (; next < steps.size(); ++next) out.push_back(steps[next]);
+  steps = std::move(out);
+  return doubled;
+}
 
 std::vector<PassEnd> pass_ends(const CellDomain& domain, const std::vector<Step>& steps, double run_out) {
   constexpr std::size_t kTangentCells = 2;  // cells back from a run's end over which its direction is taken
@@ -331,14 +358,17 @@ std::vector<PassEnd> pass_ends(const CellDomain& domain, const std::vector<Step>
   };
   for_each_run(steps, [&](std::size_t s, std::size_t e) {
     if (e == s) return;
-    if (s == 0 || steps[s - 1].connecting) add(s, s + std::min(e - s, kTangentCells));
-    if (e + 1 == steps.size() || steps[e + 1].connecting) add(e, e - std::min(e - s, kTangentCells));
+    const bool doubled = e == s + 1 && steps[s].cell == steps[e].cell;  // a lone step: the pass's line through it
+    const int after = doubled ? same_pass_step(steps, e, +1) : static_cast<int>(s + std::min(e - s, kTangentCells));
+    const int before = doubled ? same_pass_step(steps, s, -1) : static_cast<int>(e - std::min(e - s, kTangentCells));
+    if ((s == 0 || steps[s - 1].connecting) && after >= 0) add(s, after);
+    if ((e + 1 == steps.size() || steps[e + 1].connecting) && before >= 0) add(e, before);
   });
   return out;
 }
 
 void extend_ends_to_cover(const CellDomain& domain, const std::vector<Step>& steps, double radius,
-                          double max_length, std::vector<PassEnd>& ends) {
+                          double max_length, std::vector<PassEnd>& ends, double margin) {
   for (int cell : uncovered_cells(domain, pass_segments(domain, steps, ends), radius)) {
     double best = std::numeric_limits<double>::infinity();
     PassEnd* chosen = nullptr;
@@ -348,7 +378,7 @@ void extend_ends_to_cover(const CellDomain& domain, const std::vector<Step>& ste
       const double slack2 = radius * radius - (rel.squaredNorm() - along * along);  // radius^2 - across^2
       if (along <= 0 || slack2 <= 0) continue;
       const double need = along - std::sqrt(slack2);  // the shortest run-out that comes within radius of the cell
-      if (need <= end.length) {  // an end lengthened for an earlier cell reaches this one too
+      if (need + margin <= end.length) {  // an end lengthened for an earlier cell reaches this one too
         chosen = nullptr;
         break;
       }
@@ -357,7 +387,7 @@ void extend_ends_to_cover(const CellDomain& domain, const std::vector<Step>& ste
         chosen = &end;
       }
     }
-    if (chosen && best <= max_length) chosen->length = best;
+    if (chosen && best <= max_length) chosen->length = std::min(best + margin, max_length);
   }
 }
 

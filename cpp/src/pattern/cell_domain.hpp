@@ -132,16 +132,23 @@ struct PassEnd {
   double length = 0.0;                                    ///< m the run-out reaches past the end cell's centre
 };
 
+/// Each lone on-pass step (one between connecting steps, as a detour leaves a piece of a pass) that has
+/// another on-pass step of its pass before or after it is doubled: the run then has two ends, which run out
+/// along the pass's own line (pass_ends) as add_overshoot extends them, so the piece is sprayed across its
+/// cell like any other instead of not at all. Returns how many steps were doubled.
+int double_lone_steps(std::vector<Step>& steps);
+
 /// The ends of the runs of two or more on-pass steps (two consecutive steps of one pass, neither
 /// connecting) where the spray stops: the sequence's ends and next to a connecting step, as add_overshoot
-/// extends them. Direction over up to the run's last three cells, length `run_out` m.
+/// extends them. Direction over up to the run's last three cells; for a doubled lone step
+/// (double_lone_steps), away from the nearest on-pass step of its pass on the other side. Length `run_out` m.
 std::vector<PassEnd> pass_ends(const CellDomain& domain, const std::vector<Step>& steps, double run_out);
 
 /// Lengthens ends along their own line so that every cell that some end could cover does: for each cell
 /// farther than `radius` from the segments, the end needing the shortest run-out to come within `radius`
-/// of it gets that run-out, if it is at most `max_length` m.
+/// of it gets that run-out, if it is at most `max_length` m, and `margin` m more (up to `max_length`).
 void extend_ends_to_cover(const CellDomain& domain, const std::vector<Step>& steps, double radius,
-                          double max_length, std::vector<PassEnd>& ends);
+                          double max_length, std::vector<PassEnd>& ends, double margin = 0.0);
 
 /// The on-pass segments of `steps` (a lone on-pass step is a point) and the run-out of each end.
 std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<Step>& steps,

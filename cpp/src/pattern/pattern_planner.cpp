@@ -28,6 +28,11 @@ constexpr double kMaxExtraRunOut = 2.0;
 // m a lengthened end reaches inside the coverage radius: Stage D extends it from the waypoint as aimed,
 // whose uv carries the mesh's rounding (1e-8 m on a mesh in mm), and judges coverage again.
 constexpr double kRunOutMargin = 1e-6;
+// Cells (of max(du, dv)) a lengthened end runs on past what the radius needs: the timed spot turns before
+// a run-out's tip, where the corner blend rounds the turn back over up to half the shorter interval
+// there (a run-out step, about a cell: 5 mm short of a 16 mm step's tip on a plate), and the plan is
+// judged on the timed spot.
+constexpr double kTipMargin = 0.5;
 
 
 // Lines are undirected: a start direction lives in [0, pi).
@@ -220,12 +225,14 @@ PatternResult PatternPlanner::plan() const {
   else
     plan_spiral(domain, options_, result, steps);
 
+  pattern_detail::double_lone_steps(steps);
   result.waypoints.reserve(steps.size());
   for (const Step& s : steps) result.waypoints.push_back(to_waypoint(grid_, s));
   result.coverage_radius = 0.5 * options_.spacing + coverage_tolerance(grid_.du(), grid_.dv());
   std::vector<pattern_detail::PassEnd> ends = pattern_detail::pass_ends(domain, steps, options_.run_out);
   pattern_detail::extend_ends_to_cover(domain, steps, result.coverage_radius - kRunOutMargin,
-                                       options_.run_out + kMaxExtraRunOut * options_.spacing, ends);
+                                       options_.run_out + kMaxExtraRunOut * options_.spacing, ends,
+                                       kTipMargin * std::max(grid_.du(), grid_.dv()));
   for (const pattern_detail::PassEnd& end : ends) {
     Waypoint& w = result.waypoints[end.step];
     w.run_out = end.length;

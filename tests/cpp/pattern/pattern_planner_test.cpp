@@ -74,6 +74,7 @@ void expect_linked_neighbours(const UvGrid& grid, const std::vector<std::pair<in
   for (auto [a, b] : edges) g.insert({std::min(a, b), std::max(a, b)});
   for (std::size_t i = 1; i < waypoints.size(); ++i) {
     const int a = waypoints[i - 1].cell, b = waypoints[i].cell;
+    if (a == b) continue;  // a lone pass step doubled (double_lone_steps): the same cell twice
     const std::vector<int> n = grid.neighbours(a);
     ASSERT_TRUE(std::find(n.begin(), n.end(), b) != n.end()) << "waypoints " << i - 1 << ", " << i << " not neighbours";
     ASSERT_TRUE(g.count({std::min(a, b), std::max(a, b)})) << "waypoints " << i - 1 << ", " << i << " not linked in G";

@@ -433,6 +433,51 @@ TEST(Coverage, PassEndsRunOutAlongTheirOwnLineToCoverARaggedBoundary) {
   EXPECT_GT(missed_before, 0);  // the default run-out alone leaves cells of the juts uncovered
 }
 
+TEST(Coverage, ALonePassStepIsDoubledAndRunsOutAlongItsLineBothWays) {
+  // Lines along u; on the first pass's row, cell j = 10 is linked to neither neighbour along the row, so the
+  // pass reaches it by a detour and leaves it by another: a piece of one cell, which no segment sprays.
+  const auto jk = cells_where(0.40, 0.20, kCell, [](double, double) { return true; });
+  const int row = jk[raster_steps(make(jk), scan_direction(make(jk), kSpacing, 0.0)).steps.front().cell].y();
+  std::vector<std::pair<int, int>> edges;
+  for (const auto& [a, b] : neighbour_edges(jk)) {
+    const bool cut = jk[a].y() == row && jk[b].y() == row && (std::min(jk[a].x(), jk[b].x()) == 9 || std::min(jk[a].x(), jk[b].x()) == 10);
+    if (!cut) edges.emplace_back(a, b);
+  }
+  const CellDomain d(jk, kCell, kCell, Eigen::Vector2d::Zero(), edges);
+  std::vector<Step> steps = raster_steps(d, scan_direction(d, kSpacing, 0.0)).steps;
+  const auto lone = [&](const std::vector<Step>& s) {
+    std::vector<std::size_t> at;
+    for (std::size_t i = 0; i < s.size(); ++i)
+      if (!s[i].connecting && jk[s[i].cell] == Eigen::Vector2i(10, row)) at.push_back(i);
+    return at;
+  };
+  ASSERT_EQ(lone(steps).size(), 1u);
+  const std::size_t i = lone(steps).front();
+  ASSERT_TRUE(steps[i - 1].connecting && steps[i + 1].connecting);
+  const auto ends_at = [](const std::vector<PassEnd>& ends, std::size_t step) {
+    return std::count_if(ends.begin(), ends.end(), [&](const PassEnd& e) { return e.step == step; });
+  };
+  EXPECT_EQ(ends_at(pass_ends(d, steps, 0.03), i), 0);  // before: no end, so no run-out sprays it
+
+  const std::size_t before = steps.size();
+  EXPECT_EQ(double_lone_steps(steps), 1);
+  ASSERT_EQ(steps.size(), before + 1);
+  ASSERT_EQ(lone(steps), (std::vector<std::size_t>{i, i + 1}));
+  const std::vector<PassEnd> ends = pass_ends(d, steps, 0.03);
+  ASSERT_EQ(ends_at(ends, i), 1);
+  ASSERT_EQ(ends_at(ends, i + 1), 1);
+  for (const PassEnd& e : ends) {
+    if (e.step != i && e.step != i + 1) continue;
+    // Outward along the row (the pass runs toward +u or -u): back at the piece's start, on at its end.
+    EXPECT_NEAR(std::abs(e.direction.x()), 1.0, 1e-12);
+    EXPECT_TRUE(steps[e.inner].pass == steps[i].pass && !steps[e.inner].connecting);
+    EXPECT_EQ(jk[steps[e.inner].cell].y(), row);
+  }
+  const auto& first = *std::find_if(ends.begin(), ends.end(), [&](const PassEnd& e) { return e.step == i; });
+  const auto& last = *std::find_if(ends.begin(), ends.end(), [&](const PassEnd& e) { return e.step == i + 1; });
+  EXPECT_NEAR(first.direction.dot(last.direction), -1.0, 1e-12);
+}
+
 TEST(Coverage, ASpurLongerThanTheLongestRunOutStaysUncovered) {
   // The spur of ANarrowSpurBetweenTwoPassesIsReported, 0.2 m long: the pass on row 7 may run out at most
   // 2 spacings past the overshoot, which covers the spur's first cells and no more.
