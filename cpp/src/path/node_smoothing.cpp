@@ -65,12 +65,13 @@ class Smoother {
 
   // One waypoint's move: toward the mean of its neighbours with the spot held; a step that breaks a bound
   // is halved, then dropped.
-  void move(std::vector<Eigen::VectorXd>& q, size_t i, const Frame& home, double tilt) const {
-    const Eigen::VectorXd target = 0.5 * (q[i - 1] + q[i + 1]);
+  // `after` is the waypoint after i's run of repeats (i + 1 where it has none).
+  void move(std::vector<Eigen::VectorXd>& q, size_t i, size_t after, const Frame& home, double tilt) const {
+    const Eigen::VectorXd target = 0.5 * (q[i - 1] + q[after]);
     Eigen::VectorXd dq = step(q[i], target, home);
     for (int h = 0; h <= kHalvings; ++h, dq *= 0.5) {
       const Eigen::VectorXd next = q[i] + dq;
-      if (admissible(next, home, tilt, q[i - 1], q[i + 1])) {
+      if (admissible(next, home, tilt, q[i - 1], q[after])) {
         q[i] = next;
         return;
       }
@@ -96,9 +97,20 @@ std::vector<Eigen::VectorXd> smooth_nodes(const RobotModel& robot, const std::ve
   const Smoother smoother(robot, options);
   std::vector<Frame> home;
   for (const Eigen::VectorXd& c : joints) home.push_back(smoother.frame(c));
+  // A run of one configuration repeated (a lone pass step doubled, pattern/cell_domain.hpp) moves as one, by
+  // its first, so that the path does not turn on the spot there; it stays where one of it is fixed.
+  const auto fixed_at = [&](size_t i) { return !fixed.empty() && fixed[i]; };
   for (int sweep = 0; sweep < options.sweeps; ++sweep)
-    for (size_t i = 1; i + 1 < n; ++i)
-      if (fixed.empty() || !fixed[i]) smoother.move(q, i, home[i], std::max(0.0, tilt[i]));
+    for (size_t i = 1; i + 1 < n; ++i) {
+      if (joints[i] == joints[i - 1]) {
+        q[i] = q[i - 1];
+        continue;
+      }
+      size_t after = i + 1;
+      bool held = fixed_at(i);
+      for (; after < n && joints[after] == joints[i]; ++after) held = held || fixed_at(after);
+      if (!held && after < n) smoother.move(q, i, after, home[i], std::max(0.0, tilt[i]));
+    }
   return q;
 }
 

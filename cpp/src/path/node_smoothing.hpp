@@ -26,7 +26,8 @@ struct NodeSmoothing {
 
 /// joints: one configuration per waypoint (rad); tilt: per waypoint, how far (rad) its tool axis may
 /// turn from where it is (0: the configuration stays). The first and
-/// last configurations and those with `fixed[i]` nonzero (empty: none) stay. Returns the smoothed
+/// last configurations and those with `fixed[i]` nonzero (empty: none) stay; one configuration repeated at
+/// consecutive waypoints stays repeated (it moves as one, or stays where one of them is fixed). Returns the smoothed
 /// configurations, each with its spot point within 0.1 mm of the original's.
 std::vector<Eigen::VectorXd> smooth_nodes(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints,
                                           const std::vector<double>& tilt, const std::vector<int>& fixed,
