@@ -95,6 +95,27 @@ TEST(NodeSmoothing, KeepsTheFixedNodes) {
   EXPECT_NE(out[6], nodes[6]);
 }
 
+TEST(NodeSmoothing, ARepeatedNodeStaysRepeated) {
+  // A lone pass step doubled (the same configuration twice): smoothed apart, the timed path would turn the
+  // joints with the spot standing still there.
+  const RobotModel robot = RobotModel::builtin("panda");
+  std::vector<Eigen::VectorXd> nodes = zig_zag(robot);
+  nodes.insert(nodes.begin() + 7, nodes[7]);
+  nodes.insert(nodes.begin() + 3, 2, nodes[3]);
+  std::vector<int> fixed(nodes.size(), 0);
+  fixed[12] = 1;  // the twin of a fixed node keeps it too
+  nodes.insert(nodes.begin() + 12, nodes[12]);
+  fixed.insert(fixed.begin() + 12, 0);
+  const std::vector<Eigen::VectorXd> out = smooth_nodes(robot, nodes, std::vector<double>(nodes.size(), 0.03), fixed, options());
+  EXPECT_NE(out[3], nodes[3]);
+  EXPECT_EQ(out[4], out[3]);
+  EXPECT_EQ(out[5], out[3]);
+  EXPECT_NE(out[9], nodes[9]);
+  EXPECT_EQ(out[10], out[9]);
+  EXPECT_EQ(out[12], nodes[12]);
+  EXPECT_EQ(out[13], nodes[13]);
+}
+
 TEST(NodeSmoothing, RefusesBudgetsOfTheWrongSize) {
   const RobotModel robot = RobotModel::builtin("panda");
   const std::vector<Eigen::VectorXd> nodes = zig_zag(robot);
