@@ -136,6 +136,12 @@ Eigen::VectorXd step_out(const RobotModel& robot, const Eigen::Isometry3d& tool,
   return previous;
 }
 
+// Can the path move on from `from` to `next` (rad): no joint farther than `max_joint_step`, and not blocked?
+bool can_move_on(const Eigen::VectorXd& from, const Eigen::VectorXd& next, double max_joint_step,
+                 const StepBlocked& blocked) {
+  return largest_step(from, next) <= max_joint_step && !(blocked && blocked(from, next));
+}
+
 struct RunOut {
   std::vector<Eigen::VectorXd> joints;
   std::vector<Eigen::Isometry3d> poses;
@@ -151,11 +157,11 @@ struct RunOut {
 
 // The run-out at `distances` (m, ascending) out along `line` as `how` moves it, up to the first step that
 // fails a check, and whether its tip moves on to `beyond` (null: nothing follows) without a jump or a
-// collision. The collision checks (the costly ones) run only on a run-out longer than `shorter` steps:
-// one no longer is not kept.
+// collision. The collision checks (the costly ones) run only on a run-out of at least `at_least` steps:
+// a shorter one is not kept.
 RunOut solve_run_out(const RobotModel& robot, const Eigen::Isometry3d& tool, const RunOutLine& line,
                      const std::vector<double>& distances, Continuation how, const Eigen::VectorXd* beyond,
-                     double max_joint_step, const StepBlocked& blocked, std::size_t shorter) {
+                     double max_joint_step, const StepBlocked& blocked, std::size_t at_least) {
   RunOut out;
   Eigen::VectorXd q = line.q;
   for (double d : distances) {
@@ -164,18 +170,20 @@ RunOut solve_run_out(const RobotModel& robot, const Eigen::Isometry3d& tool, con
     out.joints.push_back(q);
     out.poses.push_back(pose_at(line, d, how));
   }
-  if (out.joints.size() <= shorter) return out;
+  if (out.joints.size() < at_least) return out;
   if (blocked)
     for (std::size_t k = 0; k < out.joints.size(); ++k)
       if (blocked(k == 0 ? line.q : out.joints[k - 1], out.joints[k])) {
         while (out.joints.size() > k) out.give_back("a collision");
         break;
       }
-  const Eigen::VectorXd& tip = out.joints.empty() ? line.q : out.joints.back();
-  out.moves_on = beyond == nullptr ||
-                 (largest_step(tip, *beyond) <= max_joint_step && !(blocked && blocked(tip, *beyond)));
+  out.moves_on = beyond == nullptr || can_move_on(out.joints.empty() ? line.q : out.joints.back(), *beyond,
+                                                    max_joint_step, blocked);
   return out;
 }
+
+// The fewest steps a later try needs to beat `best`: more steps, or as many and moving on.
+std::size_t steps_to_beat(const RunOut& best) { return best.joints.size() + (best.moves_on ? 1 : 0); }
 
 // The first continuation (kContinuations) that reaches every distance and moves on, else the one that
 // reaches farthest (moving on breaks a tie); with `whole`, only a run-out that reaches every distance counts.
@@ -186,8 +194,8 @@ RunOut best_run_out(const RobotModel& robot, const Eigen::Isometry3d& tool, cons
   bool first = true;
   for (Continuation how : kContinuations) {
     const std::size_t size = best.joints.size();
-    const std::size_t shorter = whole ? distances.size() - 1 : first ? 0 : best.moves_on ? size : size - 1;
-    RunOut r = solve_run_out(robot, tool, line, distances, how, beyond, max_joint_step, blocked, shorter);
+    const std::size_t at_least = whole ? distances.size() : first ? 1 : steps_to_beat(best);
+    RunOut r = solve_run_out(robot, tool, line, distances, how, beyond, max_joint_step, blocked, at_least);
     if (first || r.joints.size() > size || (r.joints.size() == size && r.moves_on && !best.moves_on))
       best = std::move(r);
     first = false;
@@ -236,12 +244,11 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
   }
   // The move on to the path's next waypoint must not jump or be blocked: where it would, the gun goes back
   // along the extension (each step one it made outward) until it can move on, at worst to the end itself.
-  const auto moves_on = [&](const Eigen::VectorXd& from) {
-    return largest_step(from, *next) <= max_joint_step && !(blocked && blocked(from, *next));
-  };
   if (next != nullptr && !r.moves_on && !ext.joints.empty()) {
     ext.back.push_back(static_cast<int>(ext.joints.size()) - 2);  // the tip itself cannot move on
-    for (int i = static_cast<int>(ext.joints.size()) - 2; i >= 0 && !moves_on(ext.joints[i]); --i) ext.back.push_back(i - 1);
+    for (int i = static_cast<int>(ext.joints.size()) - 2; i >= 0 && !can_move_on(ext.joints[i], *next, max_joint_step, blocked);
+         --i)
+      ext.back.push_back(i - 1);
   }
   return ext;
 }
