@@ -94,15 +94,17 @@ double point_disk_distance_squared(const Eigen::Vector3d& p, const Eigen::Vector
   return out <= 0 ? along * along : out * out + along * along;
 }
 
-/// Distance (m) from the disk to the triangle t, for a disk that does not touch it. The nearest points are a
-/// point of an edge of t and its nearest point of the disk, or a point of the disk over t's inside: the rim
-/// point lowest toward t's plane on either side of it (or, for a disk parallel to it, any point: the centre).
-/// Every candidate is the distance of a point of the disk to a point of t, so the least is the distance.
-double disk_triangle_distance(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, double radius, const Triangle& t) {
-  double best = kInf;
+/// Distance (m) from the disk to the triangle t, for a disk that does not touch it, or any value >= `below` (m)
+/// where it is no nearer. The nearest points are a point of an edge of t and its nearest point of the disk, or a
+/// point of the disk over t's inside: the rim point lowest toward t's plane on either side of it (or, for a disk
+/// parallel to it, any point: the centre). Every candidate is the distance of a point of the disk to a point of t,
+/// so the least is the distance.
+double disk_triangle_distance(const Eigen::Vector3d& centre, const Eigen::Vector3d& axis, double radius, const Triangle& t,
+                              double below) {
+  double best = below;
   for (int i = 0; i < 3; ++i)  // an edge no nearer the centre than radius + best cannot be nearer the disk than best
     if (segment_segment(t[i], t[(i + 1) % 3], centre, centre).distance - radius < best)
-      best = std::min(best, segment_disk_distance(t[i], t[(i + 1) % 3], centre, axis, radius));
+      best = std::min(best, segment_disk_distance(t[i], t[(i + 1) % 3], centre, axis, radius, best));
   const Eigen::Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]);
   const double area = n.norm();
   if (!(area > 0)) return best;
@@ -121,10 +123,16 @@ double disk_triangle_distance(const Eigen::Vector3d& centre, const Eigen::Vector
 }  // namespace
 
 double segment_disk_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& centre,
-                             const Eigen::Vector3d& axis, double radius) {
+                             const Eigen::Vector3d& axis, double radius, double below) {
   const auto at = [&](double u) { return point_disk_distance_squared(a + u * (b - a), centre, axis, radius); };
   constexpr double kGolden = 0.6180339887498949;
   constexpr int kSteps = 39;  // 0.618^39 < 1e-8 of the segment
+  // A point's distance to the disk changes no faster than the point moves, so no point of [lo, hi] is nearer
+  // than a sample there less the segment's length times the sample's farthest reach in the bracket.
+  const double length = (b - a).norm();
+  const auto beyond = [&](double x, double f, double lo, double hi) {
+    return std::isfinite(below) && std::sqrt(f) - length * std::max(x - lo, hi - x) >= below;
+  };
   double lo = 0.0, hi = 1.0, x1 = hi - kGolden, x2 = lo + kGolden, f1 = at(x1), f2 = at(x2);
   for (int i = 0; i < kSteps; ++i) {
     if (f1 < f2) {
@@ -132,6 +140,7 @@ double segment_disk_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
     } else {
       lo = x1, x1 = x2, f1 = f2, x2 = lo + kGolden * (hi - lo), f2 = at(x2);
     }
+    if (beyond(x1, f1, lo, hi) || beyond(x2, f2, lo, hi)) return below;  // (the minimum lies in the bracket)
   }
   return std::sqrt(std::min({at(0.0), at(1.0), f1, f2}));
 }
@@ -151,10 +160,10 @@ double cylinder_triangle_below(const Eigen::Vector3d& p0, const Eigen::Vector3d&
   if (axis.distance >= below || (axis.s > 0 && axis.s < 1)) return axis.distance;
   const Eigen::Vector3d unit = (p1 - p0) / length;
   const bool near_p0 = axis.s <= 0;
-  double best = radius + disk_triangle_distance(near_p0 ? p0 : p1, unit, radius, t);
+  double best = radius + disk_triangle_distance(near_p0 ? p0 : p1, unit, radius, t, below - radius);
   const Eigen::Vector3d& other = near_p0 ? p1 : p0;
   if (segment_triangle_distance(other, other, t) < std::min(best, below))
-    best = std::min(best, radius + disk_triangle_distance(other, unit, radius, t));
+    best = std::min(best, radius + disk_triangle_distance(other, unit, radius, t, std::min(best, below) - radius));
   return best;
 }
 

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <array>
+#include <limits>
 #include <vector>
 
 namespace freecover::detail {
@@ -59,9 +60,11 @@ struct SegmentNearest {
 SegmentNearest segment_triangle_nearest(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Triangle& t);
 
 /// Distance (m) from the segment a - b to the flat disk of `radius` (m) centred at `centre` with unit normal `axis`,
-/// to 1e-8 of the segment's length (the least point distance along it, which is convex in the parameter).
+/// to 1e-8 of the segment's length (the least point distance along it, which is convex in the parameter), or
+/// `below` (m) as soon as the search shows it is no nearer than that.
 double segment_disk_distance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& centre,
-                             const Eigen::Vector3d& axis, double radius);
+                             const Eigen::Vector3d& axis, double radius,
+                             double below = std::numeric_limits<double>::infinity());
 
 /// Distance (m) from the solid cylinder of `radius` (m) around the segment p0 - p1 (flat ends at p0, p1) to the
 /// triangle t, for a triangle farther than `radius` from the segment (NaN otherwise: it may cut the cylinder).

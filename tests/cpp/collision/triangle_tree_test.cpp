@@ -194,6 +194,30 @@ TEST(TriangleTree, ACylindersDistanceToATriangleMatchesTheMinimumOverTheTriangle
   EXPECT_GT(touching, 100);
 }
 
+// Searched below a bound, a segment's distance to a disk is the full search's where that is below the bound,
+// else at least the bound (the search may stop early there).
+TEST(TriangleTree, ASegmentsDistanceToADiskBelowABoundIsTheFullSearchsOrAtLeastTheBound) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> radius(0.01, 0.5), bound(0.0, 1.0);
+  int nearer = 0, farther = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d a = random_point(rng, 1.5), b = random_point(rng, 1.5), centre = random_point(rng, 1);
+    const Eigen::Vector3d axis = random_point(rng, 1).normalized();
+    const double r = radius(rng), below = bound(rng);
+    const double full = segment_disk_distance(a, b, centre, axis, r);
+    const double searched = segment_disk_distance(a, b, centre, axis, r, below);
+    if (full < below) {
+      EXPECT_EQ(searched, full) << k;
+      ++nearer;
+    } else {
+      EXPECT_GE(searched, below) << k;
+      ++farther;
+    }
+  }
+  EXPECT_GT(nearer, 100);
+  EXPECT_GT(farther, 100);
+}
+
 // The tree's cylinder search below a bound is the least of the triangle distances, or the bound when none is
 // nearer, or NaN where the capsule around the cylinder touches a triangle; `first` stops at any below the bound.
 TEST(TriangleTree, TheCylinderSearchBelowABoundIsTheNearestTriangleOrTheBound) {
