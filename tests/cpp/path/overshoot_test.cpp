@@ -337,6 +337,32 @@ TEST(Overshoot, WhereTheTurnIsBlockedARunOutHoldsTheEndsOrientation) {
     if (p.waypoints[i].off_part) EXPECT_LT(turn(p.path.poses[i], p.path.poses[extended_end(p.waypoints, i)]), 1e-9);
 }
 
+// With a joint step (0.04 rad) that the turning run-outs' first steps exceed (0.05-0.08 rad) and the held ones
+// keep (0.02 rad), every run-out falls back to holding the end's orientation: those are collision-checked too,
+// each step (the configuration it reaches) asked of `blocked`.
+TEST(Overshoot, ARunOutThatHoldsAfterTheTurnFailsIsCollisionCheckedToo) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  Planned p = cylinder_planned(robot, o);
+  ASSERT_TRUE(p.path.feasible) << p.path.reason;
+  std::vector<Eigen::VectorXd> asked;  // the configurations each checked step reaches
+  const StepBlocked recording = [&asked](const Eigen::VectorXd&, const Eigen::VectorXd& b) {
+    asked.push_back(b);
+    return false;
+  };
+  const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, 0.04, recording);
+  EXPECT_EQ(r.ends, 6);
+  int run_out = 0;
+  for (std::size_t i = 0; i < p.waypoints.size(); ++i) {
+    if (!p.waypoints[i].off_part || p.waypoints[i].connecting) continue;
+    ++run_out;
+    SCOPED_TRACE("waypoint " + std::to_string(i));
+    EXPECT_LT(turn(p.path.poses[i], p.path.poses[extended_end(p.waypoints, i)]), 1e-9);  // held
+    EXPECT_TRUE(std::any_of(asked.begin(), asked.end(), [&](const Eigen::VectorXd& q) { return q == p.path.joints[i]; }));
+  }
+  EXPECT_EQ(run_out, 24);
+}
+
 TEST(Overshoot, RunOutsSolvedAgainFromMovedPassEndsGoOnFromThem) {
   const RobotModel robot = RobotModel::builtin("panda");
   const PathOptions o = nozzle_options();
