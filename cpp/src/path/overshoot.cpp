@@ -100,6 +100,9 @@ std::optional<RunOutLine> line_of(const std::vector<Waypoint>& waypoints, const 
   line.uv_per_m = uv_chord / line_length;
   const int outward = inner < end ? 1 : -1;
   line.last_step = (w.point - waypoints[end - outward].point).norm();
+  // A lone step doubled by Stage C is its own inner neighbour: it steps as a pass whose line's chord (to
+  // its pass's next piece, two cells or more) spans two steps would, not in the 1 mm floor.
+  if (line.last_step < 1e-9) line.last_step = 0.5 * line_length;
   return line;
 }
 

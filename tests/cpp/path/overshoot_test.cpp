@@ -129,6 +129,41 @@ TEST(Overshoot, EveryPassRunsPastBothEndsAlongItsLineWithTheOrientationHeld) {
   EXPECT_EQ(full, 6);
 }
 
+// A pass cut down to one cell (the rest of it connecting, as a detour leaves it) comes from Stage C as that
+// step doubled, each twin with its pass's line as chord, outward: it runs out both ways in the passes' steps.
+TEST(Overshoot, ALoneDoubledStepRunsOutBothWaysInCellSteps) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  Planned p{table_raster(), {}};
+  std::vector<std::size_t> pass1;
+  for (std::size_t i = 0; i < p.waypoints.size(); ++i)
+    if (p.waypoints[i].pass == 1 && !p.waypoints[i].connecting) pass1.push_back(i);
+  ASSERT_GE(pass1.size(), 5u);
+  const Eigen::Vector3d along = (p.waypoints[pass1.back()].point - p.waypoints[pass1.front()].point).normalized();
+  const std::size_t lone = pass1[pass1.size() / 2];
+  for (std::size_t i : pass1) p.waypoints[i].connecting = i != lone;
+  p.waypoints.insert(p.waypoints.begin() + static_cast<std::ptrdiff_t>(lone) + 1, p.waypoints[lone]);
+  p.waypoints[lone].line_chord = -0.02 * along;
+  p.waypoints[lone + 1].line_chord = 0.02 * along;
+  p.path = plan_path(robot, p.waypoints, panda_ready(), o);
+  ASSERT_TRUE(p.path.feasible) << p.path.reason;
+  const Eigen::Vector3d centre = p.waypoints[lone].point;
+  const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step);
+  EXPECT_EQ(r.shortened, 0) << r.note;
+  EXPECT_EQ(r.added, 18);  // 3 cm in 1 cm steps at the 4 ends of passes 0 and 2 and the lone step's 2
+  expect_continuous(robot, o, p);
+  std::vector<double> out;  // the lone step's run-out points, signed distance along its pass from the cell
+  for (const Waypoint& w : p.waypoints)
+    if (w.off_part && w.pass == 1) {
+      EXPECT_LT((w.point - centre - (w.point - centre).dot(along) * along).norm(), 1e-9);  // on its line
+      out.push_back((w.point - centre).dot(along));
+    }
+  std::sort(out.begin(), out.end());
+  const std::vector<double> expected = {-0.03, -0.02, -0.01, 0.01, 0.02, 0.03};
+  ASSERT_EQ(out.size(), expected.size());
+  for (std::size_t k = 0; k < out.size(); ++k) EXPECT_NEAR(out[k], expected[k], 1e-9);
+}
+
 TEST(Overshoot, AnExtensionOutOfReachIsShortenedAndSaidSo) {
   const RobotModel robot = RobotModel::builtin("panda");
   const PathOptions o = nozzle_options();
