@@ -207,6 +207,103 @@ void smooth_boundary(Vertices& p, const BoundaryChains& boundary, double scale) 
   }
 }
 
+// settle_creases: a vertex whose faces split into two groups with normals this far apart (degrees) lies on
+// a crease; each side is fitted over the vertices within this fraction of `scale` of it (see below).
+constexpr double kCreaseDeg = 60.0;
+constexpr double kCreaseReach = 1.0;
+
+/// Unit face normals of the current positions.
+std::vector<Eigen::Vector3d> face_normals(const Vertices& p, const Faces& f) {
+  std::vector<Eigen::Vector3d> normal(f.rows());
+  for (Eigen::Index i = 0; i < f.rows(); ++i) {
+    const Eigen::Vector3d a = p.row(f(i, 0));
+    normal[i] = (Eigen::Vector3d(p.row(f(i, 1))) - a).cross(Eigen::Vector3d(p.row(f(i, 2))) - a).normalized();
+  }
+  return normal;
+}
+
+/// The unit normals of the two sides of a crease through v (the mean normals of its faces grouped about
+/// the two faces whose normals differ most), or false when they differ by less than kCreaseDeg.
+bool crease_sides(const MeshTopology& topology, const std::vector<Eigen::Vector3d>& face_normal, int v,
+                  Eigen::Vector3d& side_a, Eigen::Vector3d& side_b) {
+  const int* begin = topology.faces_begin(v);
+  const int* end = topology.faces_end(v);
+  double lowest = 1.0;
+  for (const int* f = begin; f != end; ++f)
+    for (const int* g = f + 1; g != end; ++g)
+      if (const double d = face_normal[*f].dot(face_normal[*g]); d < lowest) {
+        lowest = d;
+        side_a = face_normal[*f];
+        side_b = face_normal[*g];
+      }
+  const double limit = std::cos(radians(kCreaseDeg));
+  if (lowest > limit) return false;
+  Eigen::Vector3d sum_a = Eigen::Vector3d::Zero(), sum_b = Eigen::Vector3d::Zero();
+  for (const int* f = begin; f != end; ++f)
+    (face_normal[*f].dot(side_a) >= face_normal[*f].dot(side_b) ? sum_a : sum_b) += face_normal[*f];
+  side_a = sum_a.normalized();
+  side_b = sum_b.normalized();
+  return side_a.dot(side_b) <= limit;
+}
+
+/// The vertices on a crease moved onto the line where its two sides meet. The umbrella steps smooth a
+/// crease vertex with the other crease vertices only, along the crease, and leave it most of its noise
+/// along the bisector; each section across the crease is 1.4 times that longer or shorter (0.3 mm rms at
+/// 0.5 mm of noise, up to a millimetre beyond a 90 deg edge). The sides themselves are smoothed as
+/// surfaces, so each is fitted as a plane (its vertices' mean point and mean normal) over the side's
+/// vertices within kCreaseReach `scale` of the crease vertex (those whose normals lie within 30 deg of
+/// the side's), and the crease vertex moves to the nearest point of the two planes' line: across the
+/// crease, not along it.
+void settle_creases(Vertices& p, const Faces& f, const MeshTopology& topology, const Rings& rings,
+                    const std::vector<int>& interior, double scale) {
+  const std::vector<Eigen::Vector3d> face_normal = face_normals(p, f);
+  std::vector<Eigen::Vector3d> normal(p.rows());
+  vertex_normals(p, f, normal);
+  std::vector<int> crease;
+  std::vector<std::array<Eigen::Vector3d, 2>> sides;
+  std::vector<char> on_crease(p.rows(), 0);
+  for (int v : interior) {
+    Eigen::Vector3d a, b;
+    if (!crease_sides(topology, face_normal, v, a, b)) continue;
+    crease.push_back(v);
+    sides.push_back({a, b});
+    on_crease[v] = 1;
+  }
+  const double reach2 = std::pow(kCreaseReach * scale, 2);
+  std::vector<int> stamp(p.rows(), -1), queue;
+  std::vector<Eigen::Vector3d> moved(crease.size());
+  for (std::size_t k = 0; k < crease.size(); ++k) {
+    const int v = crease[k];
+    const Eigen::Vector3d here = p.row(v);
+    std::array<Eigen::Vector3d, 2> point{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
+    std::array<Eigen::Vector3d, 2> plane = point;
+    std::array<int, 2> count{0, 0};
+    queue.assign(1, v);
+    stamp[v] = static_cast<int>(k);
+    for (std::size_t i = 0; i < queue.size(); ++i)
+      for (int j = rings.offset[queue[i]]; j < rings.offset[queue[i] + 1]; ++j) {
+        const int w = rings.neighbour[j];
+        if (stamp[w] == static_cast<int>(k) || (p.row(w).transpose() - here).squaredNorm() > reach2) continue;
+        stamp[w] = static_cast<int>(k);
+        queue.push_back(w);
+        if (on_crease[w]) continue;
+        for (int s = 0; s < 2; ++s)
+          if (normal[w].dot(sides[k][s]) >= kCreaseSideCos) {
+            point[s] += p.row(w).transpose();
+            plane[s] += normal[w];
+            ++count[s];
+          }
+      }
+    moved[k] = here;
+    if (count[0] < 3 || count[1] < 3) continue;
+    const Eigen::Vector3d na = plane[0].normalized(), nb = plane[1].normalized();
+    const double c = na.dot(nb);
+    const double a = na.dot(point[0] / count[0] - here), b = nb.dot(point[1] / count[1] - here);
+    moved[k] = here + ((a - c * b) * na + (b - c * a) * nb) / (1.0 - c * c);
+  }
+  for (std::size_t k = 0; k < crease.size(); ++k) p.row(crease[k]) = moved[k].transpose();
+}
+
 double median_of(std::vector<double>& x) {
   if (x.empty()) return 0.0;
   std::nth_element(x.begin(), x.begin() + x.size() / 2, x.end());
@@ -288,6 +385,7 @@ MeasuringVertices smoothed_for_measuring(const Vertices& vertices, const Faces& 
     umbrella_step(p, rings, side, normal, interior, kLambda, step);
     umbrella_step(p, rings, side, normal, interior, kMu, step);
   }
+  settle_creases(p, faces, topology, rings, interior, scale);
   const double limit = kClampSigmas * noise;
   for (Eigen::Index v = 0; v < p.rows(); ++v) {
     const Eigen::RowVector3d moved = p.row(v) - vertices.row(v);

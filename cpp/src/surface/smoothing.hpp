@@ -26,6 +26,9 @@
 //   smoothed each on its own, and the vertices on the crease with each other: an umbrella step
 //   averages a vertex with the neighbours whose normals are within 30 deg of its own only. Rounded
 //   within the clamp, a 90 deg edge made every section across it 1-2 mm short at 0.1-0.5 mm of noise.
+//   The vertices on the crease are then moved onto the line where planes fitted to the two smoothed
+//   sides meet (the crease smoothed with itself alone kept most of its noise, and a section across a
+//   90 deg edge is 1.4 times a crease vertex's offset along the bisector longer or shorter).
 //
 // How: Taubin's lambda|mu smoothing (G. Taubin, "A signal processing approach to fair surface
 // design", SIGGRAPH 1995): a shrinking umbrella step and an expanding one, so curved surfaces keep

@@ -21,6 +21,8 @@ namespace {
 
 constexpr double kInsideTolerance = 1e-9;  // barycentric slack so that a point on a shared edge is found
 constexpr double kMaxPositions = 1e8;
+// The cell normal averages the face normals over a disc of this many cells in radius (see DiscNormals).
+constexpr double kNormalDiscCells = 1.5;
 
 using detail::cross2;
 
@@ -202,9 +204,16 @@ std::vector<std::vector<Eigen::Vector2d>> boundary_loops(const Faces& faces, con
 /// The cell normal: the area-weighted mean of the face normals over a disc of radius `radius` (m)
 /// about the cell centre (the faces whose centroid lies in it, found by walking out from the cell's
 /// face; the cell's own face always counts). On a scan a face normal jitters by degrees (0.3 mm of
-/// noise on 2.5 mm edges tilts faces by about 10 deg); over a disc of one cell's radius the jitter
-/// averages out (to 3 deg at worst over a few thousand cells, measured in noise_test.cpp) while the normal of a smooth part changes by only (radius / curvature radius)^2. On a mesh
-/// coarser than the cell the disc holds the cell's face alone: the paper's triangle normal.
+/// noise on 2.5 mm edges tilts faces by about 10 deg). The area-weighted sum over a patch depends on
+/// its rim only (it is half the loop integral of x cross dx), so what is left of the noise is that of
+/// the rim's vertices, over the lever of the radius: it falls as radius^-1.5. Next to a sharp edge the
+/// disc reaches across it and the normal leans toward the other side, the more the nearer the edge
+/// (smoothly: about 4 deg per mm of the centre's offset at half a radius from a 90 deg edge, for a
+/// radius of 1 cm, and 1 / radius). So the radius is 1.5 cells (kNormalDiscCells): at 0.5 mm of noise
+/// on 2.5 mm edges the normals next to a 90 deg edge were 4.2-6.0 deg off the clean mesh's with one
+/// cell, 2.9-4.2 deg with 1.5 (noise_test.cpp), while the normal of a smooth part changes by only
+/// (radius / curvature radius)^2. On a mesh coarser than the cell the disc holds the cell's face
+/// alone: the paper's triangle normal.
 class DiscNormals {
  public:
   DiscNormals(const Vertices& vertices, const Faces& faces, const std::vector<Eigen::Vector3d>& face_normals)
@@ -325,7 +334,7 @@ UvGrid::UvGrid(const MeshIndex& mesh, const UvMap& map, double du, double dv, in
   g.num_v = std::max(1, static_cast<int>(std::ceil((hi.y() - lo.y()) / dv)));
   g.index.assign(static_cast<std::size_t>(g.num_u) * g.num_v, -1);
   DiscNormals disc(data->vertices, data->faces, data->face_normals);
-  const double radius = std::max(du, dv);
+  const double radius = kNormalDiscCells * std::max(du, dv);
   for (int j = 0; j < g.num_u; ++j)
     for (int k = 0; k < g.num_v; ++k) {
       const Eigen::Vector2d centre = lo + Eigen::Vector2d((j + 0.5) * du, (k + 0.5) * dv);

@@ -44,6 +44,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <optional>
@@ -96,9 +97,9 @@ constexpr double kLinkToleranceMax = 0.3e-3;
 // A SoR whose faces leave no angle wider than this (radians) uncovered closes around the axis: the
 // arcs of faces sharing a vertex meet exactly, so this only absorbs rounding.
 constexpr double kMinAngularGap = 1e-9;
-// level_offsets (a noisy SoR or SoTR): the vertices whose v lies in the same bin of this width, m, or in the
-// bins either side, make a vertex's level circle: 5-7.5 mm of profile, over which a line is within
-// 0.1 mm of a profile curved at 5 cm radius.
+// level_offsets (a noisy SoR or SoTR): the vertices whose point of the profile (offset, z) lies in the same
+// square bin of this side, m, or in the eight around it, make a vertex's level: 5-11 mm of profile about
+// it, over which a line fitted is within 0.1 mm of a profile curved at 5 cm radius at its middle.
 constexpr double kLevelBin = 0.25 * kSmoothingScale;
 // A vertex on the axis of a SoR this near (relative to the diagonal) to the start of C_0 starts it.
 constexpr double kAxisStartRelative = 1e-6;
@@ -295,51 +296,84 @@ struct LevelSums {
 /// vertex's own offset keeps the noise the smoothing leaves (0.17 mm rms at 0.5 mm, at the wavelengths
 /// of 2-3 cm that Taubin passes), which the angle multiplies: up to 1.5 mm of u at phi = pi. That noise
 /// moves the vertex along its normal, which lies in the plane of its profile, across the profile; so
-/// the vertex is moved onto the profile line fitted to its level between C_0 and itself: the vertices
-/// whose v lies within a bin (kLevelBin) of its own and whose `along` (u before this, m) lies between
-/// 0 and its own, widened by a cell either side. That keeps its place along the profile and takes its
-/// noise out to the precision of hundreds of samples. A vertex without v or offset (NaN: on the axis),
-/// or with fewer than 3 on its level, keeps its own offset.
+/// the vertex is moved onto the profile line fitted to its level between C_0 and itself.
+///
+/// Its level is the vertices near its point of the profile: those whose (offset, z) lies in the same
+/// square bin of kLevelBin or in one of the eight around it (5-11 mm of profile; the noise moves a
+/// vertex across the profile by a tenth of that), and whose `along` (u before this, m) lies between 0
+/// and its own, widened by a cell either side. Not the vertices of the same v: where the sections do
+/// not start on one level (a part cut obliquely), one v is a different point of the profile in every
+/// section. That keeps the vertex's place along the profile and takes its noise out to the precision
+/// of hundreds of samples. A vertex without v or offset (NaN: on the axis), or with fewer than 3 on its
+/// level, keeps its own offset.
 std::vector<double> level_offsets(const FrameMesh& m, const std::vector<double>& along,
                                   const std::vector<double>& offset, const ArcLengths& v_arc) {
   const int n = static_cast<int>(m.vertices.rows());
   const auto usable = [&](int i) { return std::isfinite(v_arc.value[i]) && std::isfinite(offset[i]); };
-  double v_min = std::numeric_limits<double>::infinity();
+  double d_min = std::numeric_limits<double>::infinity(), z_min = d_min;
   for (int i = 0; i < n; ++i)
-    if (usable(i)) v_min = std::min(v_min, v_arc.value[i]);
-  const auto bin_of = [&](int i) { return static_cast<int>(std::floor((v_arc.value[i] - v_min) / kLevelBin)); };
-  std::vector<std::vector<std::pair<double, int>>> bins;  // (along, vertex) of the usable vertices by v bin
-  for (int i = 0; i < n; ++i) {
-    if (!usable(i)) continue;
-    const int b = bin_of(i);
-    if (b >= static_cast<int>(bins.size())) bins.resize(b + 1);
-    bins[b].emplace_back(along[i], i);
-  }
-  std::vector<std::vector<double>> sorted(bins.size());  // each bin's `along`, ascending
-  std::vector<std::vector<LevelSums>> prefix(bins.size());
-  for (std::size_t b = 0; b < bins.size(); ++b) {
-    std::sort(bins[b].begin(), bins[b].end());
-    prefix[b].resize(bins[b].size() + 1);
-    for (std::size_t k = 0; k < bins[b].size(); ++k) {
-      const auto [at, v] = bins[b][k];
-      sorted[b].push_back(at);
-      prefix[b][k + 1] = prefix[b][k];
-      prefix[b][k + 1].add(offset[v], m.vertices(v, 2));
+    if (usable(i)) {
+      d_min = std::min(d_min, offset[i]);
+      z_min = std::min(z_min, m.vertices(i, 2));
+    }
+  // Bins keyed by (offset bin) * kRow + (z bin), each vertex's entry sorted by bin, then along.
+  constexpr std::int64_t kRow = std::int64_t{1} << 31;
+  struct Entry {
+    std::int64_t bin;
+    double along;
+    int vertex;
+    bool operator<(const Entry& o) const { return bin != o.bin ? bin < o.bin : along < o.along; }
+  };
+  std::vector<Entry> entries;
+  for (int i = 0; i < n; ++i)
+    if (usable(i))
+      entries.push_back({static_cast<std::int64_t>(std::floor((offset[i] - d_min) / kLevelBin)) * kRow +
+                             static_cast<std::int64_t>(std::floor((m.vertices(i, 2) - z_min) / kLevelBin)),
+                         along[i], i});
+  std::sort(entries.begin(), entries.end());
+  std::vector<LevelSums> prefix(entries.size() + 1);  // over all entries: a bin's range is a difference
+  std::vector<std::int64_t> bins;                     // the occupied bins, ascending
+  std::vector<std::size_t> first;                     // where each starts in `entries` (one more at the end)
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const int v = entries[k].vertex;
+    prefix[k + 1] = prefix[k];
+    prefix[k + 1].add(offset[v] - d_min, m.vertices(v, 2) - z_min);
+    if (bins.empty() || bins.back() != entries[k].bin) {
+      bins.push_back(entries[k].bin);
+      first.push_back(k);
     }
   }
+  first.push_back(entries.size());
   std::vector<double> out = offset;
-  for (int bin = 0; bin < static_cast<int>(bins.size()); ++bin)
-    for (const auto& [at, i] : bins[bin]) {  // in order: the searches below stay in the cache
+  struct Window {
+    std::size_t lo, hi, end;  // entries [lo, hi) of a neighbouring bin lie in the vertex's window, up to end
+  };
+  std::vector<Window> around;
+  for (std::size_t b = 0; b < bins.size(); ++b) {
+    around.clear();
+    for (std::int64_t step : {-kRow - 1, -kRow, -kRow + 1, std::int64_t{-1}, std::int64_t{0}, std::int64_t{1},
+                              kRow - 1, kRow, kRow + 1}) {
+      const auto it = std::lower_bound(bins.begin(), bins.end(), bins[b] + step);
+      if (it != bins.end() && *it == bins[b] + step) {
+        const std::size_t c = static_cast<std::size_t>(it - bins.begin());
+        around.push_back({first[c], first[c], first[c + 1]});
+      }
+    }
+    for (std::size_t k = first[b]; k < first[b + 1]; ++k) {  // along ascending: the windows only move up
+      const double at = entries[k].along;
       const double from = std::min(0.0, at - kSmoothingScale), to = std::max(0.0, at + kSmoothingScale);
       LevelSums level;
-      for (int b = std::max(0, bin - 1); b <= std::min<int>(bin + 1, bins.size() - 1); ++b) {
-        const auto lo = std::lower_bound(sorted[b].begin(), sorted[b].end(), from) - sorted[b].begin();
-        const auto hi = std::upper_bound(sorted[b].begin(), sorted[b].end(), to) - sorted[b].begin();
-        level.add(prefix[b][hi], 1.0);
-        level.add(prefix[b][lo], -1.0);
+      for (Window& w : around) {
+        while (w.lo < w.end && entries[w.lo].along < from) ++w.lo;
+        w.hi = std::max(w.hi, w.lo);
+        while (w.hi < w.end && entries[w.hi].along <= to) ++w.hi;
+        level.add(prefix[w.hi], 1.0);
+        level.add(prefix[w.lo], -1.0);
       }
-      if (level.n >= 3.0) out[i] = level.offset_on_line(offset[i], m.vertices(i, 2));
+      const int i = entries[k].vertex;
+      if (level.n >= 3.0) out[i] = d_min + level.offset_on_line(offset[i] - d_min, m.vertices(i, 2) - z_min);
     }
+  }
   return out;
 }
 

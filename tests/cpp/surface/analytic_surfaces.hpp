@@ -181,6 +181,35 @@ inline AnalyticSurface bell(double phi_max = kPi / 2, int ns = 40, int nt = 40, 
                   [](double t) { return 0.45 * t; }, phi_max, ns, nt, seed, jitter);
 }
 
+/// SoR: the bell's half turn cut obliquely at its foot: the profile starts at tau_0(phi) = 0.05 + 0.15
+/// (1 - cos phi) / 2, from 22 mm up to 90 mm high, so the start boundary is no level circle and one v
+/// (arc length from the start) means a different point of the profile in every section.
+inline AnalyticSurface oblique_bell(int ns, int nt, unsigned seed, double jitter) {
+  const auto r = [](double t) { return 0.16 + 0.04 * std::sin(1.5 * kPi * t); };
+  const auto z = [](double t) { return 0.45 * t; };
+  const auto start = [](double phi) { return 0.05 + 0.075 * (1.0 - std::cos(phi)); };
+  const double h = 1e-6;
+  const auto arc = std::make_shared<ArcTable>(
+      [=](double t) { return std::hypot(r(t + h) - r(t - h), z(t + h) - z(t - h)) / (2 * h); }, 0.0, 1.0);
+  AnalyticSurface out;
+  out.name = "oblique_bell";
+  out.type = SurfaceType::SoR;
+  mesh_parameter_grid(out, ns, nt, jitter, seed, false, [&](double s, double t) {
+    const double phi = s * kPi, tau = start(phi) + t * (1.0 - start(phi));
+    return std::make_pair(Eigen::Vector3d(r(tau) * std::cos(phi), r(tau) * std::sin(phi), z(tau)),
+                          Eigen::Vector2d(r(tau) * phi, arc->s_at(tau) - arc->s_at(start(phi))));
+  });
+  out.point_at = [=](double u, double v) {  // phi = u / r(tau(v, phi)): a contraction, iterated
+    double phi = u / r(0.5), tau = 0.5;
+    for (int i = 0; i < 20; ++i) {
+      tau = arc->x_at(v + arc->s_at(start(phi)));
+      phi = u / r(tau);
+    }
+    return Eigen::Vector3d(r(tau) * std::cos(phi), r(tau) * std::sin(phi), z(tau));
+  };
+  return out;
+}
+
 /// SoTR: an L-shaped wall. Its foot U runs from the origin along +y for 0.4 m, turns toward -x
 /// round a corner of radius 0.15 m, then runs 0.4 m along -x. The wall leans outward with height:
 /// offset w(z) = 0.3 z^2 from U along U's outer normal, up to z = 0.4 m.

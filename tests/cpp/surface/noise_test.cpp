@@ -25,14 +25,11 @@ using testing::AnalyticSurface;
 
 constexpr double kCell = 0.01;  // the job's default cell, m
 
-/// A surface, its triangulation and the noise up to which all of the issue's targets are asserted;
-/// above it only the presence of the clean cells is (the rest is measured and printed, see the
-/// comment at INSTANTIATE below).
+/// A surface and its triangulation.
 struct Case {
   const char* name;
   AnalyticSurface (*make)(double jitter);
-  double jitter;          ///< cells: 0 regular, 0.3 irregular
-  double asserted_up_to;  ///< sigma, m
+  double jitter;  ///< cells: 0 regular, 0.3 irregular
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }  // gtest names the failing case
@@ -41,6 +38,9 @@ AnalyticSurface make_sine(double jitter) { return testing::extruded_sine(300, 18
 AnalyticSurface make_bell(double jitter) { return testing::bell(testing::kPi, 200, 180, 12, jitter); }  // 72k faces, 2.5 mm edges
 AnalyticSurface make_round_bell(double jitter) {  // closed around the axis: u's seam at phi = 0
   return testing::bell(2 * testing::kPi, 400, 180, 15, jitter);                                         // 144k faces, 2.5 mm edges
+}
+AnalyticSurface make_oblique_bell(double jitter) {  // v = 0 is no level circle (see oblique_bell)
+  return testing::oblique_bell(200, 180, 16, jitter);                                                   // 72k faces, 2.5 mm edges
 }
 AnalyticSurface make_l_wall(double jitter) { return testing::l_wall(400, 150, 13, jitter); }            // 120k faces, 2.6 mm edges
 AnalyticSurface make_corner(double jitter) { return testing::extruded_corner(240, 120, 14, jitter); }   // 58k faces, 2.5 mm edges
@@ -96,20 +96,21 @@ TEST_P(NoisyGrid, MatchesTheCleanGrid) {
   for (const auto& w : clean_map.warnings) clean_kinds.push_back(kind(w));
 
   for (const auto& [sigma, seed] : {std::pair{0.1e-3, 100u}, std::pair{0.3e-3, 100u}, std::pair{0.5e-3, 100u},
-                                     std::pair{0.5e-3, 7u}}) {
+                                     std::pair{0.5e-3, 7u}, std::pair{0.5e-3, 31u}}) {
     const AnalyticSurface noisy = testing::with_normal_noise(clean, sigma, seed);
     const MeshIndex mesh(noisy.vertices, noisy.faces);
     const UvMap map = build_uv_map(mesh, noisy.type, noisy.frame);
     const UvGrid grid(mesh, map, kCell, kCell);
     const std::string what = noisy.name + " sigma " + std::to_string(1e3 * sigma) + " mm, seed " + std::to_string(seed);
-    const bool asserted = sigma <= GetParam().asserted_up_to + 1e-12;
     for (const auto& w : map.warnings)
-      if (asserted && std::find(clean_kinds.begin(), clean_kinds.end(), kind(w)) == clean_kinds.end())
+      if (std::find(clean_kinds.begin(), clean_kinds.end(), kind(w)) == clean_kinds.end())
         ADD_FAILURE() << what << ": uv warning from the noise: " << w;
 
     // Every clean cell centre should lie in the noisy uv domain, on the same point of the part: the
-    // distance is split into its part along the clean normal (the noise itself) and the part along
-    // the surface (what the uv map got wrong).
+    // distance is split into its part along the surface's normal there (the noise itself) and the part
+    // along the surface (what the uv map got wrong). The analytic normal, not the cell's: next to a
+    // sharp edge the cell normal, averaged over a disc, leans toward the other side, and would count
+    // some of the noise as a shift along the surface.
     int present = 0, off = 0;
     double worst_along = 0.0, worst_normal = 0.0, worst_du = 0.0, worst_dv = 0.0;
     for (const UvCell& c : clean_grid.cells()) {
@@ -117,13 +118,14 @@ TEST_P(NoisyGrid, MatchesTheCleanGrid) {
       if (!p) continue;
       ++present;
       const Eigen::Vector3d d = p->point - c.point;
-      const double along = (d - d.dot(c.normal) * c.normal).norm();
-      worst_along = std::max(worst_along, along);
-      off += along > 1e-3;
       const Eigen::Vector3d tu =
           (clean.point_at(c.uv.x() + 1e-4, c.uv.y()) - clean.point_at(c.uv.x() - 1e-4, c.uv.y())).normalized();
       const Eigen::Vector3d tv =
           (clean.point_at(c.uv.x(), c.uv.y() + 1e-4) - clean.point_at(c.uv.x(), c.uv.y() - 1e-4)).normalized();
+      const Eigen::Vector3d normal = tu.cross(tv).normalized();
+      const double along = (d - d.dot(normal) * normal).norm();
+      worst_along = std::max(worst_along, along);
+      off += along > 1e-3;
       worst_du = std::max(worst_du, std::abs(d.dot(tu)));
       worst_dv = std::max(worst_dv, std::abs(d.dot(tv)));
       if (const int i = grid.cell_at(c.uv); i >= 0)
@@ -136,8 +138,7 @@ TEST_P(NoisyGrid, MatchesTheCleanGrid) {
               << "%, centres off by up to " << 1e3 * worst_along << " mm along the surface (" << off
               << " cells > 1 mm; up to " << 1e3 * worst_du << " mm along u, " << 1e3 * worst_dv
               << " mm along v); normals within " << worst_normal * 180 / testing::kPi << " deg\n";
-    EXPECT_GE(fraction, 0.99) << what;  // holds on every surface, at every sigma
-    if (!asserted) continue;
+    EXPECT_GE(fraction, 0.99) << what;
     EXPECT_NEAR(double(grid.size()) / clean_grid.size(), 1.0, 0.01) << what;
     EXPECT_LT(cv_u, 0.03) << what;
     EXPECT_LT(cv_v, 0.03) << what;
@@ -146,26 +147,27 @@ TEST_P(NoisyGrid, MatchesTheCleanGrid) {
   }
 }
 
-// Not yet reached (issue 15, measured by this test and printed), 2026-12-20:
-// - The sharp 90 deg edge at 0.5 mm: cell centres up to 0.8-1.0 mm off along v beyond the edge, cell
-//   normals up to 4.5-6.8 deg off the clean ones (cells astride the edge). The smoothing no longer
-//   rounds the edge (each side is smoothed alone, see kCreaseSideCos in smoothing.cpp); what is left
-//   is the noise of the vertices on the edge itself (a vertex moved by d along the bisector shortens
-//   the section through it by about 1.4 d): they are smoothed with each other only, along the edge.
-// There only the presence of the clean cells is asserted. The SoR and SoTR cases are asserted up to
-// 0.5 mm since u takes the offset of the vertex's level, not its own (level_offsets in uv_map.cpp),
-// and a SoTR's u starts on C_0 itself: before, the bell was 1.3-1.5 mm off along u at 0.5 mm (spacing
-// CV 3.6 %) and the L wall 1.8 and 2.6 mm at 0.3 and 0.5 mm. The edge was 1.1-2.0 mm off at 0.1-0.5
-// mm before the smoothing kept its sides apart.
+// Every criterion holds on every case up to 0.5 mm (issue 15), 2026-12-21. What each took:
+// - SoR and SoTR: u takes the offset of the vertex's level, not its own (level_offsets in uv_map.cpp),
+//   and a SoTR's u starts on C_0 itself: before, the bell was 1.3-1.5 mm off along u at 0.5 mm (spacing
+//   CV 3.6 %) and the L wall 1.8 and 2.6 mm at 0.3 and 0.5 mm. A level is the vertices near the same
+//   point of the profile, not of the same v: on the obliquely cut bell that was 4.5-4.7 mm along u at
+//   0.1-0.5 mm.
+// - The sharp 90 deg edge: each side smoothed alone (kCreaseSideCos in smoothing.cpp; 1.1-2.0 mm off
+//   at 0.1-0.5 mm before), the crease vertices moved onto the line where the sides meet (settle_creases;
+//   0.78-1.00 mm off at 0.5 mm before), and cell normals over a disc of 1.5 cells (kNormalDiscCells in
+//   uv_grid.cpp; 4.2-6.0 deg off next to the edge with one cell).
 INSTANTIATE_TEST_SUITE_P(
     Surfaces, NoisyGrid,
-    ::testing::Values(Case{"sine_irregular", make_sine, 0.3, 0.5e-3}, Case{"sine_regular", make_sine, 0.0, 0.5e-3},
-                      Case{"bell_irregular", make_bell, 0.3, 0.5e-3}, Case{"bell_regular", make_bell, 0.0, 0.5e-3},
-                      Case{"round_bell_irregular", make_round_bell, 0.3, 0.5e-3},
-                      Case{"l_wall_irregular", make_l_wall, 0.3, 0.5e-3},
-                      Case{"l_wall_regular", make_l_wall, 0.0, 0.5e-3},
-                      Case{"corner_irregular", make_corner, 0.3, 0.3e-3},
-                      Case{"corner_regular", make_corner, 0.0, 0.3e-3}),
+    ::testing::Values(Case{"sine_irregular", make_sine, 0.3}, Case{"sine_regular", make_sine, 0.0},
+                      Case{"bell_irregular", make_bell, 0.3}, Case{"bell_regular", make_bell, 0.0},
+                      Case{"round_bell_irregular", make_round_bell, 0.3},
+                      Case{"oblique_bell_irregular", make_oblique_bell, 0.3},
+                      Case{"oblique_bell_regular", make_oblique_bell, 0.0},
+                      Case{"l_wall_irregular", make_l_wall, 0.3},
+                      Case{"l_wall_regular", make_l_wall, 0.0},
+                      Case{"corner_irregular", make_corner, 0.3},
+                      Case{"corner_regular", make_corner, 0.0}),
     [](const auto& info) { return std::string(info.param.name); });
 
 }  // namespace
