@@ -19,6 +19,11 @@ constexpr double kLambda = 0.6307;
 constexpr double kMu = -0.6732;
 // Each lambda|mu pair diffuses about one edge; a cap keeps the cost linear on very fine meshes.
 constexpr int kMaxPairs = 12;
+// The normals the steps move along, and the crease sides, are those of the positions of every second
+// pair: the first pair takes out most of the vertex-to-vertex jitter that tilts them, the later ones
+// turn them by a fraction of a degree (each refresh, a pass over the faces and one over the one-rings,
+// was a fifth of the smoothing's time).
+constexpr int kPairsPerNormals = 2;
 // estimate_noise: the robust spread of (umbrella height - its one-ring mean) is this many times the
 // sigma of Gaussian noise along the normals (1.36-1.41, measured on planes and cylinders of radius
 // 3 cm to 15 cm, regular and jittered triangulations, sigma 0.01-0.3 mm on 2.5 mm edges).
@@ -380,8 +385,10 @@ MeasuringVertices smoothed_for_measuring(const Vertices& vertices, const Faces& 
   std::vector<Eigen::Vector3d> normal(vertices.rows());
   SideWeights side;
   for (int i = 0; i < pairs; ++i) {
-    vertex_normals(p, faces, normal);  // of the positions so far: the scan's own normals carry the noise
-    side_weights(rings, normal, interior, side);
+    if (i % kPairsPerNormals == 0) {  // of the positions so far: the scan's own normals carry the noise
+      vertex_normals(p, faces, normal);
+      side_weights(rings, normal, interior, side);
+    }
     umbrella_step(p, rings, side, normal, interior, kLambda, step);
     umbrella_step(p, rings, side, normal, interior, kMu, step);
   }
