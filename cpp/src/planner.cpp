@@ -600,13 +600,12 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
       where = samples_past_limits(c.robot, result.trajectory);
       return false;
     }
-    const std::string sample_fault = check_samples(result.trajectory, c.task.offset, timing.offset_tolerance,
-                                                  timing.max_angle, timing.off_part);
-    if (!sample_fault.empty()) {
-      fail(result, "path", "timed trajectory: " + sample_fault);
-      for (size_t k : violating_samples(result.trajectory, c.task.offset, timing.offset_tolerance, timing.max_angle,
-                                        timing.off_part))
-        where.push_back(result.trajectory.time[k]);
+    const std::vector<size_t> bad = violating_samples(result.trajectory, c.task.offset, timing.offset_tolerance,
+                                                      timing.max_angle, timing.off_part);
+    if (!bad.empty()) {
+      fail(result, "path", "timed trajectory: " + describe_violations(result.trajectory, bad, c.task.offset,
+                                                                      timing.offset_tolerance, timing.max_angle));
+      for (size_t k : bad) where.push_back(result.trajectory.time[k]);
       return false;
     }
     if (world) {

@@ -571,9 +571,8 @@ std::vector<size_t> violating_samples(const Trajectory& t, double offset, double
   return out;
 }
 
-std::string check_samples(const Trajectory& t, double offset, double tolerance, double max_angle,
-                          const std::vector<int>& off_part) {
-  const std::vector<size_t> bad = violating_samples(t, offset, tolerance, max_angle, off_part);
+std::string describe_violations(const Trajectory& t, const std::vector<size_t>& bad, double offset, double tolerance,
+                                double max_angle) {
   if (bad.empty()) return {};
   const size_t k = bad.front();
   const int before = waypoint_at(t, t.time[k]);
@@ -581,6 +580,12 @@ std::string check_samples(const Trajectory& t, double offset, double tolerance, 
   return format("at t = %.3f s", t.time[k]) + " (waypoints " + std::to_string(before) + "-" + std::to_string(after) +
          ") " + violation(t, k, offset, tolerance, max_angle) + " (" + std::to_string(bad.size()) + " of " +
          std::to_string(t.time.size()) + " samples violate)";
+}
+
+std::string check_samples(const Trajectory& t, double offset, double tolerance, double max_angle,
+                          const std::vector<int>& off_part) {
+  return describe_violations(t, violating_samples(t, offset, tolerance, max_angle, off_part), offset, tolerance,
+                             max_angle);
 }
 
 }  // namespace freecover

@@ -103,6 +103,11 @@ std::vector<char> run_out_samples(const Trajectory& trajectory, const std::vecto
 std::vector<size_t> violating_samples(const Trajectory& trajectory, double offset, double tolerance, double max_angle,
                                       const std::vector<int>& off_part = {});
 
+/// check_samples' message for the violating samples `bad` (indices, ascending, as violating_samples gives
+/// them); empty when `bad` is.
+std::string describe_violations(const Trajectory& trajectory, const std::vector<size_t>& bad, double offset,
+                                double tolerance, double max_angle);
+
 /// The first sample where the tool axis meets the surface farther than tolerance (m) from offset
 /// (m), or tilts more than max_angle (rad) from -normal: names the time and the waypoints around it
 /// and counts the others. Samples whose axis misses the part (past an edge) are not judged here
