@@ -155,7 +155,7 @@ class ContinuationRun {
       }
     }
     if (cancelled()) return finish_cancelled();
-    if (r.start_cell >= 0 && !node_[r.start_cell] && !cancelled()) wide_start(r.start_cell);
+    if (r.start_cell >= 0 && !node_[r.start_cell]) wide_start(r.start_cell);
     if (r.start_cell >= 0 && !node_[r.start_cell]) r.start_cell = -1;
     if (reference_ && r.start_cell >= 0) adopt_the_rest();
     if (r.start_cell >= 0 || !options_.verdict_only) rescue();  // without a start the verdict is no
@@ -168,7 +168,7 @@ class ContinuationRun {
     return std::move(r);
   }
 
- /// Whether a rescue (first solutions kept) found another solution nearer the nearest reached cell's node
+  /// Whether a rescue (first solutions kept) found another solution nearer the nearest reached cell's node
   /// by more than max_joint_step: a run keeping the nearest ones may join what this one left apart.
   bool nearer_posture() const { return nearer_posture_; }
 
