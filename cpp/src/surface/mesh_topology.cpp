@@ -21,9 +21,7 @@ MeshTopology::MeshTopology(const Vertices& vertices, const Faces& faces) {
   face_areas_.resize(num_faces);
   vertex_normals_.assign(num_vertices, Eigen::Vector3d::Zero());
   for (int f = 0; f < num_faces; ++f) {
-    const Eigen::Vector3d a = vertices.row(faces(f, 0));
-    const Eigen::Vector3d doubled = (Eigen::Vector3d(vertices.row(faces(f, 1))) - a)
-                                        .cross(Eigen::Vector3d(vertices.row(faces(f, 2))) - a);
+    const Eigen::Vector3d doubled = doubled_area_vector(vertices, faces, f);
     face_areas_[f] = 0.5 * doubled.norm();
     face_normals_[f] = doubled.normalized();
     for (int c = 0; c < 3; ++c) vertex_normals_[faces(f, c)] += doubled;  // area weighting

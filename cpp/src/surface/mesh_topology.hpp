@@ -17,6 +17,13 @@ inline std::uint64_t edge_key(int a, int b) {
   return (hi << 32) | lo;
 }
 
+/// Twice the area vector of face f (the cross product of its edges from corner 0): along its normal
+/// (winding order), twice its area long, m^2, in the frame of the vertices given.
+inline Eigen::Vector3d doubled_area_vector(const Vertices& vertices, const Faces& faces, int f) {
+  const Eigen::Vector3d a = vertices.row(faces(f, 0));
+  return (Eigen::Vector3d(vertices.row(faces(f, 1))) - a).cross(Eigen::Vector3d(vertices.row(faces(f, 2))) - a);
+}
+
 /// Adjacency built once per mesh; read-only afterwards.
 class MeshTopology {
  public:

@@ -1,5 +1,6 @@
 #include "surface/uv_faces.hpp"
 #include "geometry/angle.hpp"
+#include "surface/mesh_topology.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -48,10 +49,7 @@ UvFaces classify_uv_faces(const Vertices& vertices, const Faces& faces, const Ve
     out.corner_uv[f] = corner_uv(faces, vertex_uv, u_period, f);
     const auto& q = out.corner_uv[f];
     signed_area[f] = 0.5 * cross2(q[1] - q[0], q[2] - q[0]);
-    const Eigen::Vector3d a = vertices.row(faces(f, 0));
-    real_area[f] = 0.5 * (Eigen::Vector3d(vertices.row(faces(f, 1))) - a)
-                             .cross(Eigen::Vector3d(vertices.row(faces(f, 2))) - a)
-                             .norm();
+    real_area[f] = 0.5 * doubled_area_vector(vertices, faces, f).norm();
     if (std::isfinite(signed_area[f])) total_signed += signed_area[f];
   }
   out.orientation = total_signed < 0.0 ? -1 : 1;
