@@ -122,7 +122,10 @@ std::vector<Polyline> plane_section(const Vertices& vertices, const Faces& faces
   }
   std::vector<FaceSegment> segments = face_segments(vertices, faces, height, false);
   if (segments.empty()) segments = face_segments(vertices, faces, height, true);
-  return chain(segments);
+  std::vector<Polyline> pieces = chain(segments);
+  for (Polyline& piece : pieces)  // a vertex within the tolerance, counted on the plane, onto it
+    for (Eigen::Vector3d& p : piece.points) p -= (normal.dot(p) - offset) * normal;
+  return pieces;
 }
 
 std::vector<Polyline> clip_to_half_space(const std::vector<Polyline>& polylines, const Eigen::Vector3d& direction) {

@@ -15,11 +15,12 @@ struct Polyline {
   double length() const;
 };
 
-/// The section of the mesh by the plane {x : normal . x = offset}, one polyline per connected
-/// piece, in the frame of `vertices`. A vertex within `tolerance` (m) of the plane lies on it, and
-/// counts as lying below it, so a plane through a boundary at the bottom of the part still yields
-/// that boundary, whatever the rounding; if that gives nothing (the plane touches the part's top),
-/// vertices on the plane count as above.
+/// The section of the mesh by the plane {x : normal . x = offset} (normal: unit), one polyline per
+/// connected piece, in the frame of `vertices`. A vertex within `tolerance` (m) of the plane lies on
+/// it (its point of the section is its projection onto the plane), and counts as lying below it, so a
+/// plane through a boundary at the bottom of the part still yields that boundary, whatever the
+/// rounding or the noise within the tolerance; if that gives nothing (the plane touches the part's
+/// top), vertices on the plane count as above.
 std::vector<Polyline> plane_section(const Vertices& vertices, const Faces& faces, const Eigen::Vector3d& normal,
                                     double offset, double tolerance);
 

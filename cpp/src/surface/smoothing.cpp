@@ -1,7 +1,6 @@
 #include "surface/smoothing.hpp"
 #include "geometry/angle.hpp"
 
-#include <Eigen/Geometry>  // cross()
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -93,9 +92,8 @@ struct Rings {
 /// Area-weighted unit vertex normals of the current positions.
 void vertex_normals(const Vertices& p, const Faces& f, std::vector<Eigen::Vector3d>& normal) {
   std::fill(normal.begin(), normal.end(), Eigen::Vector3d::Zero());
-  for (Eigen::Index i = 0; i < f.rows(); ++i) {
-    const Eigen::Vector3d a = p.row(f(i, 0));
-    const Eigen::Vector3d n = (Eigen::Vector3d(p.row(f(i, 1))) - a).cross(Eigen::Vector3d(p.row(f(i, 2))) - a);
+  for (int i = 0; i < static_cast<int>(f.rows()); ++i) {
+    const Eigen::Vector3d n = doubled_area_vector(p, f, i);
     for (int c = 0; c < 3; ++c) normal[f(i, c)] += n;
   }
   for (Eigen::Vector3d& n : normal)
@@ -220,10 +218,7 @@ constexpr double kCreaseReach = 1.0;
 /// Unit face normals of the current positions.
 std::vector<Eigen::Vector3d> face_normals(const Vertices& p, const Faces& f) {
   std::vector<Eigen::Vector3d> normal(f.rows());
-  for (Eigen::Index i = 0; i < f.rows(); ++i) {
-    const Eigen::Vector3d a = p.row(f(i, 0));
-    normal[i] = (Eigen::Vector3d(p.row(f(i, 1))) - a).cross(Eigen::Vector3d(p.row(f(i, 2))) - a).normalized();
-  }
+  for (int i = 0; i < static_cast<int>(f.rows()); ++i) normal[i] = doubled_area_vector(p, f, i).normalized();
   return normal;
 }
 
@@ -364,15 +359,12 @@ double estimate_noise(const Vertices& vertices, const Faces& faces, const MeshTo
 MeasuringVertices smoothed_for_measuring(const Vertices& vertices, const Faces& faces, const MeshTopology& topology,
                                          double scale) {
   MeasuringVertices out;
+  out.vertices = vertices;
+  out.noise = estimate_noise(vertices, faces, topology);
+  const double noise = out.noise;
   const double h = median_edge_length(vertices, faces);
   const int pairs = h > 0.0 ? std::min(kMaxPairs, static_cast<int>(std::floor(std::pow(scale / h, 2)))) : 0;
-  if (pairs == 0) {
-    out.vertices = vertices;
-    return out;
-  }
-  const double noise = estimate_noise(vertices, faces, topology);
-  out.vertices = vertices;
-  if (noise <= kNoiseFloorEdges * h) return out;
+  if (pairs == 0 || noise <= kNoiseFloorEdges * h) return out;
   out.smoothed = true;
   const Rings rings(faces, topology, vertices.rows());
 

@@ -59,6 +59,7 @@ double estimate_noise(const Vertices& vertices, const Faces& faces, const MeshTo
 struct MeasuringVertices {
   Vertices vertices;
   bool smoothed = false;  ///< false: the mesh's own vertices (clean, or coarser than the scale)
+  double noise = 0.0;     ///< the mesh's noise along the normals, m (estimate_noise), however fine the mesh
 };
 
 /// The smoothed copy of `vertices`, or the vertices themselves when the mesh is clean or coarser than

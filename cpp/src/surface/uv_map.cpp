@@ -94,6 +94,19 @@ constexpr int kTangentPasses = 8;
 // cap (the scale of a scan's noise, m) keeps a coarse CAD mesh's arc lengths as exact as before.
 constexpr double kLinkToleranceEdges = 0.1;
 constexpr double kLinkToleranceMax = 0.3e-3;
+// For the sections C_0 and U a vertex this many estimated noise sigmas near to their plane lies in it, up
+// to this fraction of the median edge. S_f puts those planes along a boundary of the part (the foot of a
+// wall in U's, its start edge in C_0's); a scan moves that boundary off the plane both ways wherever the
+// surface is not perpendicular to the plane there (a wall leaning at its foot, an irregular mesh's vertex
+// normals), and every boundary vertex on the part's side of the plane then broke the section: on a cove
+// leaning 0.4 at its foot with 0.1-0.5 mm of noise along the vertex normals (tests/corpus), C_0 came out
+// 44-57 mm of its 207 mm on 15 mm edges, U in pieces, and the grid had 139-142 of 226 cells (on 5 mm
+// edges the map was refused, 11 % of the area folded; on 2.5 mm, 141-145 cells). Gaussian noise goes
+// beyond 4 sigma at one vertex in 16,000; the edge cap keeps the next row of vertices off the plane. On a
+// clean mesh (noise ~0) it is the rounding tolerance. The section's points are projected onto the plane
+// (see plane_section).
+constexpr double kSectionSigmas = 4.0;
+constexpr double kSectionEdges = 0.25;
 // A SoR whose faces leave no angle wider than this (radians) uncovered closes around the axis: the
 // arcs of faces sharing a vertex meet exactly, so this only absorbs rounding.
 constexpr double kMinAngularGap = 1e-9;
@@ -147,9 +160,31 @@ const Polyline* nearest_to_origin(const std::vector<Polyline>& pieces) {
   return best;
 }
 
+struct FrameMesh {
+  FrameMesh(Vertices local, const Faces& f, const MeasuringVertices& measuring)
+      : vertices(std::move(local)),
+        faces(f),
+        smoothed(measuring.smoothed),
+        topology(vertices, faces),
+        edge(median_edge_length(vertices, faces)),
+        tolerance(kOnPlaneRelative * diagonal(vertices)),
+        link_tolerance(std::max(tolerance, std::min(kLinkToleranceMax, kLinkToleranceEdges * edge))),
+        section_tolerance(std::max(tolerance, std::min(kSectionSigmas * measuring.noise, kSectionEdges * edge))) {}
+  Vertices vertices;  // in S_f coordinates
+  const Faces& faces;
+  bool smoothed;  // a noisy mesh smoothed for measuring (smoothing.hpp)
+  MeshTopology topology;
+  double edge;               // metres: the median edge length
+  double tolerance;          // metres: a vertex this near to a plane lies in it
+  double link_tolerance;     // metres: the same, for the arc-length links (see kLinkToleranceEdges)
+  double section_tolerance;  // metres: the same, for the sections C_0 and U (see kSectionSigmas)
+};
+
 /// Curve C_0 in S_f coordinates, v = 0 first; nullopt when the section misses the mesh.
-std::optional<Polyline> c0_in_frame(const Vertices& v, const Faces& f, SurfaceType type) {
-  const double tol = kOnPlaneRelative * diagonal(v);
+std::optional<Polyline> c0_in_frame(const FrameMesh& m, SurfaceType type) {
+  const Vertices& v = m.vertices;
+  const Faces& f = m.faces;
+  const double tol = m.section_tolerance;
   std::vector<Polyline> pieces;
   const Polyline* chosen = nullptr;
   switch (type) {
@@ -172,14 +207,29 @@ std::optional<Polyline> c0_in_frame(const Vertices& v, const Faces& f, SurfaceTy
   return c0;
 }
 
+/// The point of the polyline reached from point `from` by walking `step` (+1 or -1) points at a time
+/// until `length` (m) is walked or the polyline ends.
+Eigen::Vector3d walked(const Polyline& line, int from, int step, double length) {
+  const int n = static_cast<int>(line.points.size());
+  double run = 0.0;
+  for (int i = from; run < length && i + step >= 0 && i + step < n; i += step) {
+    run += (line.points[i + step] - line.points[i]).norm();
+    from = i + step;
+  }
+  return line.points[from];
+}
+
 /// Curve U of a SoTR in S_f coordinates, ordered so that it runs toward +y where it passes nearest
-/// to the origin (p_0); smoothed at the cell scale on a smoothed copy (its section planes turn with
-/// its direction, and its length is u).
-std::optional<Polyline> guide_in_frame(const Vertices& v, const Faces& f, bool smoothed) {
-  const std::vector<Polyline> pieces = plane_section(v, f, Eigen::Vector3d::UnitZ(), 0.0, kOnPlaneRelative * diagonal(v));
+/// to the origin (p_0), over a chord of the cell scale either side (one segment there can be a back-step
+/// of the noise: a foot vertex taken onto the plane just behind its neighbour reversed U's u on a
+/// noisy coarse wall); smoothed at the cell scale on a smoothed copy (its section planes turn with its
+/// direction, and its length is u).
+std::optional<Polyline> guide_in_frame(const FrameMesh& m) {
+  const std::vector<Polyline> pieces =
+      plane_section(m.vertices, m.faces, Eigen::Vector3d::UnitZ(), 0.0, m.section_tolerance);
   const Polyline* chosen = nearest_to_origin(pieces);
   if (!chosen) return std::nullopt;
-  Polyline u = smoothed ? smoothed_curve(*chosen, kSmoothingScale) : *chosen;
+  Polyline u = m.smoothed ? smoothed_curve(*chosen, kSmoothingScale) : *chosen;
   std::size_t nearest = 0;
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i + 1 < u.points.size(); ++i) {
@@ -189,7 +239,8 @@ std::optional<Polyline> guide_in_frame(const Vertices& v, const Faces& f, bool s
       nearest = i;
     }
   }
-  if ((u.points[nearest + 1] - u.points[nearest]).y() < 0.0) {
+  const int at = static_cast<int>(nearest);
+  if ((walked(u, at + 1, 1, kSmoothingScale) - walked(u, at, -1, kSmoothingScale)).y() < 0.0) {
     std::reverse(u.points.begin(), u.points.end());
     std::reverse(u.faces.begin(), u.faces.end());
   }
@@ -223,22 +274,6 @@ int direction_from_front(const Polyline& c0, const MeshTopology& topology, const
     along += topology.face_normal(c0.faces[i]).cross(plane_normal).dot(c0.points[i + 1] - c0.points[i]);
   return along >= 0.0 ? 1 : -1;
 }
-
-struct FrameMesh {
-  FrameMesh(Vertices local, const Faces& f, bool was_smoothed)
-      : vertices(std::move(local)),
-        faces(f),
-        smoothed(was_smoothed),
-        topology(vertices, faces),
-        tolerance(kOnPlaneRelative * diagonal(vertices)),
-        link_tolerance(std::max(tolerance, std::min(kLinkToleranceMax, kLinkToleranceEdges * median_edge_length(vertices, faces)))) {}
-  Vertices vertices;  // in S_f coordinates
-  const Faces& faces;
-  bool smoothed;  // a noisy mesh smoothed for measuring (smoothing.hpp)
-  MeshTopology topology;
-  double tolerance;       // metres: a vertex this near to a plane lies in it
-  double link_tolerance;  // metres: the same, for the arc-length links (see kLinkToleranceEdges)
-};
 
 /// SoR: the half-plane through the axis and each vertex; its normal is the sweep direction phi-hat.
 SectionPlanes rotation_planes(const FrameMesh& m) {
@@ -614,7 +649,8 @@ double Curve::length() const {
 
 Curve curve_c0(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d& frame) {
   check_frame(frame);
-  const std::optional<Polyline> c0 = c0_in_frame(in_frame(measured(mesh).vertices, frame), mesh.faces(), type);
+  const MeasuringVertices measuring = measured(mesh);
+  const std::optional<Polyline> c0 = c0_in_frame(FrameMesh(in_frame(measuring.vertices, frame), mesh.faces(), measuring), type);
   Curve curve;
   if (c0)
     for (const Eigen::Vector3d& p : c0->points) curve.points.push_back(frame * p);
@@ -624,9 +660,9 @@ Curve curve_c0(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d&
 UvMap build_uv_map(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d& frame) {
   check_frame(frame);
   const MeasuringVertices measuring = measured(mesh);
-  const FrameMesh m(in_frame(measuring.vertices, frame), mesh.faces(), measuring.smoothed);
+  const FrameMesh m(in_frame(measuring.vertices, frame), mesh.faces(), measuring);
 
-  const std::optional<Polyline> c0 = c0_in_frame(m.vertices, m.faces, type);
+  const std::optional<Polyline> c0 = c0_in_frame(m, type);
   if (!c0)
     throw InvalidInputError(std::string(to_string(type)) + ": curve C_0, the section of the mesh by " +
                             c0_plane_name(type) + ", misses the mesh; " + extent_hint(m.vertices) +
@@ -654,7 +690,7 @@ UvMap build_uv_map(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometr
       break;
     }
     case SurfaceType::SoTR: {
-      const std::optional<Polyline> u = guide_in_frame(m.vertices, m.faces, m.smoothed);
+      const std::optional<Polyline> u = guide_in_frame(m);
       if (!u)
         throw InvalidInputError("SoTR: curve U, the section of the mesh by the xy-plane of S_f, misses the mesh; " +
                                 extent_hint(m.vertices) + ": move S_f so that its xy-plane cuts the part");

@@ -5,6 +5,7 @@
 // inverse map (u, v) -> point, and the S_f frame that INTERFACES.md prescribes.
 #include <freecover/geometry/mesh.hpp>
 #include "geometry/angle.hpp"
+#include "surface/mesh_topology.hpp"
 #include <freecover/surface/uv_map.hpp>
 
 #include <Eigen/Geometry>
@@ -212,12 +213,16 @@ inline AnalyticSurface oblique_bell(int ns, int nt, unsigned seed, double jitter
 
 /// SoTR: an L-shaped wall. Its foot U runs from the origin along +y for 0.4 m, turns toward -x
 /// round a corner of radius 0.15 m, then runs 0.4 m along -x. The wall leans outward with height:
-/// offset w(z) = 0.3 z^2 from U along U's outer normal, up to z = 0.4 m.
-inline AnalyticSurface l_wall(int ns = 90, int nt = 20, unsigned seed = 5, double jitter = 0.3) {
+/// offset w(z) = foot_slope z + 0.3 z^2 from U along U's outer normal, up to z = 0.4 m (with a
+/// foot_slope the wall leans already at its foot, where U's plane meets it: its normal there leaves
+/// that plane).
+inline AnalyticSurface l_wall(int ns = 90, int nt = 20, unsigned seed = 5, double jitter = 0.3,
+                              double foot_slope = 0.0) {
   const double leg1 = 0.4, radius = 0.15, leg2 = 0.4, height = 0.4, c = 0.3;
   const double corner = radius * kPi / 2, total = leg1 + corner + leg2;
-  const auto lean = [=](double z) { return c * z * z; };
-  const auto profile = std::make_shared<ArcTable>([=](double z) { return std::hypot(1.0, 2 * c * z); }, 0.0, height);
+  const auto lean = [=](double z) { return foot_slope * z + c * z * z; };
+  const auto profile =
+      std::make_shared<ArcTable>([=](double z) { return std::hypot(1.0, foot_slope + 2 * c * z); }, 0.0, height);
   // Centre line G(sigma) and outer normal N(sigma) at arc length sigma along U.
   const auto centre = [=](double sigma, Eigen::Vector2d& normal) -> Eigen::Vector2d {
     if (sigma <= leg1) {
@@ -297,6 +302,21 @@ inline AnalyticSurface with_normal_noise(AnalyticSurface s, double sigma, unsign
     const Eigen::Vector3d dv = s.point_at(u, w + h) - s.point_at(u, w - h);
     s.vertices.row(v) += noise(rng) * du.cross(dv).normalized().transpose();
   }
+  s.name += "+noise";
+  return s;
+}
+
+/// The same surface with every vertex moved along the mesh's own area-weighted vertex normal by a
+/// Gaussian of standard deviation `sigma` (m, seeded), as tests/corpus/shapes.py does: a scan's noise
+/// runs along its view rays, not the true normal, and the vertex normal of an irregular triangulation
+/// is off the true one by a few degrees, so it takes a boundary off a plane it lies in (the start
+/// edge on C_0's) even where the true normal lies in that plane. `uv` and `point_at` stay the clean ones.
+inline AnalyticSurface with_mesh_normal_noise(AnalyticSurface s, double sigma, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  const surface_detail::MeshTopology topology(s.vertices, s.faces);
+  for (int v = 0; v < static_cast<int>(s.vertices.rows()); ++v)
+    s.vertices.row(v) += noise(rng) * topology.vertex_normal(v).transpose();
   s.name += "+noise";
   return s;
 }

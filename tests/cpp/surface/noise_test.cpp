@@ -25,11 +25,12 @@ using testing::AnalyticSurface;
 
 constexpr double kCell = 0.01;  // the job's default cell, m
 
-/// A surface and its triangulation.
+/// A surface, its triangulation and where its noise runs.
 struct Case {
   const char* name;
   AnalyticSurface (*make)(double jitter);
-  double jitter;  ///< cells: 0 regular, 0.3 irregular
+  double jitter;              ///< cells: 0 regular, 0.3 irregular
+  bool mesh_normals = false;  ///< noise along the mesh's vertex normals (with_mesh_normal_noise), not the true ones
 };
 
 void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }  // gtest names the failing case
@@ -44,6 +45,9 @@ AnalyticSurface make_oblique_bell(double jitter) {  // v = 0 is no level circle 
 }
 AnalyticSurface make_l_wall(double jitter) { return testing::l_wall(400, 150, 13, jitter); }            // 120k faces, 2.6 mm edges
 AnalyticSurface make_corner(double jitter) { return testing::extruded_corner(240, 120, 14, jitter); }   // 58k faces, 2.5 mm edges
+// The L wall leaning at its foot (as a cove does, tests/corpus/shapes.py), where U's plane meets it: the
+// noise takes the foot off that plane (see kSectionSigmas in uv_map.cpp).
+AnalyticSurface make_leaning_l_wall(double jitter) { return testing::l_wall(400, 150, 17, jitter, 0.4); }  // 120k faces, 2.6 mm edges
 
 /// Coefficient of variation of the samples, e.g. 0.01 for 1 %.
 double cv(const std::vector<double>& x) {
@@ -97,7 +101,8 @@ TEST_P(NoisyGrid, MatchesTheCleanGrid) {
 
   for (const auto& [sigma, seed] : {std::pair{0.1e-3, 100u}, std::pair{0.3e-3, 100u}, std::pair{0.5e-3, 100u},
                                      std::pair{0.5e-3, 7u}, std::pair{0.5e-3, 31u}}) {
-    const AnalyticSurface noisy = testing::with_normal_noise(clean, sigma, seed);
+    const AnalyticSurface noisy = GetParam().mesh_normals ? testing::with_mesh_normal_noise(clean, sigma, seed)
+                                                          : testing::with_normal_noise(clean, sigma, seed);
     const MeshIndex mesh(noisy.vertices, noisy.faces);
     const UvMap map = build_uv_map(mesh, noisy.type, noisy.frame);
     const UvGrid grid(mesh, map, kCell, kCell);
@@ -148,6 +153,9 @@ TEST_P(NoisyGrid, MatchesTheCleanGrid) {
 }
 
 // Every criterion holds on every case up to 0.5 mm (issue 15), 2026-12-21. What each took:
+// - A wall leaning at its foot, noise along the mesh's vertex normals: C_0 and U taken with a tolerance
+//   of the noise (kSectionSigmas in uv_map.cpp); before, U came out in pieces and 62-70 % of the clean
+//   cells were present, centres up to 0.5 m off, at 0.1-0.5 mm.
 // - SoR and SoTR: u takes the offset of the vertex's level, not its own (level_offsets in uv_map.cpp),
 //   and a SoTR's u starts on C_0 itself: before, the bell was 1.3-1.5 mm off along u at 0.5 mm (spacing
 //   CV 3.6 %) and the L wall 1.8 and 2.6 mm at 0.3 and 0.5 mm. A level is the vertices near the same
@@ -167,8 +175,41 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{"l_wall_irregular", make_l_wall, 0.3},
                       Case{"l_wall_regular", make_l_wall, 0.0},
                       Case{"corner_irregular", make_corner, 0.3},
-                      Case{"corner_regular", make_corner, 0.0}),
+                      Case{"corner_regular", make_corner, 0.0},
+                      Case{"leaning_l_wall_irregular_mesh_normals", make_leaning_l_wall, 0.3, true}),
     [](const auto& info) { return std::string(info.param.name); });
+
+// The leaning L wall on 16 mm edges, coarser than the cell, as the corpus's meshes (cove_corner-irr-noise-
+// upright), with 0.1 mm of noise along the mesh's vertex normals. Such a mesh is measured as it is (no
+// smoothing, smoothing.hpp), so its noise goes into the normals and u unfiltered, and NoisyGrid's centres
+// and normals do not hold (0.3 mm: up to 1.7 mm along u, normals 6 deg off). Asserted: C_0 stays whole
+// and the grid keeps the clean one's cells. Before kSectionSigmas (uv_map.cpp) the corpus case's U came
+// out in pieces (139 of 226 cells); before U's direction was taken over a chord (guide_in_frame), seed 7
+// reversed u (no clean cell present). Open: at 0.3 mm, seed 7, the sections start 5 cm up the start edge
+// (2.8 % more cells); at 0.5 mm the domain has 113 % of the area.
+TEST(CoarseNoisyGrid, KeepsTheCleanCells) {
+  const AnalyticSurface clean = testing::l_wall(64, 26, 18, 0.3, 0.4);  // 3.3k faces
+  const MeshIndex clean_mesh(clean.vertices, clean.faces);
+  const UvMap clean_map = build_uv_map(clean_mesh, clean.type, clean.frame);
+  const UvGrid clean_grid(clean_mesh, clean_map, kCell, kCell);
+  std::vector<std::string> clean_kinds;
+  for (const auto& w : clean_map.warnings) clean_kinds.push_back(kind(w));
+  for (const unsigned seed : {100u, 7u, 31u}) {
+    const AnalyticSurface noisy = testing::with_mesh_normal_noise(clean, 0.1e-3, seed);
+    const MeshIndex mesh(noisy.vertices, noisy.faces);
+    const UvMap map = build_uv_map(mesh, noisy.type, noisy.frame);
+    const UvGrid grid(mesh, map, kCell, kCell);
+    const std::string what = "seed " + std::to_string(seed);
+    for (const auto& w : map.warnings)
+      if (std::find(clean_kinds.begin(), clean_kinds.end(), kind(w)) == clean_kinds.end())
+        ADD_FAILURE() << what << ": uv warning from the noise: " << w;
+    EXPECT_NEAR(map.c0.length(), clean_map.c0.length(), 1e-3) << what;
+    int present = 0;
+    for (const UvCell& c : clean_grid.cells()) present += grid.surface_at(c.uv).has_value();
+    EXPECT_GE(double(present) / clean_grid.size(), 0.99) << what;
+    EXPECT_NEAR(double(grid.size()) / clean_grid.size(), 1.0, 0.01) << what;
+  }
+}
 
 }  // namespace
 }  // namespace freecover
