@@ -138,8 +138,14 @@ class ContinuationRun {
   }
 
   FeasibilityResult run(int start_cell) {
+    start(start_cell);
+    return finish();
+  }
+
+  /// run()'s first part: the start cell's node (from the start posture, else from the diverse seeds) and
+  /// the growth from it. A copy made here finishes as the original would, but for keep_nearest().
+  void start(int start_cell) {
     FeasibilityResult& r = result_;
-    std::string start_failure;
     for (int candidate : start_candidates(constraints_, home_, start_cell, kStartCandidates)) {
       if (std::optional<Eigen::VectorXd> q = start_node(candidate)) {
         r.start_cell = candidate;
@@ -149,24 +155,33 @@ class ContinuationRun {
         grow(candidate, std::move(*q), sets_.add());
         break;
       }
-      if (start_failure.empty()) {
+      if (start_failure_.empty()) {
         r.start_cell = candidate;
-        start_failure = "no IK at the start cell" + name_cell(grid_, candidate) + ": " + attempts_[candidate].reason + "; ";
+        start_failure_ = "no IK at the start cell" + name_cell(grid_, candidate) + ": " + attempts_[candidate].reason + "; ";
       }
     }
-    if (cancelled()) return finish_cancelled();
+    if (cancelled()) return;
     if (r.start_cell >= 0 && !node_[r.start_cell]) wide_start(r.start_cell);
     if (r.start_cell >= 0 && !node_[r.start_cell]) r.start_cell = -1;
+  }
+
+  /// run()'s second part: the rest rescued and grown from, the components and the verdict.
+  FeasibilityResult finish() {
+    FeasibilityResult& r = result_;
+    if (cancelled()) return finish_cancelled();
     if (reference_ && r.start_cell >= 0) adopt_the_rest();
     if (r.start_cell >= 0 || !options_.verdict_only) rescue();  // without a start the verdict is no
     if (cancelled()) return finish_cancelled();
     label_components();
     build_regions();
     r.feasible = r.start_cell >= 0 && r.regions.empty();
-    if (!r.feasible) r.reason = (r.start_cell < 0 ? start_failure : "") + summary();
+    if (!r.feasible) r.reason = (r.start_cell < 0 ? start_failure_ : "") + summary();
     if (progress_) progress_("feasibility", 1.0);
     return std::move(r);
   }
+
+  /// From here on a rescued cell keeps its solution nearest its neighbour's node (as with nearest_rescue).
+  void keep_nearest() { nearest_rescue_ = true; }
 
   /// Whether a rescue (first solutions kept) found another solution nearer the nearest reached cell's node
   /// by more than max_joint_step: a run keeping the nearest ones may join what this one left apart.
@@ -271,7 +286,7 @@ class ContinuationRun {
     const std::optional<Aim> centre = aim(cell);
     if (!centre) return;
     const std::vector<int> none(grid_.size(), -1);
-    std::optional<Eigen::VectorXd> q = solutions(cell, *centre, diverse_seeds(cell, none), home_).nearest;
+    std::optional<Eigen::VectorXd> q = solutions(cell, *centre, diverse_seeds(cell, none), &home_).nearest;
     if (!q) return;
     home_ = *q;
     grow(cell, std::move(*q), sets_.add());
@@ -328,9 +343,8 @@ class ContinuationRun {
   /// Near the edge of reach the aim moves inside the cell, toward `from` first (any point of a cell covers it).
   std::optional<Eigen::VectorXd> reach(int cell, int from) {
     const Eigen::VectorXd& q_from = *node_[from];
-    for (const std::optional<Aim>& goal : {aim(cell), aim(cell, direction(cell, from)), aim(cell, Eigen::Vector2d(1, 0)),
-                                           aim(cell, Eigen::Vector2d(-1, 0)), aim(cell, Eigen::Vector2d(0, 1)),
-                                           aim(cell, Eigen::Vector2d(0, -1))}) {
+    for (const Eigen::Vector2d& toward : aim_directions(cell, from)) {
+      const std::optional<Aim> goal = aim(cell, toward);
       if (!goal) continue;
       for (double cone : {0.0, kConeSteps[0], kConeSteps[1], kConeSteps[2]}) {
         const IkMode mode = cone > 0 ? IkMode::ToolZCone : IkMode::FreeToolZ;
@@ -349,6 +363,17 @@ class ContinuationRun {
       }
     }
     return std::nullopt;
+  }
+
+  /// The uv directions reach() moves the aim in, in turn: none (the centre), toward `from`, then each
+  /// side of the cell but the one toward `from` (tried already: a 4-neighbour lies along a side).
+  std::vector<Eigen::Vector2d> aim_directions(int cell, int from) const {
+    const Eigen::Vector2d toward = direction(cell, from).normalized();
+    std::vector<Eigen::Vector2d> out{Eigen::Vector2d::Zero(), toward};
+    for (const Eigen::Vector2d& side : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1),
+                                        Eigen::Vector2d(0, -1)})
+      if ((side - toward).norm() > 1e-9) out.push_back(side);
+    return out;
   }
 
   /// The posture the IK at `cell`, reached from q_from, is pulled toward: the start posture, or with a
@@ -485,19 +510,20 @@ class ContinuationRun {
 
 
   /// The first and the nearest of the solve_any solutions from each seed in turn, nearest to `toward`
-  /// (largest joint difference); the first within max_joint_step ends the search.
+  /// (largest joint difference; without it the first ends the search, and is the nearest); the first
+  /// within max_joint_step ends the search.
   struct Solutions {
     std::optional<Eigen::VectorXd> first, nearest;
   };
   Solutions solutions(int cell, const Aim& goal, const std::vector<Eigen::VectorXd>& seeds,
-                      const Eigen::VectorXd& toward) {
+                      const Eigen::VectorXd* toward) {
     Solutions out;
     double nearest = std::numeric_limits<double>::infinity();
     for (const Eigen::VectorXd& seed : seeds) {
       std::optional<Eigen::VectorXd> q = solve_any(cell, goal, seed);
       if (!q) continue;
       if (!out.first) out.first = q;
-      const double distance = (*q - toward).cwiseAbs().maxCoeff();
+      const double distance = toward ? (*q - *toward).cwiseAbs().maxCoeff() : 0.0;
       if (distance < nearest) {
         nearest = distance;
         out.nearest = std::move(q);
@@ -523,16 +549,13 @@ class ContinuationRun {
       std::optional<Eigen::VectorXd> q;
       const std::vector<Eigen::VectorXd> seeds = diverse_seeds(cell, nearest);
       if (const std::optional<Aim> centre = aim(cell)) {
-        if (nearest[cell] >= 0) {
-          Solutions found = solutions(cell, *centre, seeds, *node_[nearest[cell]]);
-          if (found.first && !nearest_rescue_ &&
-              (*found.first - *found.nearest).cwiseAbs().maxCoeff() > options_.max_joint_step)
-            nearer_posture_ = true;
-          q = nearest_rescue_ ? std::move(found.nearest) : std::move(found.first);
-        } else {
-          for (const Eigen::VectorXd& seed : seeds)
-            if ((q = solve_any(cell, *centre, seed))) break;
-        }
+        // The nearest is wanted to keep it, or (keeping the first) to tell whether it lay elsewhere, until told.
+        const bool wanted = nearest[cell] >= 0 && (nearest_rescue_ || !nearer_posture_);
+        Solutions found = solutions(cell, *centre, seeds, wanted ? &*node_[nearest[cell]] : nullptr);
+        if (found.first && !nearest_rescue_ &&
+            (*found.first - *found.nearest).cwiseAbs().maxCoeff() > options_.max_joint_step)
+          nearer_posture_ = true;
+        q = nearest_rescue_ ? std::move(found.nearest) : std::move(found.first);
       }
       for (const Eigen::Vector2d& side : {Eigen::Vector2d(1, 0), Eigen::Vector2d(-1, 0), Eigen::Vector2d(0, 1),
                                           Eigen::Vector2d(0, -1)}) {
@@ -725,6 +748,7 @@ class ContinuationRun {
   UnionFind sets_;
   FeasibilityResult result_;
   int reached_ = 0;
+  std::string start_failure_;   // why the first start candidate has no node, if it has none
   bool nearest_rescue_;         // a rescued cell keeps its nearest solution, not its first
   bool nearer_posture_ = false;  // a rescue kept its first solution where another lay nearer
 };
@@ -783,14 +807,13 @@ std::vector<int> start_candidates(const TaskConstraintEvaluator& constraints, co
 
 namespace {
 
-/// The first growth, then the regrowths and patches of what it left apart; `nearest_rescue` as in
-/// ContinuationRun, `nearer_posture` (if given) gets the first growth's ContinuationRun::nearer_posture.
-FeasibilityResult grow_and_join(const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options,
-                                const Eigen::VectorXd& q_start, int start_cell, bool keep_chains,
-                                const ProgressCallback& progress, const std::atomic<bool>* cancel, bool nearest_rescue,
-                                bool* nearer_posture) {
-  ContinuationRun first_run(constraints, options, q_start, keep_chains, progress, cancel, nullptr, nearest_rescue);
-  FeasibilityResult first = first_run.run(start_cell);
+/// The first growth (`first_run`, started), then the regrowths and patches of what it left apart;
+/// `nearest_rescue` as in ContinuationRun, `nearer_posture` (if given) gets the first growth's
+/// ContinuationRun::nearer_posture.
+FeasibilityResult grow_and_join(ContinuationRun first_run, const TaskConstraintEvaluator& constraints,
+                                const FeasibilityOptions& options, bool keep_chains, const ProgressCallback& progress,
+                                const std::atomic<bool>* cancel, bool nearest_rescue, bool* nearer_posture) {
+  FeasibilityResult first = first_run.finish();
   if (nearer_posture) *nearer_posture = first_run.nearer_posture();
   // Every cell has a configuration but not all in one piece: the growth from the start settled its cells
   // in a posture that another piece cannot join.
@@ -827,14 +850,18 @@ FeasibilityResult grow_and_join(const TaskConstraintEvaluator& constraints, cons
 FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options,
                                    const Eigen::VectorXd& q_start, int start_cell, bool keep_chains,
                                    const ProgressCallback& progress, const std::atomic<bool>* cancel) {
+  ContinuationRun started(constraints, options, q_start, keep_chains, progress, cancel);
+  started.start(start_cell);
   bool nearer_posture = false;
   FeasibilityResult result =
-      grow_and_join(constraints, options, q_start, start_cell, keep_chains, progress, cancel, false, &nearer_posture);
+      grow_and_join(started, constraints, options, keep_chains, progress, cancel, false, &nearer_posture);
   if (result.feasible || !nearer_posture || (cancel && cancel->load())) return result;
   // A rescue left a piece in the first posture its seeds found where another lay nearer its neighbours:
-  // all again keeping the nearest (after the first tries, so a case they plan keeps its G).
+  // all again keeping the nearest (after the first tries, so a case they plan keeps its G). The growth
+  // from the start does not depend on the rescue: its copy is finished again.
+  started.keep_nearest();
   FeasibilityResult again =
-      grow_and_join(constraints, options, q_start, start_cell, keep_chains, progress, cancel, true, nullptr);
+      grow_and_join(std::move(started), constraints, options, keep_chains, progress, cancel, true, nullptr);
   return again.feasible ? again : result;
 }
 
