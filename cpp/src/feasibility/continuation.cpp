@@ -10,8 +10,9 @@
 // component, which merges with the others wherever an edge links them. A piece left apart is grown again
 // as a patch of G whose nodes drift along the self-motion from the piece's posture to the start's (one
 // posture where a cell is reached in two, the chain of nodes between them). Where a rescue kept its first
-// seed's solution while another lay nearer its neighbour's node, all of it runs once more keeping the
-// nearest (a start the start posture gives no IK at comes from the diverse seeds). What stays apart is
+// seed's solution while another lay nearer its neighbour's node, all but the growth from the start (which no
+// rescue changes) runs once more keeping the nearest (a start the start posture gives no IK at comes from
+// the diverse seeds). What stays apart is
 // reported as "no configuration within alpha" (with the seeds and the best residuals) or "not connected"
 // (with the blocking pair and the joint or constraint that blocks).
 #include "feasibility/continuation.hpp"
