@@ -179,6 +179,11 @@ struct CollisionWorld::Impl {
       const double d = capsule_gap(p, pose);
       return d > 0 ? std::min(d, bound) : -penetration(p, pose);
     }
+    return fcl_distance(p, pose, bound);
+  }
+
+  /// FCL's distance of the pair searched below `bound` (>= bound when nothing is nearer), its depth where they touch, m.
+  double fcl_distance(const Pair& p, const std::vector<Eigen::Isometry3d>& pose, double bound) const {
     fcl::DistanceRequestd request;
     fcl::DistanceResultd result;
     result.min_distance = bound;  // FCL prunes every bounding volume farther than the current minimum
@@ -186,6 +191,31 @@ struct CollisionWorld::Impl {
                   bodies[static_cast<std::size_t>(p.b)].geometry.get(), pose[static_cast<std::size_t>(p.b)], request, result);
     if (result.min_distance > 0) return result.min_distance;
     return -penetration(p, pose);
+  }
+
+  /// The pair's distance (m) where it is nearer than `threshold`, else a value >= threshold: what within()
+  /// and then distance() answer, in one search (within's cheap tests first, then the search that gives the
+  /// distance, not one that only finds some triangle nearer than the threshold).
+  double distance_below(const Pair& p, const std::vector<Eigen::Isometry3d>& pose, double threshold) const {
+    if (bound_distance(p, pose) >= threshold) return threshold;
+    if (threshold <= 0) return within(p, pose, threshold) ? distance(p, pose, threshold) : threshold;  // touching: FCL
+    const Body& a = bodies[static_cast<std::size_t>(p.a)];
+    const Body& b = bodies[static_cast<std::size_t>(p.b)];
+    if (b.triangles) {
+      const bool closed = a.swept.exact || a.swept.cylinder;  // else the capsule around it gives a lower bound
+      const double gap = mesh_gap(p, pose, threshold, !closed);
+      if (gap >= threshold) return threshold;
+      if (closed && gap > 0) return gap;
+      if (a.swept.exact) return -penetration(p, pose);  // NaN (a cylinder whose capsule touches): FCL decides
+    } else if (b.anchor != kStatic || b.swept.exact) {
+      const double gap = capsule_gap(p, pose);
+      if (gap >= threshold) return threshold;
+      if (a.swept.exact && b.swept.exact) return gap > 0 ? gap : -penetration(p, pose);
+    } else if (!grown_touches(a.swept, pose[static_cast<std::size_t>(p.a)] * a.swept.frame, b,
+                              pose[static_cast<std::size_t>(p.b)], threshold)) {
+      return threshold;
+    }
+    return fcl_distance(p, pose, threshold);
   }
 
   /// Is the pair nearer than `threshold` (m)? Exact. The capsules around the bodies answer most pairs in
@@ -278,34 +308,40 @@ struct CollisionWorld::Impl {
   /// The pair with the least distance - (threshold + margin_of(pair)) among those below their threshold.
   template <class Margin>
   CollisionCheck worst(const Eigen::VectorXd& q, Margin&& margin_of) const {
-    return worst_of(poses(q), all_pairs(), margin_of);
+    return worst_of(nearer(poses(q), all_pairs(), margin_of));
   }
 
-  /// worst() among the pairs `among` (indices into pairs) at the body poses `pose`.
+  /// A pair nearer than its threshold: its index into pairs, its distance and its threshold, m.
+  struct Near {
+    int pair = 0;
+    double distance = 0.0, threshold = 0.0;
+  };
+
+  /// The pairs of `among` (indices into pairs) nearer than their threshold + margin_of(pair) at the body
+  /// poses `pose`, in that order, each with its distance.
   template <class Margin>
-  CollisionCheck worst_of(const std::vector<Eigen::Isometry3d>& pose, const std::vector<int>& among, Margin&& margin_of) const {
-    CollisionCheck result;
-    double worst_excess = kInf;  // distance - threshold of the reported pair
+  std::vector<Near> nearer(const std::vector<Eigen::Isometry3d>& pose, const std::vector<int>& among, Margin&& margin_of) const {
+    std::vector<Near> out;
     for (const int i : among) {
       const Pair& p = pairs[static_cast<std::size_t>(i)];
       const double threshold = p.threshold + margin_of(p);
-      if (!within(p, pose, threshold)) continue;
-      const double d = distance(p, pose, threshold);
-      if (d >= threshold || d - threshold >= worst_excess) continue;
-      worst_excess = d - threshold;
-      result = report(p, d, threshold);
+      const double d = distance_below(p, pose, threshold);
+      if (d < threshold) out.push_back({i, d, threshold});
     }
-    return result;
+    return out;
   }
 
-  /// The pairs of `among` nearer than their threshold + margin_of(pair) at the body poses `pose`.
-  template <class Margin>
-  std::vector<int> failing(const std::vector<Eigen::Isometry3d>& pose, const std::vector<int>& among, Margin&& margin_of) const {
-    std::vector<int> out;
-    for (const int i : among)
-      if (within(pairs[static_cast<std::size_t>(i)], pose, pairs[static_cast<std::size_t>(i)].threshold + margin_of(pairs[static_cast<std::size_t>(i)])))
-        out.push_back(i);
-    return out;
+  /// The report of the pair with the least distance - threshold in `near` (the first of equals; not colliding
+  /// when `near` is empty).
+  CollisionCheck worst_of(const std::vector<Near>& near) const {
+    CollisionCheck result;
+    double worst_excess = kInf;
+    for (const Near& n : near) {
+      if (n.distance - n.threshold >= worst_excess) continue;
+      worst_excess = n.distance - n.threshold;
+      result = report(pairs[static_cast<std::size_t>(n.pair)], n.distance, n.threshold);
+    }
+    return result;
   }
 
   std::vector<int> all_pairs() const {
@@ -612,15 +648,17 @@ CollisionCheck CollisionWorld::check_segment(const Eigen::VectorXd& a, const Eig
     const Eigen::VectorXd mid = 0.5 * (piece.from + piece.to), span = (piece.to - piece.from).cwiseAbs();
     const auto margin_of = [&](const Pair& p) { return w.extra_margin + slack + p.lever.dot(0.5 * span + off); };
     const std::vector<Eigen::Isometry3d> pose = w.poses(mid);
-    std::vector<int> failed = w.failing(pose, piece.pairs, margin_of);
-    if (failed.empty()) continue;
-    if (0.5 * sweep_bound(piece.from, piece.to) <= segment_resolution()) return w.worst_of(pose, failed, margin_of);
+    const std::vector<Impl::Near> near = w.nearer(pose, piece.pairs, margin_of);
+    if (near.empty()) continue;
+    if (0.5 * sweep_bound(piece.from, piece.to) <= segment_resolution()) return w.worst_of(near);
     double clear = 0.5;  // of the piece, each side of the midpoint, that every failed pair keeps clear
-    for (const int i : failed) {
-      const Pair& p = w.pairs[static_cast<std::size_t>(i)];
-      const double spare = w.distance(p, pose, margin_of(p) + p.threshold) - p.threshold - w.extra_margin - slack - p.lever.dot(off);
+    std::vector<int> failed;
+    for (const Impl::Near& n : near) {
+      const Pair& p = w.pairs[static_cast<std::size_t>(n.pair)];
+      const double spare = n.distance - p.threshold - w.extra_margin - slack - p.lever.dot(off);
       const double per_piece = p.lever.dot(span);
       clear = std::min(clear, per_piece > 0 ? std::max(0.0, spare) / per_piece : 0.5);
+      failed.push_back(n.pair);
     }
     open.push_back({mid + clear * (piece.to - piece.from), piece.to, failed});
     open.push_back({piece.from, mid - clear * (piece.to - piece.from), std::move(failed)});

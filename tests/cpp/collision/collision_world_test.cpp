@@ -227,6 +227,17 @@ TEST(CollisionWorld, CheckAgreesWithTheFullDistanceSearch) {
       const CollisionCheck c = world.check(q, margin);
       EXPECT_EQ(c.colliding, excess < 0) << k << " " << margin << " " << nearest.body_a << " " << nearest.body_b;
       (c.colliding ? colliding : free)++;
+      if (!c.colliding) continue;
+      // One bounded search gives the verdict and the distance: the worst pair is the nearest one, at its full
+      // distance (to FCL's GJK tolerance, 1e-6 m, where FCL measures the pair).
+      EXPECT_EQ(c.body_a + " " + c.body_b, nearest.body_a + " " + nearest.body_b) << k << " " << margin;
+      EXPECT_NEAR(c.distance, nearest.distance, 1e-6) << k << " " << margin << " " << c.body_a << " " << c.body_b;
+      // check_segment of a segment of no length asks check_motion's question at that point and reports alike.
+      const Eigen::VectorXd off = Eigen::VectorXd::Constant(panda.dof(), 0.01);
+      const CollisionCheck s = world.check_segment(q, q, off), m = world.check_motion(q, 2 * off);
+      EXPECT_EQ(s.colliding, m.colliding) << k;
+      EXPECT_EQ(s.body_a + " " + s.body_b, m.body_a + " " + m.body_b) << k;
+      EXPECT_EQ(s.distance, m.distance) << k;
     }
     const Eigen::VectorXd motion = Eigen::VectorXd::Constant(panda.dof(), 0.02);  // Stage B's question, sooner
     EXPECT_EQ(world.collides_motion(q, motion), world.check_motion(q, motion).colliding) << k;
