@@ -34,11 +34,16 @@ bool meets(const Eigen::Vector3d& p0, const Eigen::Vector3d& d, const Eigen::Ali
   return true;
 }
 
+/// The distance from the segment p0 + t d (t in [0, 1], dd = |d|^2) to the ball of `radius` around `centre`
+/// (negative inside it): a lower bound on its distance to anything in the ball.
+double ball_gap(const Eigen::Vector3d& p0, const Eigen::Vector3d& d, double dd, const Eigen::Vector3d& centre, double radius) {
+  const double t = dd > 0 ? std::clamp((centre - p0).dot(d) / dd, 0.0, 1.0) : 0.0;
+  return (p0 + t * d - centre).norm() - radius;
+}
+
 /// A lower bound on the distance from the segment p0 + t d (t in [0, 1]) to `box`: to the sphere around it.
 double sphere_gap(const Eigen::Vector3d& p0, const Eigen::Vector3d& d, double dd, const Eigen::AlignedBox3d& box) {
-  const Eigen::Vector3d centre = box.center();
-  const double t = dd > 0 ? std::clamp((centre - p0).dot(d) / dd, 0.0, 1.0) : 0.0;
-  return (p0 + t * d - centre).norm() - 0.5 * box.diagonal().norm();
+  return ball_gap(p0, d, dd, box.center(), 0.5 * box.diagonal().norm());
 }
 
 /// The distance between the segments p0 - p1 and q0 - q1, and the parameter along p0 - p1 of a nearest point.
@@ -48,6 +53,14 @@ SegmentNearest segment_segment(const Eigen::Vector3d& p0, const Eigen::Vector3d&
   Eigen::Vector3d c0, c1;
   const double squared = fcl::detail::closestPtSegmentSegment<double>(p0, p1, q0, q1, &s, &t, &c0, &c1);
   return {std::sqrt(squared), s};
+}
+
+/// Distance (m) from the point x to the segment a - b.
+double point_segment_distance(const Eigen::Vector3d& x, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d d = b - a;
+  const double dd = d.squaredNorm();
+  const double t = dd > 0 ? std::clamp((x - a).dot(d) / dd, 0.0, 1.0) : 0.0;
+  return (a + t * d - x).norm();
 }
 
 /// Does x (in the triangle's plane, or anywhere: the test ignores the offset along n) project inside it?
@@ -103,7 +116,7 @@ double disk_triangle_distance(const Eigen::Vector3d& centre, const Eigen::Vector
                               double below) {
   double best = below;
   for (int i = 0; i < 3; ++i)  // an edge no nearer the centre than radius + best cannot be nearer the disk than best
-    if (segment_segment(t[i], t[(i + 1) % 3], centre, centre).distance - radius < best)
+    if (point_segment_distance(centre, t[i], t[(i + 1) % 3]) - radius < best)
       best = std::min(best, segment_disk_distance(t[i], t[(i + 1) % 3], centre, axis, radius, best));
   const Eigen::Vector3d n = (t[1] - t[0]).cross(t[2] - t[0]);
   const double area = n.norm();
@@ -178,6 +191,10 @@ TriangleTree::TriangleTree(const Vertices& vertices, const Faces& faces) {
   for (Eigen::Index f = 0; f < faces.rows(); ++f)
     for (int k = 0; k < 3; ++k) triangles_[static_cast<std::size_t>(f)][k] = vertices.row(faces(f, k)).transpose();
   if (!triangles_.empty()) build(0, static_cast<int>(triangles_.size()));
+  for (const Triangle& t : triangles_) {
+    const Eigen::Vector3d centre = (t[0] + t[1] + t[2]) / 3.0;
+    balls_.push_back({centre, std::max({(t[0] - centre).norm(), (t[1] - centre).norm(), (t[2] - centre).norm()})});
+  }
 }
 
 int TriangleTree::build(int first, int count) {
@@ -215,13 +232,16 @@ double TriangleTree::nearest(const Eigen::Vector3d& p0, const Eigen::Vector3d& p
   if (nodes_.empty()) return best;
   const Eigen::Vector3d d = p1 - p0, mid = 0.5 * (p0 + p1);
   const double dd = d.squaredNorm();
-  std::vector<int> stack{0};
-  while (!stack.empty()) {
-    const Node& node = nodes_[static_cast<std::size_t>(stack.back())];
-    stack.pop_back();
+  // Depth-first: at most one deferred child per level, and a median split halves every level.
+  std::array<int, 64> stack{0};
+  std::size_t size = 1;
+  while (size > 0) {
+    const Node& node = nodes_[static_cast<std::size_t>(stack[--size])];
     if (sphere_gap(p0, d, dd, node.box) >= best || !meets(p0, d, node.box, best)) continue;
     if (node.left < 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
+        const Ball& ball = balls_[static_cast<std::size_t>(i)];
+        if (ball_gap(p0, d, dd, ball.centre, ball.radius) >= best) continue;  // no nearer than the best so far
         const double here = leaf(triangles_[static_cast<std::size_t>(i)], best);
         if (!(here > 0)) return here;
         best = std::min(best, here);
@@ -232,13 +252,8 @@ double TriangleTree::nearest(const Eigen::Vector3d& p0, const Eigen::Vector3d& p
     // the child nearer the segment's middle last, so it is searched first and tightens `best` sooner
     const double to_left = nodes_[static_cast<std::size_t>(node.left)].box.squaredExteriorDistance(mid);
     const double to_right = nodes_[static_cast<std::size_t>(node.right)].box.squaredExteriorDistance(mid);
-    if (to_left < to_right) {
-      stack.push_back(node.right);
-      stack.push_back(node.left);
-    } else {
-      stack.push_back(node.left);
-      stack.push_back(node.right);
-    }
+    stack[size++] = to_left < to_right ? node.right : node.left;
+    stack[size++] = to_left < to_right ? node.left : node.right;
   }
   return best;
 }

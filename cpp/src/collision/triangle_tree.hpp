@@ -44,7 +44,12 @@ class TriangleTree {
   template <class Leaf>
   double nearest(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, double bound, bool first, Leaf&& leaf) const;
 
+  struct Ball {
+    Eigen::Vector3d centre;
+    double radius = 0.0;  // m
+  };
   std::vector<Triangle> triangles_;  // in tree order
+  std::vector<Ball> balls_;          // around each triangle, same order
   std::vector<Node> nodes_;
 };
 
