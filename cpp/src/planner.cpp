@@ -547,7 +547,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   {  // passes run past the part's edge, so the gun is at speed before it reaches the part
     const OvershootResult overshoot =
         add_overshoot(c.robot, c.tool, result.pattern.waypoints, result.path, c.spray.resolved_overshoot(),
-                      c.path.max_joint_step, blocked);
+                      c.path.max_joint_step, blocked, c.speed);
     result.pattern.note += overshoot.note;
     // Stage C counted on cell centres and whole run-outs: judge the waypoints as Stage D aimed and extended them.
     result.pattern.uncovered_cells = uncovered_cells(grid, result.pattern.waypoints, result.pattern.coverage_radius);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <tuple>
@@ -15,6 +16,10 @@ namespace {
 using detail::kPathLimitMargin;
 constexpr int kTangentChord = 2;       // waypoints back from a pass end over which its tangent is taken
 constexpr std::size_t kListedEnds = 5; // shortened ends named in the note
+// The spray-off run-up past an extension: at least 5 mm (a rate the joints barely change at still needs the
+// blend and the jerk filter's window), at most 5 cm (the farther out, the likelier an IK or limit stops it).
+constexpr double kMinRunUp = 0.005;
+constexpr double kMaxRunUp = 0.05;
 
 struct Extension {
   std::vector<Waypoint> waypoints;  // outward from the pass end
@@ -22,7 +27,8 @@ struct Extension {
   std::vector<Eigen::VectorXd> joints;
   std::string stopped;  // why it is shorter than requested, empty if it is not
   double requested = 0.0;  // m asked for
-  double length = 0.0;     // m reached
+  double length = 0.0;     // m reached, spray on (the run-up beyond it left out)
+  std::size_t sprayed = 0; // of `waypoints`, the first ones (spray on); the rest is the spray-off run-up
   // The way back along the extension, spray off, where the move between its tip and the path's next
   // waypoint would jump or be blocked: indices into `waypoints` from the tip inward, -1 for the end itself.
   std::vector<int> back;
@@ -114,9 +120,21 @@ Eigen::Isometry3d pose_at(const RunOutLine& line, double d, Continuation how) {
   return pose;
 }
 
+// `q` with each joint at least kLimitSeedMargin inside its position limits: an IK seed that lets the arm's
+// self-motion turn a joint near its limit away from it, where a seed at the limit keeps it there.
+constexpr double kLimitSeedMargin = 0.1;  // rad
+Eigen::VectorXd inside_limits(const RobotModel& robot, const Eigen::VectorXd& q) {
+  const JointLimits& lim = robot.limits();
+  Eigen::VectorXd out = q;
+  for (int j = 0; j < robot.dof(); ++j)
+    if (lim.upper[j] - lim.lower[j] > 2 * kLimitSeedMargin)
+      out[j] = std::clamp(q[j], lim.lower[j] + kLimitSeedMargin, lim.upper[j] - kLimitSeedMargin);
+  return out;
+}
+
 // The configuration d m out along `line`, one step on from `previous`: IK sought near the continued joint
-// motion (TurnAndJoints), then near `previous`; `why` empty when one passes the kinematic checks, else why
-// none does.
+// motion (TurnAndJoints), then near `previous`, then (where `previous` is within kLimitSeedMargin of a position
+// limit) near it moved inside; `why` empty when one passes the kinematic checks, else why none does.
 Eigen::VectorXd step_out(const RobotModel& robot, const Eigen::Isometry3d& tool, const RunOutLine& line, double d,
                          Continuation how, const Eigen::VectorXd& previous, double max_joint_step, std::string& why) {
   IkOptions ik;
@@ -124,8 +142,10 @@ Eigen::VectorXd step_out(const RobotModel& robot, const Eigen::Isometry3d& tool,
   ik.tool = tool;
   const Eigen::Isometry3d pose = pose_at(line, d, how);
   const Eigen::VectorXd continued = line.q + d * line.dq;
+  const Eigen::VectorXd inside = inside_limits(robot, previous);
   std::vector<const Eigen::VectorXd*> seeds = {&previous};
   if (how == Continuation::TurnAndJoints) seeds.insert(seeds.begin(), &continued);
+  if (inside != previous) seeds.push_back(&inside);
   for (const Eigen::VectorXd* seed : seeds) {
     const IkResult r = solve_ik(robot, pose, *seed, ik);
     if (!r.success) why = "IK: " + r.reason;
@@ -207,12 +227,24 @@ RunOut best_run_out(const RobotModel& robot, const Eigen::Isometry3d& tool, cons
   return best;
 }
 
+// m of spray-off run-up over which the spot comes up to (or down from) `speed` m/s along an extension whose
+// joints move `rate` rad per m of spot travel: v^2 / a, twice what a steady acceleration a needs (for the
+// corner blend at its tip and the jerk filter), a the spot acceleration the joints' acceleration limits
+// allow at that rate; within [kMinRunUp, kMaxRunUp].
+double run_up_length(const RobotModel& robot, const Eigen::VectorXd& rate, double speed) {
+  double acceleration = std::numeric_limits<double>::infinity();
+  for (int j = 0; j < robot.dof(); ++j)
+    if (rate[j] > 0) acceleration = std::min(acceleration, robot.limits().acceleration[j] / rate[j]);
+  return std::clamp(speed * speed / acceleration, kMinRunUp, kMaxRunUp);
+}
+
 // The run-out from waypoint `end` of a pass whose inner neighbour (kTangentChord back, or fewer) is `inner`,
 // at least `min_length` m long (the overshoot) or as far as its Waypoint::run_out reaches in uv;
-// `beyond` is the path's next waypoint past the end (-1 for none), which the path must move on to.
+// `beyond` is the path's next waypoint past the end (-1 for none), which the path must move on to. With
+// `speed` > 0 a spray-off run-up (run_up_length) goes on past it where the extension reached its whole length.
 Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
                  const PathResult& path, int end, int inner, int beyond, double min_length, double max_joint_step,
-                 const StepBlocked& blocked) {
+                 const StepBlocked& blocked, double speed) {
   Extension ext;
   const std::optional<RunOutLine> line = line_of(waypoints, path, end, inner);
   if (!line) {
@@ -229,21 +261,35 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
   for (int s = 1; s <= steps; ++s) distances.push_back(overshoot * s / steps);
   const Eigen::VectorXd* next = beyond >= 0 ? &path.joints[beyond] : nullptr;
   RunOut r = best_run_out(robot, tool, *line, distances, next, max_joint_step, blocked, false);
+  ext.stopped = r.stopped;
+  ext.sprayed = r.joints.size();
+  if (speed > 0 && r.stopped.empty() && !r.joints.empty()) {
+    const Eigen::VectorXd rate = (r.joints.back() - line->q).cwiseAbs() / distances.back();
+    const double up = run_up_length(robot, rate, speed);
+    const int up_steps = std::max(1, static_cast<int>(std::ceil(up / (overshoot / steps) - 1e-9)));
+    std::vector<double> longer = distances;
+    for (int s = 1; s <= up_steps; ++s) longer.push_back(overshoot + up * s / up_steps);
+    RunOut u = best_run_out(robot, tool, *line, longer, next, max_joint_step, blocked, false);
+    if (u.joints.size() > distances.size() && (u.moves_on || !r.moves_on)) r = std::move(u);
+    distances = std::move(longer);
+  }
   ext.joints = std::move(r.joints);
   ext.poses = std::move(r.poses);
-  ext.stopped = std::move(r.stopped);
   for (std::size_t s = 0; s < ext.joints.size(); ++s) {
     const double d = distances[s];
+    const bool run_up = s >= ext.sprayed;
     Waypoint x = w;
     x.cell = -1;
     x.face = -1;
-    x.connecting = false;
+    x.connecting = run_up;
+    x.run_up = run_up;
     x.off_part = true;
     x.run_out = 0.0;
     x.point = w.point + d * line->along;
     x.uv = w.uv + d * line->uv_per_m;
+    if (run_up && beyond >= 0) x.pass = waypoints[beyond].pass;  // connecting: the pass it moves on to
     ext.waypoints.push_back(x);
-    ext.length = d;
+    if (!run_up) ext.length = d;
   }
   // The move on to the path's next waypoint must not jump or be blocked: where it would, the gun goes back
   // along the extension (each step one it made outward) until it can move on, at worst to the end itself.
@@ -281,7 +327,8 @@ bool resolve(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::
 }  // namespace
 
 OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
-                              PathResult& path, double overshoot, double max_joint_step, const StepBlocked& blocked) {
+                              PathResult& path, double overshoot, double max_joint_step, const StepBlocked& blocked,
+                              double speed) {
   const int m = static_cast<int>(waypoints.size());
   if (path.joints.size() != waypoints.size() || path.poses.size() != waypoints.size() ||
       path.psi.size() != waypoints.size())
@@ -320,12 +367,12 @@ OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& 
     // run on into each other).
     if (e > s && (s == 0 || waypoints[s - 1].connecting) && length(s) > 0) {
       before[s] = extend(robot, tool, waypoints, path, s, inner_of(waypoints, s, -1), s > 0 ? s - 1 : -1,
-                         overshoot, max_joint_step, blocked);
+                         overshoot, max_joint_step, blocked, speed);
       record(before[s], s, "start");
     }
     if (e > s && (e + 1 == m || waypoints[e + 1].connecting) && length(e) > 0) {
       after[e] = extend(robot, tool, waypoints, path, e, inner_of(waypoints, e, 1), e + 1 < m ? e + 1 : -1,
-                        overshoot, max_joint_step, blocked);
+                        overshoot, max_joint_step, blocked, speed);
       record(after[e], e, "end");
     }
     s = e + 1;
@@ -336,6 +383,7 @@ OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& 
   const auto way_back = [&](const Extension& e, int end, int k, int pass) {
     Waypoint w = k >= 0 ? e.waypoints[k] : waypoints[end];
     w.connecting = true;
+    w.run_up = false;
     w.pass = pass;
     w.run_out = 0.0;
     return std::make_tuple(w, k >= 0 ? e.poses[k] : path.poses[end], k >= 0 ? e.joints[k] : path.joints[end]);
@@ -398,8 +446,11 @@ int resolve_run_outs(const RobotModel& robot, const Eigen::Isometry3d& tool, con
   };
   int failed = 0;
   for (int first = 0; first < m;) {
-    const auto run_out = [&](int i) { return waypoints[i].off_part && !waypoints[i].connecting; };
-    if (!run_out(first)) {  // (a way back along a run-out is connecting: it keeps its configurations)
+    // A run-out with its run-up (a way back along a run-out is connecting: it keeps its configurations).
+    const auto run_out = [&](int i) {
+      return waypoints[i].off_part && (!waypoints[i].connecting || waypoints[i].run_up);
+    };
+    if (!run_out(first)) {
       ++first;
       continue;
     }

@@ -352,17 +352,21 @@ int double_lone_steps(std::vector<Step>& steps) {
 std::vector<PassEnd> pass_ends(const CellDomain& domain, const std::vector<Step>& steps, double run_out) {
   constexpr std::size_t kTangentCells = 2;  // cells back from a run's end over which its direction is taken
   std::vector<PassEnd> out;
-  auto add = [&](std::size_t end, std::size_t inner) {
-    const Eigen::Vector2d d = domain.uv(steps[end].cell) - domain.uv(steps[inner].cell);
-    if (d.norm() > 0) out.push_back({end, inner, d.normalized(), run_out});
+  auto add = [&](std::size_t end, std::size_t inner, int sign) {
+    const Eigen::Vector2d d = sign * (domain.uv(steps[end].cell) - domain.uv(steps[inner].cell));
+    if (d.norm() > 0) out.push_back({end, inner, d.normalized(), run_out, sign});
   };
   for_each_run(steps, [&](std::size_t s, std::size_t e) {
     if (e == s) return;
     const bool doubled = e == s + 1 && steps[s].cell == steps[e].cell;  // a lone step: the pass's line through it
-    const int after = doubled ? same_pass_step(steps, e, +1) : static_cast<int>(s + std::min(e - s, kTangentCells));
-    const int before = doubled ? same_pass_step(steps, s, -1) : static_cast<int>(e - std::min(e - s, kTangentCells));
-    if ((s == 0 || steps[s - 1].connecting) && after >= 0) add(s, after);
-    if ((e + 1 == steps.size() || steps[e + 1].connecting) && before >= 0) add(e, before);
+    int after = doubled ? same_pass_step(steps, e, +1) : static_cast<int>(s + std::min(e - s, kTangentCells));
+    int before = doubled ? same_pass_step(steps, s, -1) : static_cast<int>(e - std::min(e - s, kTangentCells));
+    // A lone step with its pass on one side only: the end on that side runs on along the same line.
+    int after_sign = 1, before_sign = 1;
+    if (after < 0) after = before, after_sign = -1;
+    if (before < 0) before = after, before_sign = -1;
+    if ((s == 0 || steps[s - 1].connecting) && after >= 0) add(s, after, after_sign);
+    if ((e + 1 == steps.size() || steps[e + 1].connecting) && before >= 0) add(e, before, before_sign);
   });
   return out;
 }

@@ -130,6 +130,9 @@ struct PassEnd {
   std::size_t inner = 0;                                  ///< the step `direction` is taken from (up to two back)
   Eigen::Vector2d direction = Eigen::Vector2d::UnitX();   ///< unit, uv, outward along the pass's end direction
   double length = 0.0;                                    ///< m the run-out reaches past the end cell's centre
+  /// +1: `direction` leads away from `inner`; -1: toward it (a doubled lone step with a piece of its pass on
+  /// one side only: its other end runs on along the same line, through the cell).
+  int sign = 1;
 };
 
 /// Each lone on-pass step (one between connecting steps, as a detour leaves a piece of a pass) that has
@@ -141,7 +144,9 @@ int double_lone_steps(std::vector<Step>& steps);
 /// The ends of the runs of two or more on-pass steps (two consecutive steps of one pass, neither
 /// connecting) where the spray stops: the sequence's ends and next to a connecting step, as add_overshoot
 /// extends them. Direction over up to the run's last three cells; for a doubled lone step
-/// (double_lone_steps), away from the nearest on-pass step of its pass on the other side. Length `run_out` m.
+/// (double_lone_steps), away from the nearest on-pass step of its pass on the other side, or, with none on
+/// that side, toward the nearest on the near side (both ends on the one line through the cell). Length
+/// `run_out` m.
 std::vector<PassEnd> pass_ends(const CellDomain& domain, const std::vector<Step>& steps, double run_out);
 
 /// Lengthens ends along their own line so that every cell that some end could cover does: for each cell

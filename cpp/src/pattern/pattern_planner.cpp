@@ -236,8 +236,8 @@ PatternResult PatternPlanner::plan() const {
   for (const pattern_detail::PassEnd& end : ends) {
     Waypoint& w = result.waypoints[end.step];
     w.run_out = end.length;
-    w.line_chord = w.point - result.waypoints[end.inner].point;
-    w.line_chord_uv = w.uv - result.waypoints[end.inner].uv;
+    w.line_chord = end.sign * (w.point - result.waypoints[end.inner].point);
+    w.line_chord_uv = end.sign * (w.uv - result.waypoints[end.inner].uv);
     if (end.length > options_.run_out) ++result.extended_ends;
   }
   result.uncovered_cells = pattern_detail::uncovered_cells(domain, pattern_detail::pass_segments(domain, steps, ends),

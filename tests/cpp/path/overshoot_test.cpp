@@ -2,6 +2,7 @@
 #include <freecover/error.hpp>
 #include <freecover/path/overshoot.hpp>
 #include <freecover/path/path_planner.hpp>
+#include <freecover/path/trajectory_timer.hpp>
 #include <freecover/robot/ik.hpp>
 #include <freecover/robot/robot_model.hpp>
 
@@ -130,24 +131,38 @@ TEST(Overshoot, EveryPassRunsPastBothEndsAlongItsLineWithTheOrientationHeld) {
 }
 
 // A pass cut down to one cell (the rest of it connecting, as a detour leaves it) comes from Stage C as that
-// step doubled, each twin with its pass's line as chord, outward: it runs out both ways in the passes' steps.
+// step doubled, each twin with its pass's line as chord, outward: the table raster's pass 1 so.
+struct LoneStroke {
+  Planned p;
+  std::size_t lone = 0;  // the first twin
+  Eigen::Vector3d along = Eigen::Vector3d::Zero();
+};
+
+LoneStroke lone_stroke(const RobotModel& robot, const PathOptions& o) {
+  LoneStroke s{{table_raster(), {}}, 0, {}};
+  std::vector<Waypoint>& w = s.p.waypoints;
+  std::vector<std::size_t> pass1;
+  for (std::size_t i = 0; i < w.size(); ++i)
+    if (w[i].pass == 1 && !w[i].connecting) pass1.push_back(i);
+  EXPECT_GE(pass1.size(), 5u);
+  s.along = (w[pass1.back()].point - w[pass1.front()].point).normalized();
+  s.lone = pass1[pass1.size() / 2];
+  for (std::size_t i : pass1) w[i].connecting = i != s.lone;
+  w.insert(w.begin() + static_cast<std::ptrdiff_t>(s.lone) + 1, w[s.lone]);
+  w[s.lone].line_chord = -0.02 * s.along;
+  w[s.lone + 1].line_chord = 0.02 * s.along;
+  s.p.path = plan_path(robot, w, panda_ready(), o);
+  return s;
+}
+
+// ... it runs out both ways in the passes' steps.
 TEST(Overshoot, ALoneDoubledStepRunsOutBothWaysInCellSteps) {
   const RobotModel robot = RobotModel::builtin("panda");
   const PathOptions o = nozzle_options();
-  Planned p{table_raster(), {}};
-  std::vector<std::size_t> pass1;
-  for (std::size_t i = 0; i < p.waypoints.size(); ++i)
-    if (p.waypoints[i].pass == 1 && !p.waypoints[i].connecting) pass1.push_back(i);
-  ASSERT_GE(pass1.size(), 5u);
-  const Eigen::Vector3d along = (p.waypoints[pass1.back()].point - p.waypoints[pass1.front()].point).normalized();
-  const std::size_t lone = pass1[pass1.size() / 2];
-  for (std::size_t i : pass1) p.waypoints[i].connecting = i != lone;
-  p.waypoints.insert(p.waypoints.begin() + static_cast<std::ptrdiff_t>(lone) + 1, p.waypoints[lone]);
-  p.waypoints[lone].line_chord = -0.02 * along;
-  p.waypoints[lone + 1].line_chord = 0.02 * along;
-  p.path = plan_path(robot, p.waypoints, panda_ready(), o);
+  LoneStroke s = lone_stroke(robot, o);
+  Planned& p = s.p;
   ASSERT_TRUE(p.path.feasible) << p.path.reason;
-  const Eigen::Vector3d centre = p.waypoints[lone].point;
+  const Eigen::Vector3d centre = p.waypoints[s.lone].point;
   const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step);
   EXPECT_EQ(r.shortened, 0) << r.note;
   EXPECT_EQ(r.added, 18);  // 3 cm in 1 cm steps at the 4 ends of passes 0 and 2 and the lone step's 2
@@ -155,13 +170,76 @@ TEST(Overshoot, ALoneDoubledStepRunsOutBothWaysInCellSteps) {
   std::vector<double> out;  // the lone step's run-out points, signed distance along its pass from the cell
   for (const Waypoint& w : p.waypoints)
     if (w.off_part && w.pass == 1) {
-      EXPECT_LT((w.point - centre - (w.point - centre).dot(along) * along).norm(), 1e-9);  // on its line
-      out.push_back((w.point - centre).dot(along));
+      EXPECT_LT((w.point - centre - (w.point - centre).dot(s.along) * s.along).norm(), 1e-9);  // on its line
+      out.push_back((w.point - centre).dot(s.along));
     }
   std::sort(out.begin(), out.end());
   const std::vector<double> expected = {-0.03, -0.02, -0.01, 0.01, 0.02, 0.03};
   ASSERT_EQ(out.size(), expected.size());
   for (std::size_t k = 0; k < out.size(); ++k) EXPECT_NEAR(out[k], expected[k], 1e-9);
+}
+
+// The lone stroke timed at 10 cm/s: its lead-in lies on the part (the table), so the spot must be at speed
+// from the first sample that sprays. With a run-up (add_overshoot's `speed`) it is, all along the lead-in,
+// the cell and the run-out; without one the spot comes out of the corner at the lead-in's tip slow.
+TEST(Overshoot, ALoneStrokeWithARunUpSpraysAtSpeedFromItsFirstSprayingSample) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  constexpr double kSpeed = 0.10;
+  for (double run_up_speed : {0.0, kSpeed}) {
+    SCOPED_TRACE("run-up for " + std::to_string(run_up_speed) + " m/s");
+    LoneStroke s = lone_stroke(robot, o);
+    Planned& p = s.p;
+    ASSERT_TRUE(p.path.feasible) << p.path.reason;
+    const Eigen::Vector3d centre = p.waypoints[s.lone].point;
+    const OvershootResult r =
+        add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step, {}, run_up_speed);
+    EXPECT_EQ(r.shortened, 0) << r.note;
+    expect_continuous(robot, o, p);
+    std::vector<int> spray;
+    double first = INFINITY, last = -INFINITY;  // signed distances along the stroke of its spraying waypoints
+    int run_ups = 0;
+    for (const Waypoint& w : p.waypoints) {
+      spray.push_back(w.connecting ? 0 : 1);
+      const double d = (w.point - centre).dot(s.along);
+      // (pass 0's run-down carries pass 1's number, the pass it moves on to: only the stroke's own line)
+      if (w.pass != 1 || !w.off_part || (w.point - centre - d * s.along).norm() > 1e-9) continue;
+      if (w.run_up) {  // spray off, past the 3 cm the spray reaches
+        ++run_ups;
+        EXPECT_TRUE(w.connecting);
+        EXPECT_GT(std::abs(d), 0.03 + 1e-9);
+        EXPECT_LE(std::abs(d), 0.03 + 0.05 + 1e-9);
+      } else if (!w.connecting) {
+        first = std::min(first, d);
+        last = std::max(last, d);
+      }
+    }
+    EXPECT_NEAR(first, -0.03, 1e-9);
+    EXPECT_NEAR(last, 0.03, 1e-9);
+    EXPECT_EQ(run_ups > 0, run_up_speed > 0);
+    TimingOptions timing;
+    timing.speed = kSpeed;
+    timing.tool = o.tool;
+    timing.offset = o.offset;
+    const Trajectory t = time_trajectory(robot, p.path.joints, spray, timing);
+    ASSERT_TRUE(t.fault.empty()) << t.fault;
+    // The stroke's spraying samples: the spot within 3 cm of the cell along pass 1's line.
+    double slowest = INFINITY;
+    int samples = 0;
+    for (std::size_t k = 1; k < t.time.size(); ++k) {
+      if (!t.spray[k] || !t.spray[k - 1]) continue;
+      const Eigen::Vector3d spot = t.spot.row(static_cast<Eigen::Index>(k)).transpose();
+      const Eigen::Vector3d rel = spot - centre;
+      if ((rel - rel.dot(s.along) * s.along).norm() > 0.005 || std::abs(rel.dot(s.along)) > 0.03 + 1e-6) continue;
+      ++samples;
+      slowest = std::min(slowest, t.spot_speed[k]);
+    }
+    EXPECT_GT(samples, 50);  // 6 cm at 10 cm/s, 10 ms apart
+    if (run_up_speed > 0)
+      EXPECT_GE(slowest, 0.95 * kSpeed);
+    else
+      EXPECT_LT(slowest, 0.95 * kSpeed);
+  }
 }
 
 TEST(Overshoot, AnExtensionOutOfReachIsShortenedAndSaidSo) {

@@ -478,6 +478,32 @@ TEST(Coverage, ALonePassStepIsDoubledAndRunsOutAlongItsLineBothWays) {
   EXPECT_NEAR(first.direction.dot(last.direction), -1.0, 1e-12);
 }
 
+TEST(Coverage, ALoneStepAtItsPassEndRunsInAndOutAlongOneLine) {
+  // A row along u: pass 0 sprays cells 0-2, detours (connecting) to cell 6 and ends there, then connects
+  // to pass 1. The lone step has its pass on one side only: both its ends run along the row, one back
+  // toward cells 0-2 (the lead-in), one on past it (the run-out), so its stroke crosses the cell at speed.
+  const auto jk = cells_where(0.10, 0.01, kCell, [](double, double) { return true; });
+  const CellDomain d = make(jk);
+  const auto at = [&](int j) {
+    for (int c = 0; c < d.size(); ++c)
+      if (jk[c] == Eigen::Vector2i(j, 0)) return c;
+    return -1;
+  };
+  std::vector<Step> steps = {{at(0), 0, false}, {at(1), 0, false}, {at(2), 0, false}, {at(3), 0, true},
+                             {at(4), 0, true},  {at(5), 0, true},  {at(6), 0, false}, {at(7), 1, true}};
+  ASSERT_EQ(double_lone_steps(steps), 1);
+  const std::vector<PassEnd> ends = pass_ends(d, steps, 0.03);
+  const auto end_at = [&](std::size_t step) {
+    return std::find_if(ends.begin(), ends.end(), [&](const PassEnd& e) { return e.step == step; });
+  };
+  ASSERT_NE(end_at(6), ends.end());  // the lead-in into the lone cell
+  ASSERT_NE(end_at(7), ends.end());  // its run-out
+  EXPECT_NEAR(end_at(6)->direction.x(), -1.0, 1e-12);  // back toward the pass's first piece
+  EXPECT_NEAR(end_at(7)->direction.x(), 1.0, 1e-12);   // on, away from it
+  EXPECT_EQ(end_at(6)->sign, -1);
+  EXPECT_EQ(end_at(7)->sign, 1);
+}
+
 TEST(Coverage, ASpurLongerThanTheLongestRunOutStaysUncovered) {
   // The spur of ANarrowSpurBetweenTwoPassesIsReported, 0.2 m long: the pass on row 7 may run out at most
   // 2 spacings past the overshoot, which covers the spur's first cells and no more.

@@ -44,12 +44,18 @@ struct OvershootResult {
 /// `blocked` (optional, the planner's collision check): does the straight joint move between two
 /// configurations come too near a body? An extension also stops before such a step (and goes back along
 /// itself where the move on to the path's next waypoint is blocked).
+/// `speed` > 0 (m/s, the spot's on the passes): an extension that reaches its whole length goes on along
+/// the same line, spray off (Waypoint::run_up, connecting), far enough for the spot to come up to that speed
+/// before the spray comes on (or down from it after it goes off) within the joints' acceleration limits at
+/// the extension's joint rate (v^2 / a, 5 mm to 5 cm), where that run-up moves on to the path's next waypoint
+/// as well as the extension alone would; so the gun is at speed wherever it sprays, on the part too (a lone
+/// pass step's stroke). 0: no run-up.
 OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
                               PathResult& path, double overshoot, double max_joint_step = 0.35,
-                              const StepBlocked& blocked = {});
+                              const StepBlocked& blocked = {}, double speed = 0.0);
 
 /// Solves each run-out of `waypoints` (a run of off-part waypoints after a pass's last waypoint or before
-/// its first, as add_overshoot inserts them) again from `path`'s configurations at its pass end, as
+/// its first, as add_overshoot inserts them, its run-up included) again from `path`'s configurations at its pass end, as
 /// add_overshoot does, at the same distances and with the same checks (`blocked` included): for a path
 /// whose nodes moved after add_overshoot (Stage D's node smoothing). A run-out that does not reach its
 /// whole length so, or with a waypoint or its pass end flagged in `keep` (empty, or one flag per

@@ -39,6 +39,8 @@ struct Waypoint {
   bool connecting = false;       ///< on a move from one pass to the next (it carries that next pass's number)
   bool off_part = false;         ///< a pass's overshoot past the part's edge (cell = -1, spray on unless connecting): spot-speed,
                                  ///< tilt and coverage checks skip it
+  bool run_up = false;           ///< on the spray-off stretch past a lead-in or run-out (add_overshoot; connecting and
+                                 ///< off_part too) where the spot comes up to speed or slows down
   /// On a pass end where the spray stops: m (in uv, = on the surface) its run-out or lead-in must reach
   /// past it along the pass, at least PatternOptions::run_out; longer where Stage C needs it to cover a
   /// ragged boundary's cells beside the pass's line. 0 elsewhere.
