@@ -170,6 +170,7 @@ struct RunOut {
   std::vector<Eigen::Isometry3d> poses;
   std::string stopped;  // why it is shorter than asked, empty if it is not
   bool moves_on = false;  // its tip reaches `beyond` without a jump or a collision (checked run-outs only)
+  Continuation how = Continuation::TurnAndJoints;
 
   void give_back(const char* why) {
     joints.pop_back();
@@ -186,6 +187,7 @@ RunOut solve_run_out(const RobotModel& robot, const Eigen::Isometry3d& tool, con
                      const std::vector<double>& distances, Continuation how, const Eigen::VectorXd* beyond,
                      double max_joint_step, const StepBlocked& blocked, std::size_t at_least) {
   RunOut out;
+  out.how = how;
   Eigen::VectorXd q = line.q;
   for (double d : distances) {
     q = step_out(robot, tool, line, d, how, q, max_joint_step, out.stopped);
@@ -269,7 +271,8 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
     const int up_steps = std::max(1, static_cast<int>(std::ceil(up / (overshoot / steps) - 1e-9)));
     std::vector<double> longer = distances;
     for (int s = 1; s <= up_steps; ++s) longer.push_back(overshoot + up * s / up_steps);
-    RunOut u = best_run_out(robot, tool, *line, longer, next, max_joint_step, blocked, false);
+    // As the spray-on part goes on (the same continuation): a run-up never changes it.
+    RunOut u = solve_run_out(robot, tool, *line, longer, r.how, next, max_joint_step, blocked, distances.size() + 1);
     if (u.joints.size() > distances.size() && (u.moves_on || !r.moves_on)) r = std::move(u);
     distances = std::move(longer);
   }
@@ -303,23 +306,38 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
 }
 
 // Solves the run-out [first, last] of pass end `end` (`outward` +1: after it, -1: before it) again from
-// the path's configuration there; false, and the path unchanged, where a step fails a check.
+// the path's configuration there: its spray-on part, then its run-up (Waypoint::run_up) as that part goes on;
+// false, and the path unchanged, where a step of the spray-on part fails a check (a run-up that fails one
+// keeps its configurations, which the spray-on part moves on to).
 bool resolve(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
              PathResult& path, int end, int outward, int first, int last, double max_joint_step,
              const StepBlocked& blocked) {
   const std::optional<RunOutLine> line = line_of(waypoints, path, end, inner_of(waypoints, end, outward));
   if (!line) return false;
   const int count = last - first + 1;
+  int sprayed = 0;
+  while (sprayed < count && !waypoints[end + (sprayed + 1) * outward].run_up) ++sprayed;
+  if (sprayed == 0) return false;
   std::vector<double> distances;
   for (int k = 1; k <= count; ++k) distances.push_back((waypoints[end + k * outward].point - waypoints[end].point).norm());
-  const int beyond = end + (count + 1) * outward;
-  const bool has_beyond = beyond >= 0 && beyond < static_cast<int>(waypoints.size());
-  const RunOut r = best_run_out(robot, tool, *line, distances, has_beyond ? &path.joints[beyond] : nullptr,
-                                max_joint_step, blocked, true);
+  const auto joints_at = [&](int k) -> const Eigen::VectorXd* {  // k steps out from the end, null past the path
+    const int i = end + k * outward;
+    return i >= 0 && i < static_cast<int>(waypoints.size()) ? &path.joints[i] : nullptr;
+  };
+  const std::vector<double> spray_distances(distances.begin(), distances.begin() + sprayed);
+  const RunOut r = best_run_out(robot, tool, *line, spray_distances, joints_at(sprayed + 1), max_joint_step, blocked, true);
   if (!r.stopped.empty() || !r.moves_on) return false;
-  for (int k = 1; k <= count; ++k) {
-    path.joints[end + k * outward] = r.joints[k - 1];
-    path.poses[end + k * outward] = r.poses[k - 1];
+  const auto store = [&](const RunOut& out, int from) {
+    for (int k = from; k <= static_cast<int>(out.joints.size()); ++k) {
+      path.joints[end + k * outward] = out.joints[k - 1];
+      path.poses[end + k * outward] = out.poses[k - 1];
+    }
+  };
+  store(r, 1);
+  if (sprayed < count) {
+    const RunOut u = solve_run_out(robot, tool, *line, distances, r.how, joints_at(count + 1), max_joint_step, blocked,
+                                   static_cast<std::size_t>(count));
+    if (u.stopped.empty() && u.moves_on) store(u, sprayed + 1);
   }
   return true;
 }

@@ -95,9 +95,9 @@ TEST(Planner, APlateIsCoveredAndEveryPassRunsOutPastBothEnds) {
   std::map<int, int> off_part_of_pass;
   for (const Waypoint& w : r.waypoints())
     if (w.off_part) {
-      ++off_part_of_pass[w.pass];
       EXPECT_EQ(w.cell, -1);
-      EXPECT_FALSE(w.connecting);
+      EXPECT_EQ(w.connecting, w.run_up);  // spray on past the edge; off on the run-up beyond (the gun speeding up)
+      if (!w.run_up) ++off_part_of_pass[w.pass];
     }
   EXPECT_EQ(static_cast<int>(off_part_of_pass.size()), r.pattern.passes);
   // At least one step at each end; the steps follow the spacing of the pass's last two waypoints, which
