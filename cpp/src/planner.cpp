@@ -181,8 +181,7 @@ bool hold_nodes(const std::vector<double>& waypoint_time, const std::vector<doub
   bool more = false;
   const int n = static_cast<int>(held.size());
   for (double t : times) {
-    const int before = static_cast<int>(std::upper_bound(waypoint_time.begin(), waypoint_time.end(), t) -
-                                        waypoint_time.begin()) - 1;
+    const int before = waypoint_at(waypoint_time, t);
     for (int i = std::max(0, before - 1 - reach); i <= std::min(n - 1, before + 2 + reach); ++i) {
       more = more || !held[static_cast<size_t>(i)];
       held[static_cast<size_t>(i)] = 1;

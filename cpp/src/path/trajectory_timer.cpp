@@ -101,19 +101,13 @@ struct Excess {
 
 const char* rate_name(int order) { return order == 1 ? "velocity" : order == 2 ? "acceleration" : "jerk"; }
 
-// The waypoint a trajectory is at or past at `time` (s): the last whose time is <= it, or 0.
-int waypoint_at(const Trajectory& t, double time) {
-  const auto it = std::upper_bound(t.waypoint_time.begin(), t.waypoint_time.end(), time);
-  return std::max(0, static_cast<int>(it - t.waypoint_time.begin()) - 1);
-}
-
 // Per sample: 1 where one (`both` false) or both (`both` true) of the waypoints around it have off_part
 // nonzero; all 0 when off_part is empty.
 std::vector<char> samples_off_part(const Trajectory& t, const std::vector<int>& off_part, bool both) {
   std::vector<char> out(t.time.size(), 0);
   if (off_part.empty()) return out;
   for (size_t k = 0; k < t.time.size(); ++k) {
-    const size_t before = std::min(static_cast<size_t>(waypoint_at(t, t.time[k])), off_part.size() - 1);
+    const size_t before = std::min(static_cast<size_t>(waypoint_at(t.waypoint_time, t.time[k])), off_part.size() - 1);
     const size_t after = std::min(before + 1, off_part.size() - 1);
     const bool a = off_part[before] != 0, b = off_part[after] != 0;
     out[k] = both ? a && b : a || b;
@@ -508,7 +502,7 @@ class Timer {
   }
 
   static int waypoint_before(const Trajectory& t, double time) {
-    return std::min(waypoint_at(t, time), std::max(0, static_cast<int>(t.waypoint_time.size()) - 2));
+    return std::min(waypoint_at(t.waypoint_time, time), std::max(0, static_cast<int>(t.waypoint_time.size()) - 2));
   }
 
   // The (quantity, joint) nearest its limit over samples [from, to].
@@ -543,6 +537,11 @@ class Timer {
 
 }  // namespace
 
+int waypoint_at(const std::vector<double>& waypoint_time, double time) {
+  const auto it = std::upper_bound(waypoint_time.begin(), waypoint_time.end(), time);
+  return std::max(0, static_cast<int>(it - waypoint_time.begin()) - 1);
+}
+
 Eigen::VectorXd narrowed_curve_deviation(const RobotModel& robot, const TimingOptions& options, double max_joint_step) {
   const double narrowed = 2 * (max_joint_step / 3) * kLeastShare / detail::kBlendShare;
   const Eigen::VectorXd& a = robot.limits().acceleration;
@@ -575,7 +574,7 @@ std::string describe_violations(const Trajectory& t, const std::vector<size_t>& 
                                 double max_angle) {
   if (bad.empty()) return {};
   const size_t k = bad.front();
-  const int before = waypoint_at(t, t.time[k]);
+  const int before = waypoint_at(t.waypoint_time, t.time[k]);
   const int after = std::min(before + 1, static_cast<int>(t.waypoint_time.size()) - 1);
   return format("at t = %.3f s", t.time[k]) + " (waypoints " + std::to_string(before) + "-" + std::to_string(after) +
          ") " + violation(t, k, offset, tolerance, max_angle) + " (" + std::to_string(bad.size()) + " of " +

@@ -93,6 +93,10 @@ struct Trajectory {
 Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joints,
                            const std::vector<int>& spray, const TimingOptions& options, const SpotFunction& spot = {});
 
+/// The waypoint a trajectory is at or past at `time` (s), given Trajectory::waypoint_time: the last whose
+/// time is <= it, or 0.
+int waypoint_at(const std::vector<double>& waypoint_time, double time);
+
 /// Per sample: 1 where it lies between two waypoints of which one has `off_part[i]` nonzero (a pass's
 /// run-out past the part's edge, where the tool turns on at the pass's rate and the axis may graze the
 /// edge), else 0; all 0 when off_part is empty.
