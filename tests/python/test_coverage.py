@@ -129,11 +129,13 @@ def test_plate_is_covered_and_every_pass_runs_out_past_both_ends(run_cli, tmp_pa
     rep = json.loads((tmp_path / "out" / "report.json").read_text())
     assert rep["pattern"]["uncovered_cells"] == 0 and rep["pattern"]["uncovered_jk"] == []
     rows = read_rows(tmp_path / "out" / "waypoints.csv")
-    off = [r for r in rows if r["off_part"] == "1"]
+    # The overshoot sprays; past it a run-up (spray off) lets the gun come up to speed or slow down.
+    off = [r for r in rows if r["off_part"] == "1" and r["spray"] == "1"]
+    run_ups = [r for r in rows if r["off_part"] == "1" and r["spray"] == "0"]
     passes = sorted({int(r["pass"]) for r in rows})
-    assert len(off) > 0
+    assert len(off) > 0 and len(run_ups) > 0
     for p in passes:
-        mine = [i for i, r in enumerate(rows) if int(r["pass"]) == p and r["off_part"] == "1"]
+        mine = [i for i, r in enumerate(rows) if int(r["pass"]) == p and r["off_part"] == "1" and r["spray"] == "1"]
         on = [i for i, r in enumerate(rows) if int(r["pass"]) == p and r["off_part"] == "0"]
         assert mine, f"pass {p} has no overshoot"
         # Both ends: the run-out after the pass's last row, the lead-in before it (after the move in).
