@@ -181,8 +181,7 @@ bool hold_nodes(const std::vector<double>& waypoint_time, const std::vector<doub
   bool more = false;
   const int n = static_cast<int>(held.size());
   for (double t : times) {
-    const int before = static_cast<int>(std::upper_bound(waypoint_time.begin(), waypoint_time.end(), t) -
-                                        waypoint_time.begin()) - 1;
+    const int before = waypoint_at(waypoint_time, t);
     for (int i = std::max(0, before - 1 - reach); i <= std::min(n - 1, before + 2 + reach); ++i) {
       more = more || !held[static_cast<size_t>(i)];
       held[static_cast<size_t>(i)] = 1;
@@ -547,7 +546,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   {  // passes run past the part's edge, so the gun is at speed before it reaches the part
     const OvershootResult overshoot =
         add_overshoot(c.robot, c.tool, result.pattern.waypoints, result.path, c.spray.resolved_overshoot(),
-                      c.path.max_joint_step, blocked);
+                      c.path.max_joint_step, blocked, c.speed);
     result.pattern.note += overshoot.note;
     // Stage C counted on cell centres and whole run-outs: judge the waypoints as Stage D aimed and extended them.
     result.pattern.uncovered_cells = uncovered_cells(grid, result.pattern.waypoints, result.pattern.coverage_radius);
