@@ -57,10 +57,14 @@ constexpr int kStartCandidates = 16;
 // away from its seed, is no continuation (and a failing one would cost 300 iterations).
 constexpr int kLocalIterations = 40;
 constexpr int kProgressEveryCells = 64;
-// rad: turns of the last joint tried where a configuration collides, so the wrist rolls its housing away
-// (the spray is symmetric about the tool axis). The small ones keep an edge to the neighbour's node
-// within max_joint_step; the large ones start a posture a further component grows from.
-constexpr double kCollisionRolls[] = {0.3, -0.3, 1.2, -1.2, 2.4, -2.4};
+// Where a configuration collides, the last joint is turned so the wrist rolls its housing away (the spray
+// is symmetric about the tool axis): by +-1, +-2, ... rolls of kRollShare * max_joint_step up to kMaxRoll,
+// the least that clears. A roll within max_joint_step keeps an edge to the neighbour's node, and the nodes
+// continued from a rolled one drift back (kDrift a cell) where that clears, so a rolled region shrinks
+// toward the contact and rolls back in steps G links (rolls of 0.3 then 1.2 rad, held by the nodes beyond,
+// left corner/arr2 with 114 edges fewer than without collisions).
+constexpr double kRollShare = 0.85;
+constexpr double kMaxRoll = 2.4;  // rad
 // Of max_joint_step: how far a cell's node may drift along the self-motion toward a reference posture
 // (the regrowths that join two pieces held in different postures).
 constexpr double kDrift = 0.5;
@@ -125,7 +129,7 @@ class ContinuationRun {
                   bool nearest_rescue = false)
       : constraints_(constraints), grid_(constraints.grid()), options_(options), robot_(inside_limits(constraints.robot(), kLimitMargin)),
         keep_chains_(keep_chains), progress_(progress), cancel_(cancel), reference_(reference), node_(grid_.size()),
-        set_(grid_.size(), -1), adopted_(grid_.size(), false), attempts_(grid_.size()),
+        set_(grid_.size(), -1), adopted_(grid_.size(), false), rolled_(grid_.size(), false), attempts_(grid_.size()),
         nearest_rescue_(nearest_rescue) {
     const JointLimits& limits = robot_.limits();
     home_ = q_start.cwiseMax(limits.lower).cwiseMin(limits.upper);
@@ -241,9 +245,15 @@ class ContinuationRun {
       return std::nullopt;
     }
     const ConstraintCheck check = constraints_.check(solved.q);
-    if (check.ok() && check.cell == cell) return solved.q;
+    if (check.ok() && check.cell == cell) {
+      rolled_[cell] = false;
+      return solved.q;
+    }
     if (check.violation == ConstraintViolation::Collision)
-      if (std::optional<Eigen::VectorXd> rolled = roll_away(cell, target, solved.q, ik)) return rolled;
+      if (std::optional<Eigen::VectorXd> rolled = roll_away(cell, target, solved.q, ik)) {
+        rolled_[cell] = true;
+        return rolled;
+      }
     a.position_error = 0;
     a.orientation_error = 0;
     a.violation = check.ok() ? ConstraintViolation::OutsideGrid : check.violation;
@@ -253,20 +263,23 @@ class ContinuationRun {
   }
 
   /// A configuration that collides, rolled about the tool axis: the IK for the same aim from `q` with its
-  /// last joint turned by each of kCollisionRolls (seed and posture), the first that passes the task check.
+  /// last joint turned (seed and posture) by the rolls of kRollShare * max_joint_step, smallest first and
+  /// each way, up to kMaxRoll; the first that passes the task check.
   std::optional<Eigen::VectorXd> roll_away(int cell, const Eigen::Isometry3d& target, const Eigen::VectorXd& q, IkOptions ik) {
     const int last = robot_.dof() - 1;
     const JointLimits& limits = robot_.limits();
-    for (const double roll : kCollisionRolls) {
-      Eigen::VectorXd seed = q;
-      seed[last] = std::clamp(q[last] + roll, limits.lower[last], limits.upper[last]);
-      if (std::abs(seed[last] - q[last]) < 0.5 * std::abs(roll)) continue;  // the limit leaves no such roll
-      ik.posture = seed;
-      const IkResult solved = solve_ik(robot_, target, seed, ik);
-      if (!solved.success) continue;
-      const ConstraintCheck check = constraints_.check(solved.q);
-      if (check.ok() && check.cell == cell) return solved.q;
-    }
+    const double unit = kRollShare * options_.max_joint_step;
+    for (int turns = 1; turns * unit <= kMaxRoll + 1e-9; ++turns)
+      for (const double roll : {turns * unit, -turns * unit}) {
+        Eigen::VectorXd seed = q;
+        seed[last] = std::clamp(q[last] + roll, limits.lower[last], limits.upper[last]);
+        if (std::abs(seed[last] - q[last]) < std::abs(roll) - 0.5 * unit) continue;  // the limit leaves no such roll
+        ik.posture = seed;
+        const IkResult solved = solve_ik(robot_, target, seed, ik);
+        if (!solved.success) continue;
+        const ConstraintCheck check = constraints_.check(solved.q);
+        if (check.ok() && check.cell == cell) return solved.q;
+      }
     return std::nullopt;
   }
 
@@ -340,7 +353,9 @@ class ContinuationRun {
   }
 
   /// A node for the unreached `cell` from its reached neighbour's node, linked to it: the tool axis on the
-  /// normal first, then tilted; pulled toward the start posture first, then toward the neighbour's.
+  /// normal first, then tilted; pulled toward the start posture first, then (from a rolled node) toward
+  /// the neighbour's drifted toward that first answer, then toward the neighbour's. A node continued from
+  /// a rolled one is rolled itself (rolled_) until the start posture's pull links again.
   /// Near the edge of reach the aim moves inside the cell, toward `from` first (any point of a cell covers it).
   std::optional<Eigen::VectorXd> reach(int cell, int from) {
     const Eigen::VectorXd& q_from = *node_[from];
@@ -359,11 +374,30 @@ class ContinuationRun {
           ++attempts_[cell].seeds;
           continue;
         }
+        if (q && rolled_[from]) {
+          q = solve(cell, *goal, q_from, drifted(q_from, *q), mode, cone, /*local=*/true);
+          if (q && test_pair(from, cell, q_from, *q).ok) {
+            rolled_[cell] = true;
+            return q;
+          }
+        }
         q = solve(cell, *goal, q_from, q_from, mode, cone, /*local=*/true);
-        if (q && test_pair(from, cell, q_from, *q).ok) return q;
+        if (q && test_pair(from, cell, q_from, *q).ok) {
+          rolled_[cell] = rolled_[cell] || rolled_[from];
+          return q;
+        }
       }
     }
     return std::nullopt;
+  }
+
+  /// q_from moved toward `target` by at most kDrift * max_joint_step (largest joint): the posture that
+  /// carries the arm from one posture to another over several cells, each step linkable.
+  Eigen::VectorXd drifted(const Eigen::VectorXd& q_from, const Eigen::VectorXd& target) const {
+    const Eigen::VectorXd move = target - q_from;
+    const double largest = move.cwiseAbs().maxCoeff();
+    const double drift = kDrift * options_.max_joint_step;
+    return largest > drift ? Eigen::VectorXd(q_from + move * (drift / largest)) : target;
   }
 
   /// The uv directions reach() moves the aim in, in turn: none (the centre), toward `from`, then each
@@ -382,11 +416,7 @@ class ContinuationRun {
   /// self-motion over several cells from one posture to another.
   Eigen::VectorXd posture_for(int cell, const Eigen::VectorXd& q_from) const {
     if (!reference_ || reference_->cell_q[cell].size() == 0) return home_;
-    const Eigen::VectorXd& target = reference_->cell_q[cell];
-    const Eigen::VectorXd move = target - q_from;
-    const double largest = move.cwiseAbs().maxCoeff();
-    const double drift = kDrift * options_.max_joint_step;
-    return largest > drift ? Eigen::VectorXd(q_from + move * (drift / largest)) : target;
+    return drifted(q_from, reference_->cell_q[cell]);
   }
 
   /// The reference node of the unreached `cell`, outside the reference component the patch starts in
@@ -743,6 +773,7 @@ class ContinuationRun {
   std::vector<std::optional<Eigen::VectorXd>> node_;  // per cell: its configuration
   std::vector<int> set_;           // per cell: its union-find set, -1 without a node
   std::vector<bool> adopted_;      // per cell: its node is the reference's
+  std::vector<bool> rolled_;       // per cell: its node (or its last solution) is rolled off a collision
   std::vector<Attempts> attempts_;
   std::vector<Failure> failures_;
   std::unordered_set<std::uint64_t> edges_;
