@@ -1,5 +1,6 @@
 #include "feasibility/plate_scene.hpp"
 
+#include <freecover/collision/collision_world.hpp>
 #include <freecover/error.hpp>
 #include <freecover/robot/ik.hpp>
 
@@ -336,6 +337,47 @@ TEST(FeasibilityChecker, ContinuationClassifiesWhatItCannotReach) {
     EXPECT_FALSE(region.blocking.empty());
     EXPECT_NE(region.reason.find("(j "), std::string::npos) << region.reason;
   }
+}
+
+// Where the first posture hits a post, Stage B rolls the wrist by the least that clears, to within half a
+// joint step (it rolls in steps within max_joint_step, so the nodes beside stay linkable): the same TCP pose
+// with the wrist rolled less, either way, fails Stage B's own check.
+TEST(FeasibilityChecker, ContinuationRollsTheWristByTheLeastThatClearsAPost) {
+  PlateScene scene(horizontal(0.40, 0.10), 0.16, 0.12, 0.02);
+  const RobotModel& robot = scene.robot;
+  const FeasibilityResult plain = scene.run();
+  ASSERT_TRUE(plain.feasible) << plain.reason;
+  const size_t cell = static_cast<size_t>(plain.start_cell);
+  const Eigen::VectorXd first = plain.cell_q[cell];
+  const CollisionBody& housing = builtin_collision_bodies(robot).back().second;
+  const Eigen::Vector3d post = robot.joint_frames(first)[6] * housing.pose * Eigen::Vector3d(0, 0, 0.045);
+  CollisionOptions o;
+  o.obstacles.push_back({"post", CollisionShape::make_box(Eigen::Vector3d::Constant(0.02)), Eigen::Isometry3d::Identity()});
+  o.obstacles.back().pose.translation() = post;
+  const CollisionWorld world(robot, scene.mesh->vertices(), scene.mesh->faces(), o);
+  scene.constraints->set_collision_world(&world);
+  ASSERT_EQ(scene.constraints->check(first).violation, ConstraintViolation::Collision);
+  const FeasibilityResult r = scene.run();
+  ASSERT_TRUE(r.feasible) << r.reason;
+  ASSERT_EQ(static_cast<size_t>(r.start_cell), cell);
+  const double roll = std::abs(r.cell_q[cell][6] - first[6]);
+  ASSERT_GT(roll, 0.2) << "the node over the post's cell is rolled";
+  IkOptions ik;
+  ik.tool = scene.tool;
+  ik.mode = IkMode::FreeToolZ;
+  const Eigen::Isometry3d tcp = robot.fk(r.cell_q[cell]) * scene.tool;
+  const double less = roll - 0.5 * FeasibilityOptions().max_joint_step;
+  int tried = 0;
+  for (double s = -less; s <= less; s += 0.05) {
+    Eigen::VectorXd seed = first;
+    seed[6] += s;
+    ik.posture = seed;
+    const IkResult q = solve_ik(robot, tcp, seed, ik);
+    if (!q.success || std::abs(q.q[6] - seed[6]) > 0.05) continue;  // not this roll
+    ++tried;
+    EXPECT_FALSE(scene.constraints->check(q.q).ok()) << "rolled by " << s << " rad, the node by " << roll;
+  }
+  EXPECT_GT(tried, 0);
 }
 
 TEST(FeasibilityChecker, EightNeighboursAddsDiagonalEdges) {
