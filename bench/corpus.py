@@ -1,6 +1,7 @@
 """The test corpus (tests/corpus) end to end through the planner, against independent checks.
 
     .venv/bin/python bench/corpus.py [CASE ...] [--out bench/results/corpus.md] [--json FILE]
+    .venv/bin/python bench/corpus.py --random 30 --seed 1 --jobs 2   # cases drawn at random (cases.random_cases)
 
 Per case: the job is written (tests/corpus/cases.py), planned with fc.Planner (the outputs written
 as `run` writes them, for report.json), then
@@ -228,12 +229,21 @@ def write_markdown(rows, path: Path, started: str, load_before, load_after, ladd
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", help="case names (default: all); see tests/corpus/cases.py")
-    parser.add_argument("--out", type=Path, default=ROOT / "bench" / "results" / "corpus.md")
+    parser.add_argument("--out", type=Path, help="default bench/results/corpus.md (corpus_random.md with --random)")
     parser.add_argument("--json", type=Path, help="also write the rows as JSON")
     parser.add_argument("--no-ladder", action="store_true")
     parser.add_argument("--jobs", type=int, default=1, help="cases run side by side (processes)")
+    parser.add_argument("--random", type=int, metavar="N", help="N cases drawn by cases.random_cases instead")
+    parser.add_argument("--seed", type=int, default=1, help="the draw's seed for --random")
     args = parser.parse_args()
-    selected = [cases.CASES_BY_NAME[n] for n in args.names] if args.names else cases.CASES
+    if args.random and args.names:
+        parser.error("give case names or --random, not both")
+    if args.random:
+        selected = cases.random_cases(args.random, args.seed)
+    else:
+        selected = [cases.CASES_BY_NAME[n] for n in args.names] if args.names else cases.CASES
+    if args.out is None:
+        args.out = ROOT / "bench" / "results" / ("corpus_random.md" if args.random else "corpus.md")
     started = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M")
     load_before = tuple(round(x, 1) for x in os.getloadavg())
     rows = []
@@ -242,7 +252,9 @@ def main() -> int:
         if args.jobs > 1:
             import multiprocessing
 
-            pool = multiprocessing.get_context("spawn").Pool(args.jobs)
+            # a spawned worker imports the corpus afresh: it draws the same random cases to know their placements
+            init = (cases.random_cases, (args.random, args.seed)) if args.random else (None, ())
+            pool = multiprocessing.get_context("spawn").Pool(args.jobs, initializer=init[0], initargs=init[1])
             results = pool.imap(_run_case_args, work)
         else:
             results = map(_run_case_args, work)

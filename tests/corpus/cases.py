@@ -98,6 +98,27 @@ def with_cell(case: Case, cell: float, spacing: float) -> Case:
     return dataclasses.replace(case, cell=cell, spacing=spacing)
 
 
+def random_cases(n: int, seed: int) -> List[Case]:
+    """`n` cases drawn at random, for judging on surfaces the named cases do not hold: a shape family, a
+    triangulation, noise (40 %), units (mm 20 %) and one of PLACEMENTS with its centre moved by up to 5 cm
+    per axis and turned by up to 25 deg about the vertical; case seeds 1000 * seed + i, which CASES do not
+    use. The placements are added to placements.PLACEMENTS as "BASE~SEED.I" (a process that runs the cases
+    calls this first)."""
+    rng = np.random.default_rng(seed)
+    families, bases = sorted(shapes.FAMILIES), sorted(p for p in placements.PLACEMENTS if "~" not in p)
+    out = []
+    for i in range(n):
+        base = placements.PLACEMENTS[bases[rng.integers(len(bases))]]
+        centre = tuple(float(c + d) for c, d in zip(base.centre, rng.uniform(-0.05, 0.05, 3)))
+        name = f"{base.name}~{seed}.{i}"
+        placements.PLACEMENTS[name] = dataclasses.replace(base, name=name, centre=centre,
+                                                          yaw_deg=base.yaw_deg + float(rng.uniform(-25, 25)))
+        out.append(Case(families[rng.integers(len(families))], irregular=bool(rng.random() < 0.5),
+                        noisy=bool(rng.random() < 0.4), placement=name,
+                        units="mm" if rng.random() < 0.2 else "m", seed=1000 * seed + i))
+    return out
+
+
 def job_data(case: Case, mesh_file: str) -> dict:
     """job.yaml's content for `case`, its mesh in `mesh_file` (relative to the job)."""
     shape = case.make_shape()

@@ -186,6 +186,19 @@ def test_no_start_in_the_start_posture_starts_from_diverse_seeds(corpus_dir):
 # --- the checkers themselves -----------------------------------------------------------------------
 
 
+def test_random_cases_are_new_reproducible_and_near_their_base_placement():
+    drawn = cases.random_cases(12, seed=5)
+    assert [c.name for c in drawn] == [c.name for c in cases.random_cases(12, seed=5)]
+    assert {c.seed for c in drawn}.isdisjoint(c.seed for c in cases.CASES)
+    assert not {c.name for c in drawn} & set(cases.CASES_BY_NAME)
+    for case in drawn:
+        moved = placements.PLACEMENTS[case.placement]
+        base = placements.PLACEMENTS[case.placement.split("~")[0]]
+        assert np.abs(np.subtract(moved.centre, base.centre)).max() <= 0.05
+        assert abs(moved.yaw_deg - base.yaw_deg) <= 25
+        assert (moved.facing, moved.up, moved.horizontal_facing) == (base.facing, base.up, base.horizontal_facing)
+
+
 def test_independent_fk_matches_freecover_and_panda_md():
     robot = fc.RobotModel.builtin("panda")
     rng = np.random.default_rng(7)
