@@ -297,8 +297,7 @@ CollisionHit first_collision(SampleSteps& steps, const Trajectory& t) {
     if (!c.colliding) continue;
     hit.sample = static_cast<int>(k);
     hit.time = t.time[static_cast<std::size_t>(k)];
-    const auto& wt = t.waypoint_time;
-    hit.waypoint = std::max(0, static_cast<int>(std::upper_bound(wt.begin(), wt.end(), hit.time) - wt.begin()) - 1);
+    hit.waypoint = waypoint_at(t.waypoint_time, hit.time);
     hit.check = c;
     return hit;
   }
