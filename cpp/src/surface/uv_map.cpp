@@ -160,6 +160,12 @@ const Polyline* nearest_to_origin(const std::vector<Polyline>& pieces) {
   return best;
 }
 
+/// Metres: a vertex this near to the plane of C_0 or U lies in it (see kSectionSigmas); `on_plane` the
+/// rounding tolerance, `edge` the median edge length, `noise` the estimated sigma.
+double section_tolerance_of(double on_plane, double edge, double noise) {
+  return std::max(on_plane, std::min(kSectionSigmas * noise, kSectionEdges * edge));
+}
+
 struct FrameMesh {
   FrameMesh(Vertices local, const Faces& f, const MeasuringVertices& measuring)
       : vertices(std::move(local)),
@@ -169,7 +175,7 @@ struct FrameMesh {
         edge(median_edge_length(vertices, faces)),
         tolerance(kOnPlaneRelative * diagonal(vertices)),
         link_tolerance(std::max(tolerance, std::min(kLinkToleranceMax, kLinkToleranceEdges * edge))),
-        section_tolerance(std::max(tolerance, std::min(kSectionSigmas * measuring.noise, kSectionEdges * edge))) {}
+        section_tolerance(section_tolerance_of(tolerance, edge, measuring.noise)) {}
   Vertices vertices;  // in S_f coordinates
   const Faces& faces;
   bool smoothed;  // a noisy mesh smoothed for measuring (smoothing.hpp)
@@ -180,11 +186,9 @@ struct FrameMesh {
   double section_tolerance;  // metres: the same, for the sections C_0 and U (see kSectionSigmas)
 };
 
-/// Curve C_0 in S_f coordinates, v = 0 first; nullopt when the section misses the mesh.
-std::optional<Polyline> c0_in_frame(const FrameMesh& m, SurfaceType type) {
-  const Vertices& v = m.vertices;
-  const Faces& f = m.faces;
-  const double tol = m.section_tolerance;
+/// Curve C_0 in S_f coordinates, v = 0 first, vertices within `tol` (m) of its plane in it; nullopt when
+/// the section misses the mesh.
+std::optional<Polyline> c0_in_frame(const Vertices& v, const Faces& f, double tol, SurfaceType type) {
   std::vector<Polyline> pieces;
   const Polyline* chosen = nullptr;
   switch (type) {
@@ -650,7 +654,9 @@ double Curve::length() const {
 Curve curve_c0(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometry3d& frame) {
   check_frame(frame);
   const MeasuringVertices measuring = measured(mesh);
-  const std::optional<Polyline> c0 = c0_in_frame(FrameMesh(in_frame(measuring.vertices, frame), mesh.faces(), measuring), type);
+  const Vertices v = in_frame(measuring.vertices, frame);
+  const double tol = section_tolerance_of(kOnPlaneRelative * diagonal(v), median_edge_length(v, mesh.faces()), measuring.noise);
+  const std::optional<Polyline> c0 = c0_in_frame(v, mesh.faces(), tol, type);  // (no topology: the GUI asks often)
   Curve curve;
   if (c0)
     for (const Eigen::Vector3d& p : c0->points) curve.points.push_back(frame * p);
@@ -662,7 +668,7 @@ UvMap build_uv_map(const MeshIndex& mesh, SurfaceType type, const Eigen::Isometr
   const MeasuringVertices measuring = measured(mesh);
   const FrameMesh m(in_frame(measuring.vertices, frame), mesh.faces(), measuring);
 
-  const std::optional<Polyline> c0 = c0_in_frame(m, type);
+  const std::optional<Polyline> c0 = c0_in_frame(m.vertices, m.faces, m.section_tolerance, type);
   if (!c0)
     throw InvalidInputError(std::string(to_string(type)) + ": curve C_0, the section of the mesh by " +
                             c0_plane_name(type) + ", misses the mesh; " + extent_hint(m.vertices) +
