@@ -56,6 +56,7 @@ constexpr int kStartCandidates = 16;
 // A step from a neighbour's configuration is local: a descent that needs more iterations, or a restart
 // away from its seed, is no continuation (and a failing one would cost 300 iterations).
 constexpr int kLocalIterations = 40;
+constexpr int kLocalStallSteps = 8;  // IkOptions::stall_steps of such a step: 8 lost none of its successes
 constexpr int kProgressEveryCells = 64;
 // Where a configuration collides, the last joint is turned so the wrist rolls its housing away (the spray
 // is symmetric about the tool axis): by +-1, +-2, ... rolls of kRollShare * max_joint_step up to kMaxRoll,
@@ -230,6 +231,7 @@ class ContinuationRun {
     if (local) {
       ik.max_iterations = kLocalIterations;
       ik.restarts = 0;
+      ik.stall_steps = kLocalStallSteps;
     }
     const IkResult solved = solve_ik(robot_, target, seed, ik);
     Attempts& a = attempts_[cell];

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <utility>
+#include <vector>
 
 namespace freecover {
 
@@ -34,6 +35,10 @@ constexpr double kProjectionDamping = 1e-9;  // regularises the null-space proje
 // Once a solution is found, a step toward the seed may leave the tolerances by this factor: the
 // null space is curved, and the next step's task part corrects the second-order error.
 constexpr double kRefineSlack = 1e3;
+// IkOptions::stall_steps accepted steps lowering |e|^2 by less than this factor together are a stall.
+// (Descents that succeed can creep for 20 iterations at 2-4 % per accepted step, sliding along a joint
+// limit, before they converge: measured on vase/arr3 and wavy_panel-reg-upright of the corpus.)
+constexpr double kStallShrink = 0.99;
 using detail::degrees;
 using detail::kPi;
 
@@ -218,10 +223,20 @@ void check_options(const IkOptions& options) {
     throw InvalidInputError("IK max_iterations must be >= 1, got " + std::to_string(options.max_iterations));
   if (options.restarts < 0)
     throw InvalidInputError("IK restarts must be >= 0, got " + std::to_string(options.restarts));
+  if (options.stall_steps < 0)
+    throw InvalidInputError("IK stall_steps must be >= 0, got " + std::to_string(options.stall_steps));
   if (!(options.position_tolerance > 0) || !(options.orientation_tolerance > 0))
     throw InvalidInputError("IK position_tolerance and orientation_tolerance must be > 0");
   if (options.mode == IkMode::ToolZCone && !(options.cone_angle >= 0 && options.cone_angle <= kPi))
     throw InvalidInputError("IK cone_angle must be in [0, pi] rad, got " + std::to_string(options.cone_angle));
+}
+
+// Records `cost` (after an accepted step) in `costs`; true when the last `steps` accepted steps together
+// lowered it by less than kStallShrink (steps 0: never).
+bool stalled(std::vector<double>& costs, double cost, int steps) {
+  costs.push_back(cost);
+  const std::size_t n = costs.size();
+  return steps > 0 && n > static_cast<std::size_t>(steps) && cost > kStallShrink * costs[n - 1 - steps];
 }
 
 struct Descent {
@@ -235,7 +250,7 @@ struct Descent {
 // The damped least squares iteration from `start`, with the null-space pull toward `home` once the
 // task is solved.
 Descent descend(const IkProblem& problem, const JointLimits& limits, const Eigen::VectorXd& start,
-                const Eigen::VectorXd& home, int max_iterations) {
+                const Eigen::VectorXd& home, int max_iterations, int stall_steps) {
   Eigen::VectorXd q = start;
   TaskState current, trial;
   problem.evaluate(q, current);
@@ -247,6 +262,7 @@ Descent descend(const IkProblem& problem, const JointLimits& limits, const Eigen
   bool found = false;  // some iterate met the tolerances: now only the pull toward the seed remains
   Eigen::VectorXd solution;
   TaskState solution_state;
+  std::vector<double> accepted_costs{current.cost()};  // |e|^2 after each accepted step, while unsolved
   int iteration = 0;
   for (; iteration < max_iterations; ++iteration) {
     if (problem.within(current)) {
@@ -264,6 +280,10 @@ Descent descend(const IkProblem& problem, const JointLimits& limits, const Eigen
       std::swap(current, trial);
       damping = std::max(damping * 0.1, kMinDamping);
       if (found) pull_scale = std::min(pull_scale * 2, 1.0);
+      if (!found && !problem.within(current) && stalled(accepted_costs, current.cost(), stall_steps)) {
+        stuck = true;
+        break;
+      }
     } else if (found) {  // the pull went too far along the curved solution set: shorten it
       pull_scale *= 0.25;
       if (pull_scale < kMinPullScale) break;
@@ -308,14 +328,14 @@ IkResult solve_ik(const RobotModel& robot, const Eigen::Isometry3d& target, cons
   const Eigen::VectorXd pull =
       options.posture.size() != 0 ? Eigen::VectorXd(options.posture.cwiseMax(limits.lower).cwiseMin(limits.upper)) : home;
   const IkProblem problem(robot, target, options);
-  Descent best = descend(problem, limits, home, pull, options.max_iterations);
+  Descent best = descend(problem, limits, home, pull, options.max_iterations, options.stall_steps);
   int iterations = best.iterations;
   Eigen::VectorXd failed = best.q, start = home;
   for (int attempt = 0; attempt < options.restarts && !best.found; ++attempt) {
     const Eigen::VectorXd next = restart_point(start, failed, limits);
     if (next == start) break;  // no joint pinned: a local minimum that a restart would only repeat
     start = next;
-    const Descent again = descend(problem, limits, start, pull, options.max_iterations);
+    const Descent again = descend(problem, limits, start, pull, options.max_iterations, options.stall_steps);
     iterations += again.iterations;
     failed = again.q;
     if (again.found) best = again;

@@ -326,6 +326,63 @@ TEST(Ik, FailedDescentDoesNotDependOnThePosture) {
   }
 }
 
+TEST(Ik, StalledDescentStopsEarlyWithTheSameFailure) {
+  // The planar arm's elbow held at its stop: the residual settles, and the descent ends there.
+  const RobotModel robot = RobotModel::from_urdf_string(kPlanarArm, "base", "hand");
+  const Eigen::Isometry3d beyond = robot.fk(Eigen::Vector2d(0.3, 2.5));
+  IkOptions options;
+  options.restarts = 0;
+  const IkResult full = solve_ik(robot, beyond, Eigen::Vector2d(0.3, 1.9), options);
+  options.stall_steps = 8;
+  const IkResult stopped = solve_ik(robot, beyond, Eigen::Vector2d(0.3, 1.9), options);
+  ASSERT_FALSE(full.success);
+  ASSERT_FALSE(stopped.success);
+  EXPECT_LT(stopped.iterations, full.iterations);
+  EXPECT_NE(stopped.reason.find("joint limits: elbow at its upper limit"), std::string::npos) << stopped.reason;
+  EXPECT_DOUBLE_EQ(stopped.q[1], 2.0);
+  // The same arm still solves a target within its limits.
+  EXPECT_TRUE(solve_ik(robot, robot.fk(Eigen::Vector2d(0.3, 1.5)), Eigen::Vector2d(0.35, 1.4), options).success);
+}
+
+TEST(Ik, StallRuleKeepsEverySolutionOfTheFullDescent) {
+  // Stage B's local steps (40 iterations, no restart) from a configuration near a joint limit to a pose
+  // 1-5 cm and up to 0.2 rad away, and from unrelated seeds: a call that succeeds running all iterations
+  // succeeds with stall_steps too, with the same answer (the rule acts only before the pose is met); one
+  // that fails fails again, in no more iterations, and some in fewer.
+  const RobotModel robot = RobotModel::builtin("panda");
+  IkOptions full = planner_options(IkMode::FreeToolZ);
+  full.max_iterations = 40;
+  full.restarts = 0;
+  IkOptions stalling = full;
+  stalling.stall_steps = 8;
+  std::mt19937 rng(41);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> share(0.0, 1.0);
+  int solved = 0, failed = 0, shortened = 0;
+  for (int sample = 0; sample < 400; ++sample) {
+    const Eigen::VectorXd q_star = near_limit(robot, rng);
+    const Eigen::Vector3d move = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized() * (0.01 + 0.04 * share(rng));
+    const Eigen::Vector3d axis = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized();
+    Eigen::Isometry3d target = robot.fk(q_star) * full.tool * Eigen::AngleAxisd(0.2 * share(rng), axis);
+    target.translation() += move;
+    const Eigen::VectorXd seed = sample % 4 == 3 ? random_configuration(robot, rng) : q_star;
+    const IkResult a = solve_ik(robot, target, seed, full);
+    const IkResult b = solve_ik(robot, target, seed, stalling);
+    ASSERT_EQ(a.success, b.success) << "sample " << sample << ": " << a.reason << " | " << b.reason;
+    if (a.success) {
+      ++solved;
+      EXPECT_TRUE(a.q == b.q) << "sample " << sample;
+      continue;
+    }
+    ++failed;
+    EXPECT_LE(b.iterations, a.iterations) << "sample " << sample;
+    shortened += b.iterations < a.iterations ? 1 : 0;
+  }
+  EXPECT_GT(solved, 100);
+  EXPECT_GT(failed, 20);
+  EXPECT_GT(shortened, failed / 4);
+}
+
 TEST(Ik, SeedOutsideTheLimitsIsClampedNotRejected) {
   const RobotModel robot = RobotModel::builtin("panda");
   const Eigen::VectorXd q_true = (Eigen::VectorXd(7) << 2.8, -0.5, 0.3, -1.5, 0.2, 1.2, 0.4).finished();
@@ -356,6 +413,9 @@ TEST(Ik, BadInputThrows) {
   IkOptions negative_restarts;
   negative_restarts.restarts = -1;
   EXPECT_THROW(solve_ik(robot, target, Eigen::VectorXd::Zero(7), negative_restarts), InvalidInputError);
+  IkOptions negative_stall;
+  negative_stall.stall_steps = -1;
+  EXPECT_THROW(solve_ik(robot, target, Eigen::VectorXd::Zero(7), negative_stall), InvalidInputError);
   try {
     solve_ik(robot, target, Eigen::VectorXd::Zero(6));
   } catch (const InvalidInputError& e) {

@@ -25,6 +25,10 @@ struct IkOptions {
   /// mid-range, up to this many times (0: only the descent from the seed). A restart's answer may lie
   /// far from the seed, but only when the descent from the seed found none.
   int restarts = 2;
+  /// A descent that has not met the tolerances stops once this many accepted steps in a row lowered the
+  /// squared residual by less than 1 % together: it is settling into a local minimum, often along a joint
+  /// limit (0: it runs all max_iterations). The failure it returns is the same kind, reached sooner.
+  int stall_steps = 0;
   /// rad: where the null-space pull goes once the task is met (empty: the seed). A fixed posture makes
   /// the answer nearly a function of the target alone, so neighbouring targets get neighbouring answers
   /// whatever the route the seeds took (no drift along the self-motion toward a joint limit).
