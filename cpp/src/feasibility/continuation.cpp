@@ -193,6 +193,9 @@ class ContinuationRun {
   /// by more than max_joint_step: a run keeping the nearest ones may join what this one left apart.
   bool nearer_posture() const { return nearer_posture_; }
 
+  /// For a run whose nearer_posture() nobody reads: a rescue keeping its first solution stops there.
+  void ignore_nearer_posture() { look_for_nearer_ = false; }
+
  private:
   bool cancelled() const { return cancel_ != nullptr && cancel_->load(); }
 
@@ -583,7 +586,7 @@ class ContinuationRun {
       const std::vector<Eigen::VectorXd> seeds = diverse_seeds(cell, nearest);
       if (const std::optional<Aim> centre = aim(cell)) {
         // The nearest is wanted to keep it, or (keeping the first) to tell whether it lay elsewhere, until told.
-        const bool wanted = nearest[cell] >= 0 && (nearest_rescue_ || !nearer_posture_);
+        const bool wanted = nearest[cell] >= 0 && (nearest_rescue_ || (look_for_nearer_ && !nearer_posture_));
         Solutions found = solutions(cell, *centre, seeds, wanted ? &*node_[nearest[cell]] : nullptr);
         if (found.first && !nearest_rescue_ &&
             (*found.first - *found.nearest).cwiseAbs().maxCoeff() > options_.max_joint_step)
@@ -785,6 +788,7 @@ class ContinuationRun {
   std::string start_failure_;   // why the first start candidate has no node, if it has none
   bool nearest_rescue_;         // a rescued cell keeps its nearest solution, not its first
   bool nearer_posture_ = false;  // a rescue kept its first solution where another lay nearer
+  bool look_for_nearer_ = true;  // whether a rescue keeping its first solution looks on to set nearer_posture_
 };
 
 }  // namespace
@@ -861,9 +865,10 @@ FeasibilityResult grow_and_join(ContinuationRun first_run, const TaskConstraintE
   constexpr std::size_t kRegrowths = 3;
   const std::size_t regrowths = std::min(kRegrowths, first.regions.size());
   auto grow = [&](int from, const FeasibilityResult* reference) {
-    return ContinuationRun(constraints, options, first.cell_q[from], keep_chains, progress, cancel, reference,
-                           nearest_rescue)
-        .run(from);
+    ContinuationRun run(constraints, options, first.cell_q[from], keep_chains, progress, cancel, reference,
+                        nearest_rescue);
+    run.ignore_nearer_posture();  // only the first growth's is read
+    return run.run(from);
   };
   std::vector<FeasibilityResult> pieces;
   for (std::size_t i = 0; i < regrowths; ++i) {
