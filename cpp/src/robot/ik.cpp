@@ -153,11 +153,14 @@ Step damped_step(Eigen::MatrixXd jacobian, const Eigen::VectorXd& error, const E
   Step step;
   for (;;) {
     const Square jjt = jacobian * jacobian.transpose();
-    const Eigen::VectorXd pull = locked.select(0.0, kSeedPullGain * (home - q));
-    const Eigen::VectorXd null_pull =
-        pull - jacobian.transpose() * (jjt + kProjectionDamping * identity).llt().solve(jacobian * pull);
-    step.seed_pull = null_pull.norm();
-    step.dq = jacobian.transpose() * (jjt + damping * identity).llt().solve(error) + pull_scale * null_pull;
+    step.dq = jacobian.transpose() * (jjt + damping * identity).llt().solve(error);
+    if (pull_scale > 0) {  // 0 until the task is met: no pull, and its projection is not needed
+      const Eigen::VectorXd pull = locked.select(0.0, kSeedPullGain * (home - q));
+      const Eigen::VectorXd null_pull =
+          pull - jacobian.transpose() * (jjt + kProjectionDamping * identity).llt().solve(jacobian * pull);
+      step.seed_pull = null_pull.norm();
+      step.dq += pull_scale * null_pull;
+    }
     bool newly_locked = false;
     for (Eigen::Index i = 0; i < n; ++i) {
       const bool pushed_out = (q[i] <= limits.lower[i] && step.dq[i] < 0) || (q[i] >= limits.upper[i] && step.dq[i] > 0);
