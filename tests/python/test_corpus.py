@@ -173,6 +173,20 @@ def test_a_row_rescued_in_a_far_posture_is_rescued_again_nearest_its_neighbours(
 
 
 @pytest.mark.filterwarnings("ignore::freecover_cpp.mesh_io.MeshWarning")
+def test_a_patch_that_leaves_a_piece_in_a_third_posture_is_followed_by_further_patches(corpus_dir):
+    # Random seed 1, case 20 (bench/corpus.py --random 30 --seed 1): the start's posture holds
+    # panda_joint6 at its upper limit over columns 1-9 and leaves column 0 cut off (panda_joint5 2.6 rad
+    # from column 1's), while the ladder graph finds a motion within 0.85 alpha. The patch grown from
+    # column 0 joins all but 6 cells of column 9, still in the start's posture (infeasible until
+    # 2026-12-21); further patches, each from the piece the last one left, join them.
+    case = cases.random_cases(21, seed=1)[20]
+    assert case.name == "cone_segment-irr-noise-upright~1.20"
+    _, config, result = plan_case(case, Path(corpus_dir) / "chained")
+    assert_plans_on_steps_of_g(config, result)
+    assert np.all(np.asarray(result.cell_component) == 0)
+
+
+@pytest.mark.filterwarnings("ignore::freecover_cpp.mesh_io.MeshWarning")
 def test_no_start_in_the_start_posture_starts_from_diverse_seeds(corpus_dir):
     # wavy_panel-irr-upright_side in a placement of its own (seed 22, not in CASES): the IK from the
     # start posture (the ready pose, turned toward the cell) pins panda_joint6 at its upper limit on all 16

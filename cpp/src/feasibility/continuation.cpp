@@ -839,23 +839,19 @@ std::vector<int> start_candidates(const TaskConstraintEvaluator& constraints, co
 
 namespace {
 
-/// The first growth (`first_run`, started), then the regrowths and patches of what it left apart;
-/// `nearest_rescue` as in ContinuationRun, `nearer_posture` (if given) gets the first growth's
-/// ContinuationRun::nearer_posture.
-FeasibilityResult grow_and_join(ContinuationRun first_run, const TaskConstraintEvaluator& constraints,
-                                const FeasibilityOptions& options, bool keep_chains, const ProgressCallback& progress,
-                                const std::atomic<bool>* cancel, bool nearest_rescue, bool* nearer_posture) {
-  FeasibilityResult first = first_run.finish();
-  if (nearer_posture) *nearer_posture = first_run.nearer_posture();
-  // Every cell has a configuration but not all in one piece: the growth from the start settled its cells
-  // in a posture that another piece cannot join.
-  const bool all_reachable = std::none_of(first.regions.begin(), first.regions.end(),
-                                          [](const UnreachableRegion& r) { return r.status == CellStatus::NoIk; });
-  if (first.feasible || options.verdict_only || !all_reachable || first.start_cell < 0 || (cancel && cancel->load()))
-    return first;
-  // Grow again from each other piece in its posture; where that leaves cells cut off too, join the two
-  // postures: a patch of the first G grown from the piece, its nodes drifting along the arm's self-motion
-  // toward the first G's nodes until they link to them, then a patch of the piece's G grown from the start.
+/// Cells in the start's component.
+std::size_t connected_cells(const FeasibilityResult& r) {
+  return static_cast<std::size_t>(std::count(r.component.begin(), r.component.end(), 0));
+}
+
+/// One join of what `first` left apart: grown again from each other piece in its posture, and where that
+/// leaves cells cut off too, the two postures joined: a patch of `first` grown from the piece, its nodes
+/// drifting along the arm's self-motion toward first's nodes until they link to them, then a patch of the
+/// piece's G grown from the start. The first feasible G, else the patch with the most cells connected to its
+/// start (`first` itself where none has more).
+FeasibilityResult join_once(const FeasibilityResult& first, const TaskConstraintEvaluator& constraints,
+                            const FeasibilityOptions& options, bool keep_chains, const ProgressCallback& progress,
+                            const std::atomic<bool>* cancel, bool nearest_rescue) {
   constexpr std::size_t kRegrowths = 3;
   const std::size_t regrowths = std::min(kRegrowths, first.regions.size());
   auto grow = [&](int from, const FeasibilityResult* reference) {
@@ -868,11 +864,50 @@ FeasibilityResult grow_and_join(ContinuationRun first_run, const TaskConstraintE
     pieces.push_back(grow(first.regions[i].cells.front(), nullptr));
     if (pieces.back().feasible) return std::move(pieces.back());
   }
+  FeasibilityResult best = first;
+  auto keep_best = [&](FeasibilityResult patched) {
+    if (connected_cells(patched) > connected_cells(best)) best = std::move(patched);
+  };
   for (std::size_t i = 0; i < regrowths && !(cancel && cancel->load()); ++i) {
     FeasibilityResult patched = grow(first.regions[i].cells.front(), &first);
     if (patched.feasible) return patched;
+    keep_best(std::move(patched));
     patched = grow(first.start_cell, &pieces[i]);
     if (patched.feasible) return patched;
+    keep_best(std::move(patched));
+  }
+  return best;
+}
+
+/// The first growth (`first_run`, started), then a join of what it left apart (join_once). Where the join's
+/// best patch connects more cells but not all, the patch left a piece in a further posture: up to kChained
+/// patches follow, each grown from the largest piece the last one left cut off, drifting toward the last
+/// one's nodes (cone_segment-irr-noise-upright, random seed 1 case 20: the start's posture held
+/// panda_joint6 at its limit over most of the grid and left column 0 in another; the patch grown from
+/// column 0 left 6 cells of column 9 in the start's posture, and two more patches joined all 156). An
+/// infeasible verdict is the first growth's. `nearest_rescue` as in ContinuationRun, `nearer_posture` (if
+/// given) gets the first growth's ContinuationRun::nearer_posture.
+FeasibilityResult grow_and_join(ContinuationRun first_run, const TaskConstraintEvaluator& constraints,
+                                const FeasibilityOptions& options, bool keep_chains, const ProgressCallback& progress,
+                                const std::atomic<bool>* cancel, bool nearest_rescue, bool* nearer_posture) {
+  FeasibilityResult first = first_run.finish();
+  if (nearer_posture) *nearer_posture = first_run.nearer_posture();
+  // Every cell has a configuration but not all in one piece: the growth from the start settled its cells
+  // in a posture that another piece cannot join.
+  const bool all_reachable = std::none_of(first.regions.begin(), first.regions.end(),
+                                          [](const UnreachableRegion& r) { return r.status == CellStatus::NoIk; });
+  if (first.feasible || options.verdict_only || !all_reachable || first.start_cell < 0 || (cancel && cancel->load()))
+    return first;
+  FeasibilityResult joined = join_once(first, constraints, options, keep_chains, progress, cancel, nearest_rescue);
+  if (joined.feasible || connected_cells(joined) <= connected_cells(first)) return joined.feasible ? joined : first;
+  constexpr int kChained = 3;
+  for (int i = 0; i < kChained && !joined.regions.empty() && !(cancel && cancel->load()); ++i) {
+    const int from = joined.regions.front().cells.front();
+    FeasibilityResult next =
+        ContinuationRun(constraints, options, joined.cell_q[from], keep_chains, progress, cancel, &joined, nearest_rescue)
+            .run(from);
+    if (next.feasible) return next;
+    joined = std::move(next);
   }
   return first;
 }
