@@ -9,7 +9,9 @@
 // Cells the growth from the start does not reach get IK from diverse seeds; a success starts a further
 // component, which merges with the others wherever an edge links them. A piece left apart is grown again
 // as a patch of G whose nodes drift along the self-motion from the piece's posture to the start's (one
-// posture where a cell is reached in two, the chain of nodes between them). Where a rescue kept its first
+// posture where a cell is reached in two, the chain of nodes between them); where the best patch still
+// leaves a piece apart (in a third posture), further patches follow, each grown from that piece into the
+// last patch. Where a rescue kept its first
 // seed's solution while another lay nearer its neighbour's node, all but the growth from the start (which no
 // rescue changes) runs once more keeping the nearest (a start the start posture gives no IK at comes from
 // the diverse seeds). What stays apart is
