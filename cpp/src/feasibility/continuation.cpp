@@ -852,6 +852,16 @@ std::size_t connected_cells(const FeasibilityResult& r) {
   return static_cast<std::size_t>(std::count(r.component.begin(), r.component.end(), 0));
 }
 
+/// A growth from `cell` in the posture `q` (a patch of `reference` if given), after the first growth: its
+/// nearer_posture() is never read.
+FeasibilityResult regrow(const Eigen::VectorXd& q, int cell, const FeasibilityResult* reference,
+                         const TaskConstraintEvaluator& constraints, const FeasibilityOptions& options, bool keep_chains,
+                         const ProgressCallback& progress, const std::atomic<bool>* cancel, bool nearest_rescue) {
+  ContinuationRun run(constraints, options, q, keep_chains, progress, cancel, reference, nearest_rescue);
+  run.ignore_nearer_posture();
+  return run.run(cell);
+}
+
 /// One join of what `first` left apart: grown again from each other piece in its posture, and where that
 /// leaves cells cut off too, the two postures joined: a patch of `first` grown from the piece, its nodes
 /// drifting along the arm's self-motion toward first's nodes until they link to them, then a patch of the
@@ -863,10 +873,8 @@ FeasibilityResult join_once(const FeasibilityResult& first, const TaskConstraint
   constexpr std::size_t kRegrowths = 3;
   const std::size_t regrowths = std::min(kRegrowths, first.regions.size());
   auto grow = [&](int from, const FeasibilityResult* reference) {
-    ContinuationRun run(constraints, options, first.cell_q[from], keep_chains, progress, cancel, reference,
-                        nearest_rescue);
-    run.ignore_nearer_posture();  // only the first growth's is read
-    return run.run(from);
+    return regrow(first.cell_q[from], from, reference, constraints, options, keep_chains, progress, cancel,
+                  nearest_rescue);
   };
   std::vector<FeasibilityResult> pieces;
   for (std::size_t i = 0; i < regrowths; ++i) {
@@ -912,9 +920,8 @@ FeasibilityResult grow_and_join(ContinuationRun first_run, const TaskConstraintE
   constexpr int kChained = 3;
   for (int i = 0; i < kChained && !joined.regions.empty() && !(cancel && cancel->load()); ++i) {
     const int from = joined.regions.front().cells.front();
-    FeasibilityResult next =
-        ContinuationRun(constraints, options, joined.cell_q[from], keep_chains, progress, cancel, &joined, nearest_rescue)
-            .run(from);
+    FeasibilityResult next = regrow(joined.cell_q[from], from, &joined, constraints, options, keep_chains, progress,
+                                    cancel, nearest_rescue);
     if (next.feasible) return next;
     joined = std::move(next);
   }
