@@ -8,11 +8,15 @@ foreach(area IN ITEMS geometry surface robot feasibility pattern path collision 
     target_compile_definitions(${area}_bench PRIVATE FREECOVER_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
 endforeach()
+# The analytic meshes (tests/cpp/surface/analytic_surfaces.hpp) use the private geometry/angle.hpp.
+foreach(target IN ITEMS pattern_bench surface_bench)
+  if(TARGET ${target})
+    target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
+  endif()
+endforeach()
 # surface_bench reads the bundled example meshes with CGAL's readers.
 if(TARGET surface_bench)
   target_link_libraries(surface_bench PRIVATE CGAL::CGAL)
-  # The analytic meshes (tests/cpp/surface/analytic_surfaces.hpp) use the private geometry/angle.hpp.
-  target_include_directories(surface_bench PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
   target_compile_definitions(surface_bench PRIVATE
     FREECOVER_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/python/freecover_cpp/examples_data")
 endif()
