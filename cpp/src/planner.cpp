@@ -545,9 +545,9 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     };
   // The spot is looked for up to twice the standoff, so a sample off the band is measured, not missed.
   const SpotFunction spot = mesh_spot(mesh, result.normal_sign, 2 * c.task.offset + constraints.offset_tolerance());
-  // A run-out over the part paints it: it leans at most half alpha there (the other half is for the curve
-  // between its waypoints, as the node smoothing leaves it).
-  const RunOutSurface surface{spot, 0.5 * c.task.max_angle};
+  // A run-out over the part paints it: it leans at most half alpha there and keeps within half the standoff
+  // band (the other halves are for the curve between its waypoints, as the node smoothing leaves alpha).
+  const RunOutSurface surface{spot, 0.5 * c.task.max_angle, 0.5 * constraints.offset_tolerance()};
   {  // passes run past the part's edge, so the gun is at speed before it reaches the part
     const OvershootResult overshoot =
         add_overshoot(c.robot, c.tool, result.pattern.waypoints, result.path, c.spray.resolved_overshoot(),

@@ -124,13 +124,16 @@ std::optional<Spot> part_under(const RunOutLine& line, const Eigen::Isometry3d& 
   return hit;
 }
 
-// `pose` held to the part at `hit`, where its tool axis meets it: the tool turned toward the normal there
-// until it leans at most RunOutSurface::max_tilt, and moved along its axis to the reach from that point.
+// `pose` held to the part at `hit`, where its tool axis meets it: where it leans more than
+// RunOutSurface::max_tilt from the normal there or meets it farther than max_offset_error from its reach,
+// the tool turned toward the normal until it leans at most max_tilt, and moved along its axis to the reach
+// from that point; else as it is (the less a run-out turns, the faster it goes).
 Eigen::Isometry3d held_at(const RunOutLine& line, const Eigen::Isometry3d& pose, const Spot& hit) {
-  Eigen::Isometry3d out = pose;
-  const Eigen::Vector3d axis = pose.linear().col(2), toward = -hit.normal.normalized();
   const double tilt = spot_tilt(pose, hit);
-  const Eigen::Vector3d turn = axis.cross(toward);
+  if (tilt <= line.surface->max_tilt && std::abs(hit.distance - line.reach) <= line.surface->max_offset_error)
+    return pose;
+  Eigen::Isometry3d out = pose;
+  const Eigen::Vector3d turn = pose.linear().col(2).cross(-hit.normal.normalized());
   if (tilt > line.surface->max_tilt && turn.norm() > 1e-12)
     out.linear() = Eigen::AngleAxisd(tilt - line.surface->max_tilt, turn.normalized()) * pose.linear();
   out.translation() = hit.point - line.reach * out.linear().col(2);

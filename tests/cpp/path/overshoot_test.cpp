@@ -208,7 +208,7 @@ TEST(Overshoot, ALoneStrokesRunOutsOverThePartAreHeldToIt) {
   for (const bool held : {false, true}) {
     SCOPED_TRACE(held ? "held to the part" : "on its line");
     Planned p = s.p;
-    const RunOutSurface surface = held ? RunOutSurface{bent, 0.5 * o.max_angle} : RunOutSurface{};
+    const RunOutSurface surface = held ? RunOutSurface{bent, 0.5 * o.max_angle, 1e-3} : RunOutSurface{};
     const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step, {}, 0.0, surface);
     EXPECT_EQ(r.shortened, 0) << r.note;
     double worst = 0;

@@ -22,7 +22,8 @@ using StepBlocked = std::function<bool(const Eigen::VectorXd& a, const Eigen::Ve
 /// keep alpha and the standoff.
 struct RunOutSurface {
   SpotFunction spot;      ///< the part along a TCP's tool axis (mesh_spot); empty: run-outs keep to their line
-  double max_tilt = 0.0;  ///< rad: the most a run-out's tool axis may lean from the normal where it meets the part
+  double max_tilt = 0.0;          ///< rad: the most a run-out's tool axis may lean from the normal where it meets the part
+  double max_offset_error = 0.0;  ///< m: the farthest it may meet the part from its reach (the end's standoff)
 };
 
 struct OvershootResult {
@@ -59,9 +60,10 @@ struct OvershootResult {
 /// the extension's joint rate (v^2 / a, 5 mm to 5 cm), where that run-up moves on to the path's next waypoint
 /// as well as the extension alone would; so the gun is at speed wherever it sprays, on the part too (a lone
 /// pass step's stroke). 0: no run-up.
-/// `surface` (optional): where a pose's tool axis meets the part within half its reach of the standoff, the
-/// tool is turned toward the normal there until it leans at most RunOutSurface::max_tilt and set at the
-/// end's reach from that point (the waypoint's point and normal are that point's; the run-up's too, so its
+/// `surface` (optional): where a pose's tool axis meets the part within half its reach of the standoff but
+/// leans more than RunOutSurface::max_tilt or meets it more than max_offset_error off that reach, the
+/// tool is turned toward the normal there until it leans at most max_tilt and set at the end's reach from
+/// that point (the waypoint's point and normal are that point's; the run-up's too, so its
 /// joints go on as the run-out's did); past the part's edge it is turned and moved as it was at the edge,
 /// so the joint path goes on without a jump. Without it, every pose keeps to its line.
 OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
