@@ -204,17 +204,22 @@ def test_bundled_job_holds_alpha_and_the_standoff_on_every_sample(example):
     check_timed_samples(job, mesh, config, r)
 
 
+def plan_corpus_case(name, tmp_path):
+    """(job, mesh, config, result) of the corpus case `name` (tests/corpus/cases.py), planned."""
+    from corpus import cases
+
+    job = load_job(cases.write_case(cases.CASES_BY_NAME[name], tmp_path))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    return job, mesh, config, fc.Planner(config).plan(mesh)
+
+
 def test_lone_strokes_run_outs_over_the_part_are_judged_as_painted(tmp_path):
     # A corpus case whose passes are cut down to one cell in places: each such cell is stroked along its
     # pass's line, its lead-in and run-out lying on the part (flagged off_part, being no cell's). Every
     # painted sample is judged there too (check_timed_samples: alpha, the standoff, the spot figure): the
     # run-outs used to be left out of all three, and leaned up to 16 deg over the part unseen.
-    from corpus import cases
-
-    job = load_job(cases.write_case(cases.CASES_BY_NAME["concave_trough-reg-upright"], tmp_path))
-    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
-    config = job.to_config(mesh)
-    r = fc.Planner(config).plan(mesh)
+    job, mesh, config, r = plan_corpus_case("concave_trough-reg-upright", tmp_path)
     assert r.feasible, r.reason
     off_part = np.asarray(r.wp_off_part)
     k = np.clip(np.searchsorted(np.asarray(r.waypoint_time), np.asarray(r.traj_time), side="right") - 1, 0,
@@ -256,24 +261,19 @@ def test_a_profile_too_long_to_sample_fails_the_plan_instead_of_sampling_forever
     assert len(result.traj_time) == 1
 
 
-def test_smoothing_keeps_stage_b_nodes_only_around_where_its_curve_breaks_a_check(tmp_path):
-    # A corpus case whose smoothed curve tilts over alpha between two nodes (the whole smoothing was
-    # refused there before): only the nodes that shape the curve at the faulted samples keep Stage B's,
-    # the rest of the path stays smoothed, every sample is judged as usual.
-    from corpus import cases
-
-    job = load_job(cases.write_case(cases.CASES_BY_NAME["bulged_panel-irr-upright_side"], tmp_path))
-    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
-    config = job.to_config(mesh)
-    r = fc.Planner(config).plan(mesh)
+def test_smoothing_is_kept_where_only_spray_off_samples_lean_past_alpha(tmp_path):
+    # A corpus case whose smoothed curve leans past alpha between two nodes of a connecting move only (spray
+    # off: no paint lands there, so it is not held to alpha; Stage B's nodes were kept around it before):
+    # the whole smoothing is kept, every painted sample within alpha, the spray-off tilt reported apart.
+    job, mesh, config, r = plan_corpus_case("bulged_panel-irr-upright_side", tmp_path)
     assert r.feasible, r.reason
-    assert r.path_smoothing_refused == ""
+    assert r.path_smoothing_refused == "" and r.path_smoothing_held == 0
+    metrics = dict(r.metrics)
+    assert metrics["max_psi_spray_off_deg"] > job.task.max_angle_deg >= metrics["max_psi_samples_deg"]
+    check_timed_samples(job, mesh, config, r)
     on_part = np.asarray(r.wp_off_part) == 0
     joints, nodes = np.asarray(r.joints)[on_part], np.asarray(r.cell_q)[np.asarray(r.wp_cell)[on_part]]
-    at_node = np.all(joints == nodes, axis=1)
-    assert 0 < r.path_smoothing_held <= 0.1 * len(joints)
-    assert np.count_nonzero(at_node) >= r.path_smoothing_held - np.count_nonzero(~on_part)
-    assert np.count_nonzero(~at_node) >= 0.5 * len(joints)  # most of the path keeps the smoothing
+    assert np.count_nonzero(~np.all(joints == nodes, axis=1)) >= 0.5 * len(joints)  # most of the path is smoothed
     tcp = np.array([config.robot.fk(q) @ np.asarray(config.tool) for q in np.concatenate([joints, nodes])])
     spots = tcp[:, :3, 3] + job.task.offset * tcp[:, :3, 2]
     assert np.linalg.norm(spots[: len(joints)] - spots[len(joints):], axis=1).max() <= 1e-4 + 1e-9
