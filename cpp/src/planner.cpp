@@ -130,15 +130,18 @@ PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options
 /// Each waypoint moved to where its cell's node aims: the surface point its tool axis meets (inside the
 /// cell; off the centre where only that point was reachable) and the surface normal there, the one
 /// alpha is measured against. A pass end's run-out is lengthened (or shortened) by how far the aim moved
-/// the end back (or on) along the pass's line, so that it ends where Stage C's coverage counted it.
+/// the end back (or on) along the pass's line, so that it ends (and its spray stops) where Stage C's coverage counted it.
 void aim_at_nodes(const TaskConstraintEvaluator& constraints, const std::vector<Eigen::VectorXd>& cell_q,
                   std::vector<Waypoint>& waypoints) {
   for (Waypoint& w : waypoints) {
     if (w.cell < 0 || w.cell >= static_cast<int>(cell_q.size()) || cell_q[w.cell].size() == 0) continue;
     const ConstraintCheck check = constraints.check(cell_q[w.cell]);
     if (!check.ok()) continue;
-    if (w.line_chord_uv.norm() > 0)  // a pass end: its run-out still ends where Stage C counted it along the line
-      w.run_out = std::max(0.0, w.run_out + (w.uv - check.uv).dot(w.line_chord_uv.normalized()));
+    if (w.line_chord_uv.norm() > 0) {  // a pass end: its run-out still ends where Stage C counted it along the line
+      const double moved_back = (w.uv - check.uv).dot(w.line_chord_uv.normalized());
+      w.run_out = std::max(0.0, w.run_out + moved_back);
+      w.spray_out = std::max(0.0, w.spray_out + moved_back);  // and its spray stops there too
+    }
     w.point = check.hit.point;
     w.normal = constraints.normal_sign() * constraints.mesh().surface_normal(check.hit.face, check.hit.barycentric);
     w.face = check.hit.face;

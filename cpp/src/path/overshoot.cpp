@@ -28,7 +28,7 @@ struct Extension {
   std::string stopped;  // why it is shorter than requested, empty if it is not
   double requested = 0.0;  // m asked for
   double length = 0.0;     // m reached, spray on (the run-up beyond it left out)
-  std::size_t sprayed = 0; // of `waypoints`, the first ones (spray on); the rest is the spray-off run-up
+  std::size_t sprayed = 0; // of `waypoints`, the first ones (the overshoot; spray on up to the line's spray_end)
   // The way back along the extension, spray off, where the move between its tip and the path's next
   // waypoint would jump or be blocked: indices into `waypoints` from the tip inward, -1 for the end itself.
   std::vector<int> back;
@@ -70,6 +70,7 @@ struct RunOutLine {
   Eigen::Vector2d uv_per_m;
   double last_step = 0.0;    // m, the pass's step at its end
   const RunOutSurface* surface = nullptr;  // the part, where the run-out paints it (null: the line alone)
+  double spray_end = std::numeric_limits<double>::infinity();  // m out along the line the spray stays on
 };
 
 // Where a run-out cannot go on as the pass did (a joint limit, a jump to the next waypoint, a collision),
@@ -112,6 +113,8 @@ std::optional<RunOutLine> line_of(const std::vector<Waypoint>& waypoints, const 
   // its pass's next piece, two cells or more) spans two steps would, not in the 1 mm floor.
   if (line.last_step < 1e-9) line.last_step = 0.5 * line_length;
   if (surface.spot) line.surface = &surface;
+  const double uv_rate = line.uv_per_m.norm();
+  if (std::isfinite(w.spray_out)) line.spray_end = uv_rate > 1e-9 ? w.spray_out / uv_rate : w.spray_out;
   return line;
 }
 
@@ -159,6 +162,7 @@ constexpr int kEdgeBisections = 12;  // the part's edge along a run-out to 1/409
 // How the part holds the line's pose d m out (line_pose): the turn (base frame) and the shift of the point it
 // aims at that held_at gives it where its axis meets the part; past the part's edge, those at the edge (the
 // farthest point of the line before d where the axis meets it, by bisection); none where it never does.
+// Past the line's spray_end (spray off: no paint, free to lean), those there.
 struct Hold {
   Eigen::Matrix3d turn = Eigen::Matrix3d::Identity();
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();  // m
@@ -168,6 +172,7 @@ Hold hold_at(const RunOutLine& line, double d, Continuation how) {
     const Eigen::Isometry3d held = held_at(line, pose, hit);
     return Hold{held.linear() * pose.linear().transpose(), aimed_at(line, held) - aimed_at(line, pose)};
   };
+  d = std::min(d, line.spray_end);
   const Eigen::Isometry3d pose = line_pose(line, d, how);
   if (const std::optional<Spot> hit = part_under(line, pose)) return hold(pose, *hit);
   double on = 0.0, off = d;
@@ -339,6 +344,14 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
   const int steps = std::max(1, static_cast<int>(std::ceil(overshoot / std::max(line->last_step, 1e-3) - 1e-9)));
   std::vector<double> distances;
   for (int s = 1; s <= steps; ++s) distances.push_back(overshoot * s / steps);
+  // The spray goes off where Waypoint::spray_out says (a lone step's ends): a step ends there, and the
+  // rest of the extension is spray-off run-up.
+  const double spray_end = std::max(0.0, line->spray_end);
+  if (spray_end > 0 && spray_end < overshoot - 1e-9 &&
+      std::none_of(distances.begin(), distances.end(), [&](double d) { return std::abs(d - spray_end) < 1e-9; }))
+    distances.insert(std::lower_bound(distances.begin(), distances.end(), spray_end), spray_end);
+  const std::size_t spray_steps = static_cast<std::size_t>(
+      std::upper_bound(distances.begin(), distances.end(), spray_end + 1e-9) - distances.begin());
   const Eigen::VectorXd* next = beyond >= 0 ? &path.joints[beyond] : nullptr;
   RunOut r = best_run_out(robot, tool, *line, distances, next, max_joint_step, blocked, false);
   ext.stopped = r.stopped;
@@ -358,7 +371,7 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
   ext.poses = std::move(r.poses);
   for (std::size_t s = 0; s < ext.joints.size(); ++s) {
     const double d = distances[s];
-    const bool run_up = s >= ext.sprayed;
+    const bool run_up = s >= std::min(ext.sprayed, spray_steps);
     Waypoint x = w;
     x.cell = -1;
     x.face = -1;
@@ -373,7 +386,7 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
     x.uv = w.uv + d * line->uv_per_m;
     if (run_up && beyond >= 0) x.pass = waypoints[beyond].pass;  // connecting: the pass it moves on to
     ext.waypoints.push_back(x);
-    if (!run_up) ext.length = d;
+    if (s < ext.sprayed) ext.length = d;
   }
   // The move on to the path's next waypoint must not jump or be blocked: where it would, the gun goes back
   // along the extension (each step one it made outward) until it can move on, at worst to the end itself.
