@@ -478,6 +478,19 @@ TEST(Coverage, ALonePassStepIsDoubledAndRunsOutAlongItsLineBothWays) {
   EXPECT_NEAR(first.direction.dot(last.direction), -1.0, 1e-12);
 }
 
+// The cell of column j on a one-row grid's cells `jk`, or -1.
+int row_cell(const std::vector<Eigen::Vector2i>& jk, int j) {
+  const auto it = std::find(jk.begin(), jk.end(), Eigen::Vector2i(j, 0));
+  return it == jk.end() ? -1 : static_cast<int>(it - jk.begin());
+}
+
+// On a one-row grid: pass 0 sprays cells 0-2, then detours (connecting) through 3-5 to a lone step at 6.
+std::vector<Step> detour_to_six(const std::vector<Eigen::Vector2i>& jk) {
+  std::vector<Step> steps;
+  for (int j = 0; j <= 6; ++j) steps.push_back({row_cell(jk, j), 0, j >= 3 && j <= 5});
+  return steps;
+}
+
 // The doubled lone step of ALonePassStepIsDoubledAndRunsOutAlongItsLineBothWays sprays across its own cell
 // only (its neighbours on the row lie on its pass's other pieces): each end half a cell, the rest of its
 // run-out spray off; the other ends spray all of theirs, and no cell is left uncovered that was covered.
@@ -517,13 +530,7 @@ TEST(Coverage, ALoneStepsSprayReachesACellOnlyItsRunOutCovers) {
   // are not on any pass) sprays on toward 7-8 as the coverage needs.
   const auto jk = cells_where(0.09, 0.01, kCell, [](double, double) { return true; });
   const CellDomain d = make(jk);
-  const auto at = [&](int j) {
-    for (int c = 0; c < d.size(); ++c)
-      if (jk[c] == Eigen::Vector2i(j, 0)) return c;
-    return -1;
-  };
-  std::vector<Step> steps = {{at(0), 0, false}, {at(1), 0, false}, {at(2), 0, false}, {at(3), 0, true},
-                             {at(4), 0, true},  {at(5), 0, true},  {at(6), 0, false}};
+  std::vector<Step> steps = detour_to_six(jk);
   ASSERT_EQ(double_lone_steps(steps), 1);
   const double radius = 0.5 * kCell, run_out = 0.03;
   std::vector<PassEnd> ends = pass_ends(d, steps, run_out);
@@ -542,13 +549,9 @@ TEST(Coverage, ALoneStepAtItsPassEndRunsInAndOutAlongOneLine) {
   // toward cells 0-2 (the lead-in), one on past it (the run-out), so its stroke crosses the cell at speed.
   const auto jk = cells_where(0.10, 0.01, kCell, [](double, double) { return true; });
   const CellDomain d = make(jk);
-  const auto at = [&](int j) {
-    for (int c = 0; c < d.size(); ++c)
-      if (jk[c] == Eigen::Vector2i(j, 0)) return c;
-    return -1;
-  };
-  std::vector<Step> steps = {{at(0), 0, false}, {at(1), 0, false}, {at(2), 0, false}, {at(3), 0, true},
-                             {at(4), 0, true},  {at(5), 0, true},  {at(6), 0, false}, {at(7), 1, true}};
+  const auto at = [&](int j) { return row_cell(jk, j); };
+  std::vector<Step> steps = detour_to_six(jk);
+  steps.push_back({at(7), 1, true});
   ASSERT_EQ(double_lone_steps(steps), 1);
   const std::vector<PassEnd> ends = pass_ends(d, steps, 0.03);
   const auto end_at = [&](std::size_t step) {
