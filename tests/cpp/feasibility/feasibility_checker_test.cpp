@@ -349,7 +349,7 @@ TEST(FeasibilityChecker, ContinuationRollsTheWristByTheLeastThatClearsAPost) {
   ASSERT_TRUE(plain.feasible) << plain.reason;
   const size_t cell = static_cast<size_t>(plain.start_cell);
   const Eigen::VectorXd first = plain.cell_q[cell];
-  const CollisionBody& housing = builtin_collision_bodies(robot).back().second;
+  const CollisionBody housing = builtin_collision_bodies(robot).back().second;  // a copy: the vector is a temporary
   const Eigen::Vector3d post = robot.joint_frames(first)[6] * housing.pose * Eigen::Vector3d(0, 0, 0.045);
   CollisionOptions o;
   o.obstacles.push_back({"post", CollisionShape::make_box(Eigen::Vector3d::Constant(0.02)), Eigen::Isometry3d::Identity()});
