@@ -6,8 +6,6 @@
 
 namespace freecover::detail {
 
-namespace {
-
 Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
   const urdf::Rotation& r = pose.rotation;
@@ -15,6 +13,8 @@ Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
   t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
   return t;
 }
+
+namespace {
 
 /// Adds `link` and, through fixed joints, its descendants, all rigid with `anchor`.
 void add_rigid_subtree(const urdf::Link& link, const LinkAnchor& at, const std::map<std::string, int>& chain_children,

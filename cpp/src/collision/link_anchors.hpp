@@ -4,6 +4,7 @@
 #include <freecover/robot/robot_model.hpp>
 
 #include <Eigen/Geometry>
+#include <urdf_model/pose.h>
 #include <map>
 #include <string>
 
@@ -15,6 +16,9 @@ struct LinkAnchor {
   int anchor = -1;
   Eigen::Isometry3d offset = Eigen::Isometry3d::Identity();
 };
+
+/// A URDF pose (metres, unit quaternion) as an isometry.
+Eigen::Isometry3d to_isometry(const urdf::Pose& pose);
 
 /// Every link of the robot's URDF that moves rigidly with the base or one chain link (fixed joints
 /// only in between), by name. Links behind a movable joint off the chain (fingers) and links above

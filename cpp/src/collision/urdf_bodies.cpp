@@ -2,6 +2,8 @@
 // core already links (the URDF is parsed in C++, so a cell controller needs no Python to load them).
 #include "freecover/collision/collision_world.hpp"
 
+#include "collision/link_anchors.hpp"
+
 #include "freecover/error.hpp"
 
 #include <CGAL/IO/polygon_soup_io.h>
@@ -16,14 +18,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Point = CGAL::Simple_cartesian<double>::Point_3;
-
-Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  const urdf::Rotation& r = pose.rotation;
-  t.linear() = Eigen::Quaterniond(r.w, r.x, r.y, r.z).normalized().toRotationMatrix();
-  t.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
-  return t;
-}
 
 bool starts_with(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }
 
@@ -142,7 +136,7 @@ std::vector<std::pair<std::string, CollisionBody>> urdf_collision_bodies(const R
       CollisionBody body;
       body.name = count == 0 ? link->name : link->name + "#" + std::to_string(count);
       body.shape = shape_of(*collision->geometry, link->name, urdf_dir, package_dirs);
-      body.pose = to_isometry(collision->origin);
+      body.pose = detail::to_isometry(collision->origin);
       bodies.emplace_back(link->name, std::move(body));
       ++count;
     }
