@@ -11,7 +11,10 @@ as `run` writes them, for report.json), then
 - where the planner says infeasible, the ladder graph (tests/corpus/ladder.py) runs over the
   planner's pattern waypoints when Stage C ran, or else over a serpentine raster of the uv grid's
   cells built here (pass spacing as the job's, lines along v, then along u if that fails). A ladder
-  that finds a continuous motion where the planner said no flags a false "infeasible".
+  that finds a continuous motion where the planner said no flags a false "infeasible";
+- with --oracle, where the planner says infeasible, the seeded-continuation oracle
+  (tests/corpus/oracle.py) runs over the grid's cells from the planner's start and diverse seeds: one
+  that connects every cell flags a false "infeasible" too.
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 import freecover_cpp as fc  # noqa: E402
 from freecover_cpp.outputs import write_outputs  # noqa: E402
 
-from corpus import cases, independent, ladder  # noqa: E402
+from corpus import cases, independent, ladder, oracle  # noqa: E402
 
 
 def ladder_waypoints(result, job):
@@ -66,6 +69,18 @@ def run_ladder(result, job):
     return verdict
 
 
+def run_oracle(result, job, config, case: cases.Case) -> dict:
+    """The oracle's verdict over the plan's cells: cells connected of all, how many of them the planner left
+    out of its start's component, the best tree's start, time."""
+    vertices, faces = cases.world_mesh(case)
+    verdict = oracle.check_plan(result, job, config, vertices, faces)
+    held = np.array([str(s) in ("start", "connected") for s in result.cell_status], dtype=bool)
+    covered = np.ones(verdict.cells, dtype=bool)
+    covered[verdict.unreached] = False
+    return {"connected": verdict.connected, "cells": verdict.cells, "left_out": int(np.sum(covered & ~held)),
+            "start": verdict.start_label, "starts": verdict.starts, "time_s": verdict.time_s}
+
+
 def spot_on_speed(result, speed: float) -> dict:
     """The planner's share of the pass length with the spray spot within +-5 % of task.speed
     (r.metrics), and the same share on the worst pass: a pass is a run of samples whose spray flags
@@ -92,7 +107,7 @@ def spot_on_speed(result, speed: float) -> dict:
     return spot
 
 
-def run_case(case: cases.Case, work: Path, with_ladder: bool = True) -> dict:
+def run_case(case: cases.Case, work: Path, with_ladder: bool = True, with_oracle: bool = False) -> dict:
     """Plans one case and runs the independent checks; returns the row's figures."""
     job_path = cases.write_case(case, work / case.name)
     job = fc.load_job(job_path)
@@ -105,7 +120,7 @@ def run_case(case: cases.Case, work: Path, with_ladder: bool = True) -> dict:
         return {"case": case.name, "type": case.surface_type, "cells": 0, "area_cells": float("nan"),
                 "feasible": False, "failed_stage": "input", "reason": f"rejected: {exc}",
                 "plan_s": time.perf_counter() - t0, "timings_s": {}, "waypoints": 0, "infeasible_regions": None,
-                "ik_unreachable": float("nan"), "ik_exact": float("nan"), "ik_s": 0.0, "ladder": None,
+                "ik_unreachable": float("nan"), "ik_exact": float("nan"), "ik_s": 0.0, "ladder": None, "oracle": None,
                 "spot_within_5pct": float("nan"), "spot_worst_pass": float("nan"), "passes_below": 0,
                 "smoothing_refused": "", "false_infeasible": False, "b_feasible_d_failed": False}
     plan_s = time.perf_counter() - t0
@@ -131,7 +146,9 @@ def run_case(case: cases.Case, work: Path, with_ladder: bool = True) -> dict:
                ik_exact=float(np.mean(ok & (tilt < 1e-3))) if len(ok) else float("nan"),
                ik_s=time.perf_counter() - t0)
     row["ladder"] = run_ladder(result, job) if with_ladder and not result.feasible and len(result.cell_jk) else None
-    row["false_infeasible"] = bool(row["ladder"] and row["ladder"]["ok"])
+    row["oracle"] = (run_oracle(result, job, config, case)
+                     if with_oracle and not result.feasible and len(result.cell_jk) else None)
+    row["false_infeasible"] = bool(row["ladder"] and row["ladder"]["ok"]) or oracle_connects(row)
     row["b_feasible_d_failed"] = result.failed_stage in ("path", "timing")
     return row
 
@@ -167,6 +184,20 @@ def ladder_text(row: dict) -> str:
     return f"break at wp {lr['break']} ({lr['reason']}; {where})"
 
 
+def oracle_connects(row: dict) -> bool:
+    o = row["oracle"]
+    return bool(o and o["connected"] == o["cells"])
+
+
+def oracle_text(row: dict) -> str:
+    o = row["oracle"]
+    if o is None:
+        return "-"
+    flag = "FALSE INFEASIBLE: " if oracle_connects(row) else ""
+    return (f"{flag}{o['connected']} of {o['cells']} cells connected, {o['left_out']} of them outside the "
+            f"planner's start component ({o['time_s']:.0f} s)")
+
+
 def spot_text(row: dict) -> str:
     if not np.isfinite(row["spot_within_5pct"]):
         return "-"
@@ -187,12 +218,14 @@ def machine() -> str:
     return f"{platform.node()}, {cpu}, {os.cpu_count()} cores, Python {platform.python_version()}"
 
 
-def write_markdown(rows, path: Path, started: str, load_before, load_after, ladder_run: bool) -> None:
+def write_markdown(rows, path: Path, started: str, load_before, load_after, ladder_run: bool,
+                   oracle_run: bool = False) -> None:
     planned = sum(r["feasible"] for r in rows)
     false_inf = [r["case"] for r in rows if r["false_infeasible"]]
     b_not_d = [r["case"] for r in rows if r["b_feasible_d_failed"]]
-    false_text = (f"{len(false_inf)} ({', '.join(false_inf) or 'none'})" if ladder_run
+    false_text = (f"{len(false_inf)} ({', '.join(false_inf) or 'none'})" if ladder_run or oracle_run
                   else "not checked (run with --no-ladder)")
+    checks = " or ".join(c for c, run in (("the ladder", ladder_run), ("the oracle", oracle_run)) if run) or "the ladder"
     lines = [
         "# Corpus: the planner against independent checks",
         "",
@@ -201,7 +234,7 @@ def write_markdown(rows, path: Path, started: str, load_before, load_after, ladd
         "",
         f"- machine: {machine()}",
         f"- started {started} UTC; load average (1, 5, 15 min) before {load_before}, after {load_after}",
-        f"- {planned} of {len(rows)} cases planned end to end; false \"infeasible\" (the ladder finds a "
+        f"- {planned} of {len(rows)} cases planned end to end; false \"infeasible\" ({checks} finds a "
         f"motion): {false_text}; Stage B feasible but Stage D failed: "
         f"{len(b_not_d)} ({', '.join(b_not_d) or 'none'})",
         "- cells: in the planner's uv grid (area/cell: the mesh area over du * dv, for comparison).",
@@ -213,15 +246,20 @@ def write_markdown(rows, path: Path, started: str, load_before, load_after, ladd
         "  figure; a run-out's samples past the part's edge left out), then the worst pass's share and the",
         "  number of passes (runs of spraying samples on the part) under 95 %; * = the node smoothing",
         "  was refused and Stage B's own nodes were timed.",
+        "- oracle (--oracle): only where the planner says infeasible; the seeded continuation over the grid's",
+        "  cells (tests/corpus/oracle.py): cells in its largest connected tree of all, how many of those the",
+        "  planner's start component lacks, and its time. All connected proves a continuous motion (FALSE",
+        "  INFEASIBLE); fewer proves nothing.",
         "",
         "| case | type | cells (area/cell) | planner outcome | time (s) | spot +-5 % (worst pass, passes < 95 %) "
-        "| IK unreach. | IK exact | ladder | false infeasible |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| IK unreach. | IK exact | ladder | false infeasible |" + (" oracle |" if oracle_run else ""),
+        "|---|---|---|---|---|---|---|---|---|---|" + ("---|" if oracle_run else ""),
     ]
     for r in rows:
-        flag = "**yes**" if r["false_infeasible"] else ("no" if r["ladder"] else "-")
+        flag = "**yes**" if r["false_infeasible"] else ("no" if r["ladder"] or r["oracle"] else "-")
         lines.append(f"| {r['case']} | {r['type']} | {r['cells']} ({r['area_cells']:.0f}) | {outcome(r)} | {r['plan_s']:.2f} | "
-                     f"{spot_text(r)} | {100 * r['ik_unreachable']:.0f} % | {100 * r['ik_exact']:.0f} % | {ladder_text(r)} | {flag} |")
+                     f"{spot_text(r)} | {100 * r['ik_unreachable']:.0f} % | {100 * r['ik_exact']:.0f} % | {ladder_text(r)} | {flag} |"
+                     + (f" {oracle_text(r)} |" if oracle_run else ""))
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
 
@@ -232,6 +270,8 @@ def main() -> int:
     parser.add_argument("--out", type=Path, help="default bench/results/corpus.md (corpus_random.md with --random)")
     parser.add_argument("--json", type=Path, help="also write the rows as JSON")
     parser.add_argument("--no-ladder", action="store_true")
+    parser.add_argument("--oracle", action="store_true",
+                        help="run the seeded-continuation oracle (tests/corpus/oracle.py) where the planner says infeasible")
     parser.add_argument("--jobs", type=int, default=1, help="cases run side by side (processes)")
     parser.add_argument("--random", type=int, metavar="N", help="N cases drawn by cases.random_cases instead")
     parser.add_argument("--seed", type=int, default=1, help="the draw's seed for --random")
@@ -248,7 +288,7 @@ def main() -> int:
     load_before = tuple(round(x, 1) for x in os.getloadavg())
     rows = []
     with tempfile.TemporaryDirectory(prefix="freecover-corpus-") as tmp:
-        work = [(case, Path(tmp), not args.no_ladder) for case in selected]
+        work = [(case, Path(tmp), not args.no_ladder, args.oracle) for case in selected]
         if args.jobs > 1:
             import multiprocessing
 
@@ -263,10 +303,10 @@ def main() -> int:
             lr = row["ladder"]
             print(f"{row['case']:42s} cells {row['cells']:4d} {clip(outcome(row), 60):60s} {row['plan_s']:6.2f}s "
                   f"spot {spot_text(row)} IK-unreach {100 * row['ik_unreachable']:3.0f}% ({row['ik_s']:.0f}s) ladder {ladder_text(row)}"
-                  f"{' (%.0fs)' % lr['time_s'] if lr else ''}", flush=True)
-            write_markdown(rows, args.out, started, load_before, "(still running)", not args.no_ladder)
+                  f"{' (%.0fs)' % lr['time_s'] if lr else ''}{' oracle ' + oracle_text(row) if row['oracle'] else ''}", flush=True)
+            write_markdown(rows, args.out, started, load_before, "(still running)", not args.no_ladder, args.oracle)
     load_after = tuple(round(x, 1) for x in os.getloadavg())
-    write_markdown(rows, args.out, started, load_before, load_after, not args.no_ladder)
+    write_markdown(rows, args.out, started, load_before, load_after, not args.no_ladder, args.oracle)
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1, default=str) + "\n")
     return 0
