@@ -78,7 +78,7 @@ def run_oracle(result, job, config, case: cases.Case) -> dict:
     covered = np.ones(verdict.cells, dtype=bool)
     covered[verdict.unreached] = False
     return {"connected": verdict.connected, "cells": verdict.cells, "left_out": int(np.sum(covered & ~held)),
-            "start": verdict.start_label, "starts": verdict.starts, "time_s": verdict.time_s}
+            "start": verdict.start_label, "starts": verdict.starts, "time_s": verdict.time_s, "cpu_s": verdict.cpu_s}
 
 
 def spot_on_speed(result, speed: float) -> dict:
@@ -195,7 +195,7 @@ def oracle_text(row: dict) -> str:
         return "-"
     flag = "FALSE INFEASIBLE: " if oracle_connects(row) else ""
     return (f"{flag}{o['connected']} of {o['cells']} cells connected, {o['left_out']} of them outside the "
-            f"planner's start component ({o['time_s']:.0f} s)")
+            f"planner's start component ({o['time_s']:.0f} s, CPU {o['cpu_s']:.0f} s)")
 
 
 def spot_text(row: dict) -> str:
@@ -248,8 +248,8 @@ def write_markdown(rows, path: Path, started: str, load_before, load_after, ladd
         "  was refused and Stage B's own nodes were timed.",
         "- oracle (--oracle): only where the planner says infeasible; the seeded continuation over the grid's",
         "  cells (tests/corpus/oracle.py): cells in its largest connected tree of all, how many of those the",
-        "  planner's start component lacks, and its time. All connected proves a continuous motion (FALSE",
-        "  INFEASIBLE); fewer proves nothing.",
+        "  planner's start component lacks, and its wall and CPU time. All connected proves a continuous",
+        "  motion (FALSE INFEASIBLE); fewer proves nothing.",
         "",
         "| case | type | cells (area/cell) | planner outcome | time (s) | spot +-5 % (worst pass, passes < 95 %) "
         "| IK unreach. | IK exact | ladder | false infeasible |" + (" oracle |" if oracle_run else ""),

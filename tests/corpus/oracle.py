@@ -40,6 +40,7 @@ LIMIT_MARGIN = 0.03  # rad, kept from each joint limit at the nodes
 NODE_ALPHA_SHARE = 0.85  # a node's tilt <= this * alpha
 POSITION_TOL = 1e-4  # m, a node's TCP from its cell's target
 TWIN_TOL = 0.02  # rad: a node this near another of its joined tree is not grown further (same growth)
+STEP_ITERATIONS = 20  # damped least-squares iterations of one continuation step (a neighbour 1-3 cm away)
 SAMPLES = 8  # an edge is checked at t = k / SAMPLES, k = 1 .. SAMPLES - 1
 LO, HI = ind.Q_MIN + LIMIT_MARGIN, ind.Q_MAX - LIMIT_MARGIN
 
@@ -53,7 +54,8 @@ class OracleResult:
     connected: int  # cells in the largest joined tree
     start_label: str  # the best tree's first start
     starts: int  # starts tried (after dropping duplicates)
-    time_s: float
+    time_s: float  # wall
+    cpu_s: float  # this process's CPU time (the machine may be shared)
     nodes: np.ndarray = field(repr=False)  # (n, 7) q of the best tree's nodes
     node_cell: np.ndarray = field(repr=False)  # (n,) their cells
     edges: np.ndarray = field(repr=False)  # (m, 2) node indices, the best tree's edges
@@ -185,7 +187,7 @@ def continuation(cell_jk, points, normals, offset: float, alpha: float, tool: np
                  starts: Sequence[Start] = (), collides: Optional[Collides] = None) -> OracleResult:
     """The oracle over the cells (points and normals toward the tool in the base frame, m; (j, k) indices),
     from `starts` (cell, q, label: the planner's start, say) plus seeded_starts. See the module's text."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     points, normals = np.asarray(points, float), np.asarray(normals, float)
     normals = normals / np.linalg.norm(normals, axis=1, keepdims=True)
     targets = points + offset * normals
@@ -217,7 +219,7 @@ def continuation(cell_jk, points, normals, offset: float, alpha: float, tool: np
         frontier[:] = False
         if not len(ss):
             break
-        qb, ok = solve(targets[bb], normals[bb], q[ss, aa], tool, alpha)
+        qb, ok = solve(targets[bb], normals[bb], q[ss, aa], tool, alpha, iterations=STEP_ITERATIONS)
         ok[ok] = edge_ok(q[ss[ok], aa[ok]], qb[ok], normals[aa[ok]], normals[bb[ok]], tool, alpha)
         for r in np.flatnonzero(ok):
             s, a, b = ss[r], aa[r], bb[r]
@@ -228,7 +230,8 @@ def continuation(cell_jk, points, normals, offset: float, alpha: float, tool: np
         if reached[best_group()].any(0).all():
             break
     group = best_group()
-    return _result(all_starts, group, q, parent, reached, links, n_cells, time.perf_counter() - t0)
+    return _result(all_starts, group, q, parent, reached, links, n_cells, time.perf_counter() - t0,
+                   time.process_time() - c0)
 
 
 def _join(q, reached, frontier, joined, links, normals, tool, alpha, collides) -> None:
@@ -259,7 +262,7 @@ def _join(q, reached, frontier, joined, links, normals, tool, alpha, collides) -
             links.append((int(t[r]), int(s[r]), int(b[r])))
 
 
-def _result(all_starts, group, q, parent, reached, links, n_cells, time_s) -> OracleResult:
+def _result(all_starts, group, q, parent, reached, links, n_cells, time_s, cpu_s) -> OracleResult:
     index: dict = {}
     nodes, node_cell, edges = [], [], []
     for s in group:
@@ -273,7 +276,7 @@ def _result(all_starts, group, q, parent, reached, links, n_cells, time_s) -> Or
     covered = reached[group].any(0) if group else np.zeros(n_cells, bool)
     return OracleResult(cells=n_cells, connected=int(covered.sum()),
                         start_label=all_starts[group[0]][2] if group else "no start", starts=len(all_starts),
-                        time_s=time_s, nodes=np.array(nodes).reshape(-1, 7), node_cell=np.array(node_cell, int),
+                        time_s=time_s, cpu_s=cpu_s, nodes=np.array(nodes).reshape(-1, 7), node_cell=np.array(node_cell, int),
                         edges=np.array(edges, int).reshape(-1, 2), unreached=np.flatnonzero(~covered))
 
 
