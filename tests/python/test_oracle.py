@@ -1,6 +1,7 @@
 """The seeded-continuation oracle (tests/corpus/oracle.py) checked on its own: it connects a small reachable
 panel, it reports the cells of a panel that leaves the arm's reach as unreached, and what it returns obeys
-its stated rule when re-checked here with the other forward kinematics (independent.fk_single)."""
+its stated rule when re-checked here with the other forward kinematics (independent.fk_single). Then the
+planner against it on small corpus cases: never infeasible where the oracle connects every cell."""
 
 from __future__ import annotations
 
@@ -8,7 +9,10 @@ import functools
 import math
 
 import numpy as np
-from corpus import independent, oracle
+import pytest
+
+import freecover_cpp as fc
+from corpus import cases, independent, oracle
 
 ALPHA = math.radians(10)
 OFFSET = 0.10
@@ -114,3 +118,24 @@ def test_a_start_that_is_no_node_is_dropped():
     assert not oracle.is_node(far[1][None], points[:1] + OFFSET * normals[:1], normals[:1], TOOL, ALPHA)[0]
     result = oracle.continuation(jk, points, normals, OFFSET, ALPHA, TOOL, starts=[far])
     assert result.all_connected and result.start_label != far[2]
+
+
+# Corpus cases on coarse cells (0.03 m) that the planner called infeasible when this test was written
+# (a guard: a planner change that leaves them infeasible where the oracle connects them all fails here).
+SMALL = ("cone_segment-reg-face_up", "wavy_panel-irr-noise-edge")
+
+
+@pytest.mark.parametrize("name", SMALL)
+def test_the_planner_is_not_infeasible_where_the_oracle_connects_every_cell(name, tmp_path):
+    case = cases.with_cell(cases.CASES_BY_NAME[name], 0.03, 0.06)
+    job = fc.load_job(cases.write_case(case, tmp_path / name))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    result = fc.Planner(config).plan(mesh)
+    if result.feasible:
+        return
+    vertices, faces = cases.world_mesh(case)
+    verdict = oracle.check_plan(result, job, config, vertices, faces)
+    assert not verdict.all_connected, (f"false infeasible: the oracle connects all {verdict.cells} cells from "
+                                       f"{verdict.start_label}; the planner says: {result.reason}")
+    assert verdict.connected > 0.5 * verdict.cells, "the oracle itself should reach most of these cells"
