@@ -11,18 +11,22 @@ cell) when, along the straight joint line between them,
   interpolated between the two cells' normals, and none of them collides;
 - the joint limits hold (a box is convex: the ends inside imply the line inside).
 These are the planner's margins (0.03 rad, 0.85 alpha) and its step; the offset is held at the nodes, not
-between them, and the line is collision-checked at the samples only.
+between them, and the line is collision-checked at the samples only (collision_checker: the job's
+clearance, without the motion margins Stage B adds at its own configurations).
 
 Search. Wavefront BFS from many starts at once (the planner's start cell and configuration, and the
 independent diverse seeds solved at the centre and corner cells): each wave solves every frontier
 (start, node -> unreached neighbour) pair in one batch by damped least squares from the node's q (a
 continuation: the minimum-norm step stays near the seed), then keeps the pairs whose edges pass. Two
-starts' trees whose nodes at one cell pass the edge rule are joined. It stops when one joined tree holds
-every cell, or no frontier is left.
+starts' trees whose nodes at one cell pass the edge rule are joined; a node within TWIN_TOL of a node of
+a lower start in its joined tree is kept but not grown (it would grow the same). It stops when one joined
+tree holds every cell, or no frontier is left.
 
 A "yes" (every cell connected) is a proof that a continuous motion exists under the rules above: walking
-the tree (each edge back and forth) visits every cell. Oracle.edges lists the edges so that a test can
-re-check them. A "no" proves nothing: the continuation follows one configuration per start and cell.
+the tree (each edge back and forth) visits every cell. OracleResult.nodes and .edges list it so that a
+test can re-check them. A "no" proves nothing: the continuation follows one configuration per start and
+cell, and holds each cell's centre, where the planner may reach a cell anywhere in it (a cell reachable
+only off its centre, or only at a tilt over 0.85 alpha, stays unreached here).
 """
 
 from __future__ import annotations
