@@ -68,20 +68,21 @@ def run_ladder(result, job):
 
 def spot_on_speed(result, speed: float) -> dict:
     """The planner's share of the pass length with the spray spot within +-5 % of task.speed
-    (r.metrics), and the same share on the worst pass: a pass is a run of samples whose spray flags
-    are all 1, each sample's step (spot speed x period) counted toward its run, the samples between
-    two off-part waypoints (a run-out past the edge) left out as the planner leaves them out;
-    `passes_below` counts the runs under 95 %. NaN where nothing was timed."""
+    (r.metrics), and the same share on the worst pass: a pass is a run of steps between two painted
+    samples (spraying, the tool axis on the part, as the planner counts them), each step (spot speed x
+    period) counted toward its run; `passes_below` counts the runs under 95 %. The largest tilt of the
+    tool axis from the normal over the painted samples and over those that meet the part with the spray
+    off (r.metrics). NaN where nothing was timed."""
     spot = {"spot_within_5pct": float("nan"), "spot_worst_pass": float("nan"), "passes_below": 0,
-            "smoothing_refused": result.path_smoothing_refused}
+            "smoothing_refused": result.path_smoothing_refused, "tilt_deg": float("nan"),
+            "tilt_spray_off_deg": float("nan")}
     t, v, spray = np.asarray(result.traj_time), np.asarray(result.traj_spot_speed), np.asarray(result.traj_spray)
     if not result.feasible or len(t) < 2:
         return spot
-    spot["spot_within_5pct"] = float(dict(result.metrics)["spot_within_5pct_on_pass"])
-    off = np.asarray(result.wp_off_part)
-    k = np.clip(np.searchsorted(np.asarray(result.waypoint_time), t, side="right") - 1, 0, len(off) - 2)
-    past_edge = (off[k] != 0) & (off[k + 1] != 0)
-    on = (spray[1:] == 1) & (spray[:-1] == 1) & np.isfinite(v[1:]) & ~past_edge[1:]
+    metrics = dict(result.metrics)
+    spot.update(spot_within_5pct=float(metrics["spot_within_5pct_on_pass"]), tilt_deg=float(metrics["max_psi_samples_deg"]),
+                tilt_spray_off_deg=float(metrics["max_psi_spray_off_deg"]))
+    on = (spray[1:] == 1) & (spray[:-1] == 1) & np.isfinite(v[1:])
     step = np.where(on, v[1:] * np.diff(t), 0.0)
     within = on & (np.abs(v[1:] - speed) <= 0.05 * speed)
     starts = np.flatnonzero(on & ~np.concatenate([[False], on[:-1]]))
@@ -107,7 +108,7 @@ def run_case(case: cases.Case, work: Path, with_ladder: bool = True) -> dict:
                 "plan_s": time.perf_counter() - t0, "timings_s": {}, "waypoints": 0, "infeasible_regions": None,
                 "ik_unreachable": float("nan"), "ik_exact": float("nan"), "ik_s": 0.0, "ladder": None,
                 "spot_within_5pct": float("nan"), "spot_worst_pass": float("nan"), "passes_below": 0,
-                "smoothing_refused": "", "false_infeasible": False, "b_feasible_d_failed": False}
+                "smoothing_refused": "", "tilt_deg": float("nan"), "tilt_spray_off_deg": float("nan"), "false_infeasible": False, "b_feasible_d_failed": False}
     plan_s = time.perf_counter() - t0
     out = write_outputs(job.output, job, mesh, config.robot, result, force=True, figures=False, config=config)
     report = json.loads((out / "report.json").read_text())
@@ -175,6 +176,12 @@ def spot_text(row: dict) -> str:
             f"{row['passes_below']}){refused}")
 
 
+def tilt_text(row: dict) -> str:
+    if not np.isfinite(row.get("tilt_deg", float("nan"))):
+        return "-"
+    return f"{row['tilt_deg']:.1f} ({row['tilt_spray_off_deg']:.1f})"
+
+
 def machine() -> str:
     cpu = platform.processor() or "?"
     try:
@@ -210,18 +217,20 @@ def write_markdown(rows, path: Path, started: str, load_before, load_after, ladd
         "- ladder: only where the planner says infeasible; over the planner's pattern when Stage C ran, else",
         "  over a serpentine raster of the grid built by the bench (raster_v: lines of constant u).",
         "- spot +-5 %: share of the pass length with the spray spot within +-5 % of task.speed (the planner's",
-        "  figure; a run-out's samples past the part's edge left out), then the worst pass's share and the",
-        "  number of passes (runs of spraying samples on the part) under 95 %; * = the node smoothing",
+        "  figure over the steps between painted samples: spraying, the tool axis on the part), then the worst",
+        "  pass's share and the number of passes (runs of such steps) under 95 %; * = the node smoothing",
         "  was refused and Stage B's own nodes were timed.",
+        "- tilt: the largest angle of the tool axis from the normal over the painted samples (held to alpha),",
+        "  and over the samples that meet the part with the spray off (no paint, not held).",
         "",
         "| case | type | cells (area/cell) | planner outcome | time (s) | spot +-5 % (worst pass, passes < 95 %) "
-        "| IK unreach. | IK exact | ladder | false infeasible |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| tilt deg (spray off) | IK unreach. | IK exact | ladder | false infeasible |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         flag = "**yes**" if r["false_infeasible"] else ("no" if r["ladder"] else "-")
         lines.append(f"| {r['case']} | {r['type']} | {r['cells']} ({r['area_cells']:.0f}) | {outcome(r)} | {r['plan_s']:.2f} | "
-                     f"{spot_text(r)} | {100 * r['ik_unreachable']:.0f} % | {100 * r['ik_exact']:.0f} % | {ladder_text(r)} | {flag} |")
+                     f"{spot_text(r)} | {tilt_text(r)} | {100 * r['ik_unreachable']:.0f} % | {100 * r['ik_exact']:.0f} % | {ladder_text(r)} | {flag} |")
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
 

@@ -8,10 +8,11 @@ is the plan's CPU time times its share of the wall time). The spot figures are m
 the ray from each sample's TCP along its tool axis is cast on the world mesh with trimesh, and the
 spot speed is the spot's travel between samples over the period. "pass" rows use the trajectory's
 spray flags when the build has them (else every sample counts). Figures: within_5pct = share of the
-spot's path length within +-5 % of task.speed (here the run-outs past the part's edge count; the
-planner's own figure, "planner", leaves out their samples between two off-part waypoints); min =
-lowest spot speed with the start from rest and the final stop left out; tilt = largest angle between
-the tool axis and the normal it hits; smoothing = nodes held at Stage B's, or why it was refused.
+spot's path length within +-5 % of task.speed over the steps between two painted samples (spraying, the
+axis on the part; "planner" is the planner's own figure over the same steps); min = lowest spot speed
+with the start from rest and the final stop left out; tilt = largest angle between the tool axis and the
+face normal it hits, over the painted samples and (in brackets) over the samples that meet the part with
+the spray off (no paint); smoothing = nodes held at Stage B's, or why it was refused.
 """
 
 from __future__ import annotations
@@ -59,7 +60,8 @@ def spot_figures(job, mesh, config, r) -> dict:
     return {
         "within_5pct": float(step[on & within].sum() / step[on].sum()) if step[on].sum() > 0 else math.nan,
         "min_cm_s": float(100 * speed[on & inner].min()) if (on & inner).any() else math.nan,
-        "max_tilt_deg": float(np.nanmax(tilt)) if np.isfinite(tilt).any() else math.nan,
+        "max_tilt_deg": float(np.nanmax(tilt[spray == 1], initial=math.nan)),
+        "max_tilt_spray_off_deg": float(np.nanmax(tilt[spray == 0], initial=math.nan)),
         "missed": int(np.count_nonzero(~np.isfinite(spot[:, 0]))),
     }
 
@@ -98,7 +100,7 @@ def main() -> None:
     parser.add_argument("arrangements", nargs="*", default=ARRANGEMENTS)
     args = parser.parse_args()
     rows = []
-    print("| arrangement | outcome | within +-5 % | planner | smoothing | min cm/s | max tilt deg | exec s "
+    print("| arrangement | outcome | within +-5 % | planner | smoothing | min cm/s | max tilt deg (spray off) | exec s "
           "| timing ms (CPU) | plan ms (CPU) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for spec in args.arrangements:
@@ -107,7 +109,7 @@ def main() -> None:
         outcome = "feasible" if row["feasible"] else f"{row['failed_stage']}: {row['reason'][:70]}"
         print(f"| {spec} | {outcome} | {100 * row.get('within_5pct', math.nan):.1f} % "
               f"| {100 * row.get('planner_within_5pct', math.nan):.1f} % | {row.get('smoothing', '-')} | {row.get('min_cm_s', math.nan):.2f} "
-              f"| {row.get('max_tilt_deg', math.nan):.2f} | {row['exec_s']:.1f} | {row['timing_ms']:.0f} ({row['timing_cpu_ms']:.0f}) "
+              f"| {row.get('max_tilt_deg', math.nan):.2f} ({row.get('max_tilt_spray_off_deg', math.nan):.2f}) | {row['exec_s']:.1f} | {row['timing_ms']:.0f} ({row['timing_cpu_ms']:.0f}) "
               f"| {row['plan_ms']:.0f} ({row['plan_cpu_ms']:.0f}) |", flush=True)
     if args.json:
         with open(args.json, "w", encoding="utf-8") as f:

@@ -109,7 +109,8 @@ py::dict metrics_as_dict(const PlanMetrics& m) {
                   py::arg("peak_joint_velocity_fraction") = m.peak_joint_velocity_fraction,
                   py::arg("min_joint_limit_margin") = m.min_joint_limit_margin,
                   py::arg("pass_spacing_mean") = m.pass_spacing_mean, py::arg("pass_spacing_cv") = m.pass_spacing_cv,
-                  py::arg("max_psi_samples_deg") = m.max_psi_samples_deg, py::arg("samples_off_surface") = m.samples_off_surface,
+                  py::arg("max_psi_samples_deg") = m.max_psi_samples_deg,
+                  py::arg("max_psi_spray_off_deg") = m.max_psi_spray_off_deg, py::arg("samples_off_surface") = m.samples_off_surface,
                   py::arg("spot_within_5pct_on_pass") = m.spot_within_5pct_on_pass,
                   py::arg("spot_min_on_pass_m_s") = m.spot_min_on_pass_m_s);
 }

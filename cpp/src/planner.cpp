@@ -130,15 +130,18 @@ PathResult plan_coverage_path(const PlannerConfig& c, const PathOptions& options
 /// Each waypoint moved to where its cell's node aims: the surface point its tool axis meets (inside the
 /// cell; off the centre where only that point was reachable) and the surface normal there, the one
 /// alpha is measured against. A pass end's run-out is lengthened (or shortened) by how far the aim moved
-/// the end back (or on) along the pass's line, so that it ends where Stage C's coverage counted it.
+/// the end back (or on) along the pass's line, so that it ends (and its spray stops) where Stage C's coverage counted it.
 void aim_at_nodes(const TaskConstraintEvaluator& constraints, const std::vector<Eigen::VectorXd>& cell_q,
                   std::vector<Waypoint>& waypoints) {
   for (Waypoint& w : waypoints) {
     if (w.cell < 0 || w.cell >= static_cast<int>(cell_q.size()) || cell_q[w.cell].size() == 0) continue;
     const ConstraintCheck check = constraints.check(cell_q[w.cell]);
     if (!check.ok()) continue;
-    if (w.line_chord_uv.norm() > 0)  // a pass end: its run-out still ends where Stage C counted it along the line
-      w.run_out = std::max(0.0, w.run_out + (w.uv - check.uv).dot(w.line_chord_uv.normalized()));
+    if (w.line_chord_uv.norm() > 0) {  // a pass end: its run-out still ends where Stage C counted it along the line
+      const double moved_back = (w.uv - check.uv).dot(w.line_chord_uv.normalized());
+      w.run_out = std::max(0.0, w.run_out + moved_back);
+      w.spray_out = std::max(0.0, w.spray_out + moved_back);  // and its spray stops there too
+    }
     w.point = check.hit.point;
     w.normal = constraints.normal_sign() * constraints.mesh().surface_normal(check.hit.face, check.hit.barycentric);
     w.face = check.hit.face;
@@ -148,10 +151,11 @@ void aim_at_nodes(const TaskConstraintEvaluator& constraints, const std::vector<
 
 // Stage D's joints smoothed (path/node_smoothing.hpp): an on-part waypoint's tool axis may turn by half
 // what alpha leaves it (the other half is for the curve between the nodes); the run-outs are then solved
-// again from their smoothed pass ends (resolve_run_outs: so the joint path goes on across the edge). The
-// waypoints with `held[i]` nonzero keep Stage B's nodes (a held run-out, add_overshoot's).
+// again from their smoothed pass ends (resolve_run_outs: so the joint path goes on across the edge, held to
+// `surface` where it paints the part). The waypoints with `held[i]` nonzero keep Stage B's nodes (a held
+// run-out, add_overshoot's).
 PathResult smoothed_path(const PlannerConfig& c, const std::vector<Waypoint>& waypoints, const PathResult& path,
-                         const std::vector<int>& held, const StepBlocked& blocked) {
+                         const std::vector<int>& held, const StepBlocked& blocked, const RunOutSurface& surface) {
   std::vector<double> tilt;
   std::vector<int> fixed = held;
   for (size_t i = 0; i < waypoints.size(); ++i) {
@@ -166,7 +170,7 @@ PathResult smoothed_path(const PlannerConfig& c, const std::vector<Waypoint>& wa
   PathResult out = path;
   out.joints = detail::smooth_nodes(c.robot, path.joints, tilt, fixed, options);
   for (size_t i = 0; i < out.joints.size(); ++i) out.poses[i] = c.robot.fk(out.joints[i]) * c.tool;
-  resolve_run_outs(c.robot, c.tool, waypoints, out, c.path.max_joint_step, blocked, held);
+  resolve_run_outs(c.robot, c.tool, waypoints, out, c.path.max_joint_step, blocked, held, surface);
   for (size_t i = 0; i < out.joints.size(); ++i)
     out.psi[i] = detail::angle_between(out.poses[i].linear().col(2), -waypoints[i].normal.normalized());
   out.smoothing_held = static_cast<int>(std::count(held.begin(), held.end(), 1));
@@ -542,10 +546,15 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     blocked = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
       return world->check_segment(a, b, curve, CollisionWorld::segment_resolution()).colliding;
     };
+  // The spot is looked for up to twice the standoff, so a sample off the band is measured, not missed.
+  const SpotFunction spot = mesh_spot(mesh, result.normal_sign, 2 * c.task.offset + constraints.offset_tolerance());
+  // A run-out over the part paints it: it leans at most half alpha there and keeps within half the standoff
+  // band (the other halves are for the curve between its waypoints, as the node smoothing leaves alpha).
+  const RunOutSurface surface{spot, 0.5 * c.task.max_angle, 0.5 * constraints.offset_tolerance()};
   {  // passes run past the part's edge, so the gun is at speed before it reaches the part
     const OvershootResult overshoot =
         add_overshoot(c.robot, c.tool, result.pattern.waypoints, result.path, c.spray.resolved_overshoot(),
-                      c.path.max_joint_step, blocked, c.speed);
+                      c.path.max_joint_step, blocked, c.speed, surface);
     result.pattern.note += overshoot.note;
     // Stage C counted on cell centres and whole run-outs: judge the waypoints as Stage D aimed and extended them.
     result.pattern.uncovered_cells = uncovered_cells(grid, result.pattern.waypoints, result.pattern.coverage_radius);
@@ -572,12 +581,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     timing.collides = [&](const Trajectory& t, std::size_t k) { return (*steps)(t, static_cast<Eigen::Index>(k)).colliding; };
   }
   std::vector<int> spray;
-  for (const Waypoint& w : result.pattern.waypoints) {
-    spray.push_back(w.connecting ? 0 : 1);
-    timing.off_part.push_back(w.off_part ? 1 : 0);
-  }
-  // The spot is looked for up to twice the standoff, so a sample off the band is measured, not missed.
-  const SpotFunction spot = mesh_spot(mesh, result.normal_sign, 2 * c.task.offset + constraints.offset_tolerance());
+  for (const Waypoint& w : result.pattern.waypoints) spray.push_back(w.connecting ? 0 : 1);
   // Times `path` and checks the samples; false (and `result` failed, saying why) where one breaks a limit,
   // alpha, the standoff or the clearance, with the times (s) of the samples that do in `where` (empty
   // for a fault of the whole profile).
@@ -598,8 +602,8 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
       where = samples_past_limits(c.robot, result.trajectory);
       return false;
     }
-    const std::vector<size_t> bad = violating_samples(result.trajectory, c.task.offset, timing.offset_tolerance,
-                                                      timing.max_angle, timing.off_part);
+    const std::vector<size_t> bad =
+        violating_samples(result.trajectory, c.task.offset, timing.offset_tolerance, timing.max_angle);
     if (!bad.empty()) {
       fail(result, "path", "timed trajectory: " + describe_violations(result.trajectory, bad, c.task.offset,
                                                                       timing.offset_tolerance, timing.max_angle));
@@ -626,7 +630,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
   std::vector<int> held(result.pattern.waypoints.size(), 0);
   std::vector<double> where;
   for (int round = 0;; ++round) {
-    PathResult smooth = smoothed_path(c, result.pattern.waypoints, result.path, held, blocked);
+    PathResult smooth = smoothed_path(c, result.pattern.waypoints, result.path, held, blocked, surface);
     if (time_and_check(smooth, where)) {
       result.path = std::move(smooth);
       break;

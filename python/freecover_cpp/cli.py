@@ -197,7 +197,8 @@ def _print_summary(result, out: Path, speed: float) -> None:
               f"direction {math.degrees(result.pattern_direction):.1f} deg")
     if result.feasible:
         print(f"path: {result.singularities_found} singularities found, {result.singularities_fixed} fixed; "
-              f"max psi {m['max_psi_samples_deg']:.2f} deg on the part's timed samples; {m['exec_time_min']:.2f} min")
+              f"max psi {m['max_psi_samples_deg']:.2f} deg on the painted samples "
+              f"({m['max_psi_spray_off_deg']:.2f} with the spray off); {m['exec_time_min']:.2f} min")
         _print_spot_speed(result, speed)
     if len(result.coat_thickness):
         c = result.coat

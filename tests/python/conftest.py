@@ -129,7 +129,8 @@ def fake_result(stop_after: str = "") -> SimpleNamespace:
         metrics={"max_psi_deg": 0.57, "avg_psi_deg": 0.57, "max_speed_cm_s": 10.2, "avg_speed_cm_s": 9.8,
                  "avg_accel_cm_s2": 1.1, "exec_time_min": 0.033, "peak_joint_velocity_fraction": 0.4,
                  "min_joint_limit_margin": 0.2, "pass_spacing_mean": 0.04, "pass_spacing_cv": 0.0,
-                 "max_psi_samples_deg": 0.6, "spot_within_5pct_on_pass": 0.97, "spot_min_on_pass_m_s": 0.05},
+                 "max_psi_samples_deg": 0.6, "max_psi_spray_off_deg": 3.1, "spot_within_5pct_on_pass": 0.97,
+                 "spot_min_on_pass_m_s": 0.05},
     )
     return result
 

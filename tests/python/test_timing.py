@@ -165,17 +165,19 @@ def check_timed_samples(job, mesh, config, r):
     spot, tilt, distance = measured_spot(job, mesh, config, r)
     hit = np.isfinite(spot[:, 0])
     assert r.metrics["samples_off_surface"] == np.count_nonzero(~hit)
-    # Judged: samples between two waypoints on the part (a pass's run-out past the edge holds its
-    # orientation and may graze the edge; the planner does not judge it either).
-    off_part = np.asarray(r.wp_off_part)
-    k = np.clip(np.searchsorted(np.asarray(r.waypoint_time), np.asarray(r.traj_time), side="right") - 1, 0, len(off_part) - 2)
-    judged = hit & (off_part[k] == 0) & (off_part[k + 1] == 0)
+    # Judged: every painted sample (spraying, its axis on the part), whatever waypoints it lies between:
+    # a run-out or a lone stroke's lead-in over the part paints as its pass does. Spray-off samples lay no
+    # paint; their tilt is reported apart.
+    spray, wp_spray = np.asarray(r.traj_spray), np.asarray(r.wp_spray)
+    judged = hit & (spray == 1)
     assert np.max(tilt[judged]) <= math.radians(job.task.max_angle_deg) + 1e-6
     assert np.max(np.abs(distance[judged] - job.task.offset)) <= 0.01  # the band is a few mm (derived tolerance)
+    assert r.metrics["max_psi_samples_deg"] == pytest.approx(math.degrees(np.max(tilt[judged])), abs=1e-4)
+    spray_off = hit & (spray == 0)
+    assert r.metrics["max_psi_spray_off_deg"] == pytest.approx(math.degrees(np.max(tilt[spray_off], initial=0)), abs=1e-4)
     np.testing.assert_allclose(np.asarray(r.traj_psi), tilt, atol=1e-6)
     np.testing.assert_allclose(np.asarray(r.traj_spot), spot, atol=1e-6)
     # The spray flag follows the pattern: a sample sprays only between two spraying waypoints.
-    spray, wp_spray = np.asarray(r.traj_spray), np.asarray(r.wp_spray)
     k = np.clip(np.searchsorted(np.asarray(r.waypoint_time), np.asarray(r.traj_time), side="right") - 1, 0, len(wp_spray) - 2)
     assert (spray <= wp_spray[k] * wp_spray[k + 1]).all()
     # The cap holds: on a pass the spot never runs more than 5 % over task.speed.
@@ -183,13 +185,10 @@ def check_timed_samples(job, mesh, config, r):
     speed = np.linalg.norm(np.diff(spot, axis=0), axis=1) / np.diff(t)
     on = (spray[1:] == 1) & (spray[:-1] == 1) & hit[1:] & hit[:-1]
     assert speed[on].max() <= 1.05 * job.task.speed
-    # The planner's own figure agrees with the one measured here, on the part: a run-out's samples past
-    # the edge (between two off-part waypoints) are where the gun speeds up and slows down.
-    k = np.clip(np.searchsorted(np.asarray(r.waypoint_time), t, side="right") - 1, 0, len(off_part) - 2)
-    past_edge = (off_part[k] != 0) & (off_part[k + 1] != 0)
-    counted = on & ~past_edge[1:]
+    # The planner's own figure agrees with the one measured here, over the steps between two painted
+    # samples (past the part's edge, where the axis misses it, the gun speeds up and slows down unseen).
     step = np.linalg.norm(np.diff(spot, axis=0), axis=1)
-    within = step[counted & (np.abs(speed - job.task.speed) <= 0.05 * job.task.speed)].sum() / step[counted].sum()
+    within = step[on & (np.abs(speed - job.task.speed) <= 0.05 * job.task.speed)].sum() / step[on].sum()
     assert r.metrics["spot_within_5pct_on_pass"] == pytest.approx(within, abs=0.01)
     return within
 
@@ -202,6 +201,31 @@ def test_bundled_job_holds_alpha_and_the_standoff_on_every_sample(example):
         assert "at t = " in r.reason and "(waypoints " in r.reason
         return
     assert r.feasible, r.reason
+    check_timed_samples(job, mesh, config, r)
+
+
+def plan_corpus_case(name, tmp_path):
+    """(job, mesh, config, result) of the corpus case `name` (tests/corpus/cases.py), planned."""
+    from corpus import cases
+
+    job = load_job(cases.write_case(cases.CASES_BY_NAME[name], tmp_path))
+    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
+    config = job.to_config(mesh)
+    return job, mesh, config, fc.Planner(config).plan(mesh)
+
+
+def test_lone_strokes_run_outs_over_the_part_are_judged_as_painted(tmp_path):
+    # A corpus case whose passes are cut down to one cell in places: each such cell is stroked along its
+    # pass's line, its lead-in and run-out lying on the part (flagged off_part, being no cell's). Every
+    # painted sample is judged there too (check_timed_samples: alpha, the standoff, the spot figure): the
+    # run-outs used to be left out of all three, and leaned up to 16 deg over the part unseen.
+    job, mesh, config, r = plan_corpus_case("concave_trough-reg-upright", tmp_path)
+    assert r.feasible, r.reason
+    off_part = np.asarray(r.wp_off_part)
+    k = np.clip(np.searchsorted(np.asarray(r.waypoint_time), np.asarray(r.traj_time), side="right") - 1, 0,
+                len(off_part) - 2)
+    painted = (np.asarray(r.traj_spray) == 1) & np.isfinite(np.asarray(r.traj_psi))
+    assert np.count_nonzero(painted & ((off_part[k] != 0) | (off_part[k + 1] != 0))) > 100
     check_timed_samples(job, mesh, config, r)
 
 
@@ -237,24 +261,19 @@ def test_a_profile_too_long_to_sample_fails_the_plan_instead_of_sampling_forever
     assert len(result.traj_time) == 1
 
 
-def test_smoothing_keeps_stage_b_nodes_only_around_where_its_curve_breaks_a_check(tmp_path):
-    # A corpus case whose smoothed curve tilts over alpha between two nodes (the whole smoothing was
-    # refused there before): only the nodes that shape the curve at the faulted samples keep Stage B's,
-    # the rest of the path stays smoothed, every sample is judged as usual.
-    from corpus import cases
-
-    job = load_job(cases.write_case(cases.CASES_BY_NAME["bulged_panel-irr-upright_side"], tmp_path))
-    mesh = fc.load_mesh(job.mesh.file, units=job.mesh.units)
-    config = job.to_config(mesh)
-    r = fc.Planner(config).plan(mesh)
+def test_smoothing_is_kept_where_only_spray_off_samples_lean_past_alpha(tmp_path):
+    # A corpus case whose smoothed curve leans past alpha between two nodes of a connecting move only (spray
+    # off: no paint lands there, so it is not held to alpha; Stage B's nodes were kept around it before):
+    # the whole smoothing is kept, every painted sample within alpha, the spray-off tilt reported apart.
+    job, mesh, config, r = plan_corpus_case("bulged_panel-irr-upright_side", tmp_path)
     assert r.feasible, r.reason
-    assert r.path_smoothing_refused == ""
+    assert r.path_smoothing_refused == "" and r.path_smoothing_held == 0
+    metrics = dict(r.metrics)
+    assert metrics["max_psi_spray_off_deg"] > job.task.max_angle_deg >= metrics["max_psi_samples_deg"]
+    check_timed_samples(job, mesh, config, r)
     on_part = np.asarray(r.wp_off_part) == 0
     joints, nodes = np.asarray(r.joints)[on_part], np.asarray(r.cell_q)[np.asarray(r.wp_cell)[on_part]]
-    at_node = np.all(joints == nodes, axis=1)
-    assert 0 < r.path_smoothing_held <= 0.1 * len(joints)
-    assert np.count_nonzero(at_node) >= r.path_smoothing_held - np.count_nonzero(~on_part)
-    assert np.count_nonzero(~at_node) >= 0.5 * len(joints)  # most of the path keeps the smoothing
+    assert np.count_nonzero(~np.all(joints == nodes, axis=1)) >= 0.5 * len(joints)  # most of the path is smoothed
     tcp = np.array([config.robot.fk(q) @ np.asarray(config.tool) for q in np.concatenate([joints, nodes])])
     spots = tcp[:, :3, 3] + job.task.offset * tcp[:, :3, 2]
     assert np.linalg.norm(spots[: len(joints)] - spots[len(joints):], axis=1).max() <= 1e-4 + 1e-9

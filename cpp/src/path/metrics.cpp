@@ -135,13 +135,15 @@ PlanMetrics compute_metrics(const RobotModel& robot, const Eigen::Isometry3d& to
   metrics.avg_speed_cm_s = 100.0 * time_average(trajectory.time, speed);
   metrics.avg_accel_cm_s2 = 100.0 * time_average(trajectory.time, accel);
   metrics.exec_time_min = trajectory.duration() / 60.0;
-  std::vector<int> off_part;
-  for (const Waypoint& w : waypoints) off_part.push_back(w.off_part ? 1 : 0);
-  const std::vector<char> run_out = run_out_samples(trajectory, off_part);
+  const std::vector<char> painted = painted_samples(trajectory);
   for (size_t s = 0; s < trajectory.psi.size(); ++s) {
     const double psi = trajectory.psi[s];
-    if (!std::isfinite(psi)) ++metrics.samples_off_surface;
-    else if (!run_out[s]) metrics.max_psi_samples_deg = std::max(metrics.max_psi_samples_deg, degrees(psi));
+    if (!std::isfinite(psi)) {
+      ++metrics.samples_off_surface;
+      continue;
+    }
+    double& worst = painted[s] ? metrics.max_psi_samples_deg : metrics.max_psi_spray_off_deg;
+    worst = std::max(worst, degrees(psi));
   }
   metrics.spot_within_5pct_on_pass = trajectory.within_5pct_on_pass;
   metrics.spot_min_on_pass_m_s = trajectory.min_on_pass;

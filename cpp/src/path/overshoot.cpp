@@ -28,7 +28,7 @@ struct Extension {
   std::string stopped;  // why it is shorter than requested, empty if it is not
   double requested = 0.0;  // m asked for
   double length = 0.0;     // m reached, spray on (the run-up beyond it left out)
-  std::size_t sprayed = 0; // of `waypoints`, the first ones (spray on); the rest is the spray-off run-up
+  std::size_t sprayed = 0; // of `waypoints`, the first ones (the overshoot; spray on up to the line's spray_end)
   // The way back along the extension, spray off, where the move between its tip and the path's next
   // waypoint would jump or be blocked: indices into `waypoints` from the tip inward, -1 for the end itself.
   std::vector<int> back;
@@ -69,6 +69,8 @@ struct RunOutLine {
   Eigen::VectorXd q, dq;     // rad and rad/m: the end's joints and their rate over the last chord
   Eigen::Vector2d uv_per_m;
   double last_step = 0.0;    // m, the pass's step at its end
+  const RunOutSurface* surface = nullptr;  // the part, where the run-out paints it (null: the line alone)
+  double spray_end = std::numeric_limits<double>::infinity();  // m out along the line the spray stays on
 };
 
 // Where a run-out cannot go on as the pass did (a joint limit, a jump to the next waypoint, a collision),
@@ -78,7 +80,8 @@ constexpr Continuation kContinuations[] = {Continuation::TurnAndJoints, Continua
 
 // The run-out line of pass end `end` (inner neighbour `inner`): along the pass's own line where Stage C gave
 // it (Waypoint::line_chord), else along the waypoints' chord; the rates are the pass's over that chord.
-std::optional<RunOutLine> line_of(const std::vector<Waypoint>& waypoints, const PathResult& path, int end, int inner) {
+std::optional<RunOutLine> line_of(const std::vector<Waypoint>& waypoints, const PathResult& path, int end, int inner,
+                                  const RunOutSurface& surface) {
   const Waypoint& w = waypoints[end];
   const Eigen::Vector3d n = w.normal.normalized();
   const double chord_length = (w.point - waypoints[inner].point).norm();
@@ -109,15 +112,95 @@ std::optional<RunOutLine> line_of(const std::vector<Waypoint>& waypoints, const 
   // A lone step doubled by Stage C is its own inner neighbour: it steps as a pass whose line's chord (to
   // its pass's next piece, two cells or more) spans two steps would, not in the 1 mm floor.
   if (line.last_step < 1e-9) line.last_step = 0.5 * line_length;
+  if (surface.spot) line.surface = &surface;
+  const double uv_rate = line.uv_per_m.norm();
+  if (std::isfinite(w.spray_out)) line.spray_end = uv_rate > 1e-9 ? w.spray_out / uv_rate : w.spray_out;
   return line;
 }
 
-Eigen::Isometry3d pose_at(const RunOutLine& line, double d, Continuation how) {
+// Where the tool axis of `pose` meets the part within half the reach of the standoff (the surface the pass
+// is on, not one past an edge), or nullopt (also without a surface).
+std::optional<Spot> part_under(const RunOutLine& line, const Eigen::Isometry3d& pose) {
+  if (!line.surface) return std::nullopt;
+  std::optional<Spot> hit = line.surface->spot(pose);
+  if (hit && std::abs(hit->distance - line.reach) > 0.5 * line.reach) hit.reset();
+  return hit;
+}
+
+// `pose` held to the part at `hit`, where its tool axis meets it: where it leans more than
+// RunOutSurface::max_tilt from the normal there or meets it farther than max_offset_error from its reach,
+// the tool turned toward the normal until it leans at most max_tilt, and moved along its axis to the reach
+// from that point; else as it is (the less a run-out turns, the faster it goes).
+Eigen::Isometry3d held_at(const RunOutLine& line, const Eigen::Isometry3d& pose, const Spot& hit) {
+  const double tilt = spot_tilt(pose, hit);
+  if (tilt <= line.surface->max_tilt && std::abs(hit.distance - line.reach) <= line.surface->max_offset_error)
+    return pose;
+  Eigen::Isometry3d out = pose;
+  const Eigen::Vector3d turn = pose.linear().col(2).cross(-hit.normal.normalized());
+  if (tilt > line.surface->max_tilt && turn.norm() > 1e-12)
+    out.linear() = Eigen::AngleAxisd(tilt - line.surface->max_tilt, turn.normalized()) * pose.linear();
+  out.translation() = hit.point - line.reach * out.linear().col(2);
+  return out;
+}
+
+// m, base frame: the point the line's reach out along the tool axis of `pose`.
+Eigen::Vector3d aimed_at(const RunOutLine& line, const Eigen::Isometry3d& pose) {
+  return pose.translation() + line.reach * pose.linear().col(2);
+}
+
+// The pose d m out along `line` as `how` moves it, before it is held to the part.
+Eigen::Isometry3d line_pose(const RunOutLine& line, double d, Continuation how) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   const double angle = how == Continuation::Hold ? 0.0 : d * line.rate.norm();
   pose.linear() = angle > 0 ? Eigen::AngleAxisd(angle, line.rate.normalized()) * line.rotation : line.rotation;
   pose.translation() = line.spot + d * line.along - line.reach * pose.linear().col(2);
   return pose;
+}
+
+constexpr int kEdgeBisections = 12;  // the part's edge along a run-out to 1/4096 of its distance
+
+// How the part holds the line's pose d m out (line_pose): the turn (base frame) and the shift of the point it
+// aims at that held_at gives it where its axis meets the part; past the part's edge, those at the edge (the
+// farthest point of the line before d where the axis meets it, by bisection); none where it never does.
+// Past the line's spray_end (spray off: no paint, free to lean), those there.
+struct Hold {
+  Eigen::Matrix3d turn = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();  // m
+};
+Hold hold_at(const RunOutLine& line, double d, Continuation how) {
+  const auto hold = [&](const Eigen::Isometry3d& pose, const Spot& hit) {
+    const Eigen::Isometry3d held = held_at(line, pose, hit);
+    return Hold{held.linear() * pose.linear().transpose(), aimed_at(line, held) - aimed_at(line, pose)};
+  };
+  d = std::min(d, line.spray_end);
+  const Eigen::Isometry3d pose = line_pose(line, d, how);
+  if (const std::optional<Spot> hit = part_under(line, pose)) return hold(pose, *hit);
+  double on = 0.0, off = d;
+  Hold out;
+  for (int i = 0; i < kEdgeBisections; ++i) {
+    const double middle = 0.5 * (on + off);
+    const Eigen::Isometry3d p = line_pose(line, middle, how);
+    if (const std::optional<Spot> hit = part_under(line, p)) {
+      on = middle;
+      out = hold(p, *hit);
+    } else {
+      off = middle;
+    }
+  }
+  return out;
+}
+
+// The pose d m out along `line`: held to the part (held_at) where its axis meets it (part_under); past the
+// part's edge, turned and shifted as it was held there (hold_at), so the tool goes on across the edge
+// without a jump and the samples that leave the part lean no more than the last ones on it.
+Eigen::Isometry3d pose_at(const RunOutLine& line, double d, Continuation how) {
+  const Eigen::Isometry3d pose = line_pose(line, d, how);
+  if (!line.surface) return pose;
+  const Hold hold = hold_at(line, d, how);
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = hold.turn * pose.linear();
+  out.translation() = aimed_at(line, pose) + hold.shift - line.reach * out.linear().col(2);
+  return out;
 }
 
 // `q` with each joint at least kLimitSeedMargin inside its position limits: an IK seed that lets the arm's
@@ -246,9 +329,9 @@ double run_up_length(const RobotModel& robot, const Eigen::VectorXd& rate, doubl
 // `speed` > 0 a spray-off run-up (run_up_length) goes on past it where the extension reached its whole length.
 Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
                  const PathResult& path, int end, int inner, int beyond, double min_length, double max_joint_step,
-                 const StepBlocked& blocked, double speed) {
+                 const StepBlocked& blocked, double speed, const RunOutSurface& surface) {
   Extension ext;
-  const std::optional<RunOutLine> line = line_of(waypoints, path, end, inner);
+  const std::optional<RunOutLine> line = line_of(waypoints, path, end, inner, surface);
   if (!line) {
     ext.stopped = "no pass direction";
     return ext;
@@ -261,6 +344,14 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
   const int steps = std::max(1, static_cast<int>(std::ceil(overshoot / std::max(line->last_step, 1e-3) - 1e-9)));
   std::vector<double> distances;
   for (int s = 1; s <= steps; ++s) distances.push_back(overshoot * s / steps);
+  // The spray goes off where Waypoint::spray_out says (a lone step's ends): a step ends there, and the
+  // rest of the extension is spray-off run-up.
+  const double spray_end = std::max(0.0, line->spray_end);
+  if (spray_end > 0 && spray_end < overshoot - 1e-9 &&
+      std::none_of(distances.begin(), distances.end(), [&](double d) { return std::abs(d - spray_end) < 1e-9; }))
+    distances.insert(std::lower_bound(distances.begin(), distances.end(), spray_end), spray_end);
+  const std::size_t spray_steps = static_cast<std::size_t>(
+      std::upper_bound(distances.begin(), distances.end(), spray_end + 1e-9) - distances.begin());
   const Eigen::VectorXd* next = beyond >= 0 ? &path.joints[beyond] : nullptr;
   RunOut r = best_run_out(robot, tool, *line, distances, next, max_joint_step, blocked, false);
   ext.stopped = r.stopped;
@@ -280,7 +371,7 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
   ext.poses = std::move(r.poses);
   for (std::size_t s = 0; s < ext.joints.size(); ++s) {
     const double d = distances[s];
-    const bool run_up = s >= ext.sprayed;
+    const bool run_up = s >= std::min(ext.sprayed, spray_steps);
     Waypoint x = w;
     x.cell = -1;
     x.face = -1;
@@ -288,11 +379,14 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
     x.run_up = run_up;
     x.off_part = true;
     x.run_out = 0.0;
-    x.point = w.point + d * line->along;
+    // The spot: on the line, or where the pose held to the part meets it (with the normal there).
+    const Eigen::Isometry3d& pose = ext.poses[s];  // (held past the edge: moved as at the edge)
+    x.point = w.point + (aimed_at(*line, pose) - line->spot);
+    if (const std::optional<Spot> hit = part_under(*line, pose)) x.normal = hit->normal;
     x.uv = w.uv + d * line->uv_per_m;
     if (run_up && beyond >= 0) x.pass = waypoints[beyond].pass;  // connecting: the pass it moves on to
     ext.waypoints.push_back(x);
-    if (!run_up) ext.length = d;
+    if (s < ext.sprayed) ext.length = d;
   }
   // The move on to the path's next waypoint must not jump or be blocked: where it would, the gun goes back
   // along the extension (each step one it made outward) until it can move on, at worst to the end itself.
@@ -311,8 +405,8 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
 // keeps its configurations, which the spray-on part moves on to).
 bool resolve(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
              PathResult& path, int end, int outward, int first, int last, double max_joint_step,
-             const StepBlocked& blocked) {
-  const std::optional<RunOutLine> line = line_of(waypoints, path, end, inner_of(waypoints, end, outward));
+             const StepBlocked& blocked, const RunOutSurface& surface) {
+  const std::optional<RunOutLine> line = line_of(waypoints, path, end, inner_of(waypoints, end, outward), surface);
   if (!line) return false;
   const int count = last - first + 1;
   int sprayed = 0;
@@ -346,7 +440,7 @@ bool resolve(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::
 
 OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
                               PathResult& path, double overshoot, double max_joint_step, const StepBlocked& blocked,
-                              double speed) {
+                              double speed, const RunOutSurface& surface) {
   const int m = static_cast<int>(waypoints.size());
   if (path.joints.size() != waypoints.size() || path.poses.size() != waypoints.size() ||
       path.psi.size() != waypoints.size())
@@ -385,12 +479,12 @@ OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& 
     // run on into each other).
     if (e > s && (s == 0 || waypoints[s - 1].connecting) && length(s) > 0) {
       before[s] = extend(robot, tool, waypoints, path, s, inner_of(waypoints, s, -1), s > 0 ? s - 1 : -1,
-                         overshoot, max_joint_step, blocked, speed);
+                         overshoot, max_joint_step, blocked, speed, surface);
       record(before[s], s, "start");
     }
     if (e > s && (e + 1 == m || waypoints[e + 1].connecting) && length(e) > 0) {
       after[e] = extend(robot, tool, waypoints, path, e, inner_of(waypoints, e, 1), e + 1 < m ? e + 1 : -1,
-                        overshoot, max_joint_step, blocked, speed);
+                        overshoot, max_joint_step, blocked, speed, surface);
       record(after[e], e, "end");
     }
     s = e + 1;
@@ -452,7 +546,8 @@ OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& 
 }
 
 int resolve_run_outs(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
-                     PathResult& path, double max_joint_step, const StepBlocked& blocked, const std::vector<int>& keep) {
+                     PathResult& path, double max_joint_step, const StepBlocked& blocked, const std::vector<int>& keep,
+                     const RunOutSurface& surface) {
   const int m = static_cast<int>(waypoints.size());
   if (path.joints.size() != waypoints.size() || path.poses.size() != waypoints.size() ||
       (!keep.empty() && keep.size() != waypoints.size()))
@@ -478,7 +573,7 @@ int resolve_run_outs(const RobotModel& robot, const Eigen::Isometry3d& tool, con
     const bool after = first > 0 && on_pass(waypoints[first - 1]);
     const int end = after ? first - 1 : last + 1;
     if (end < m && on_pass(waypoints[end]) && !kept(std::min(first, end), std::max(last, end)) &&
-        !resolve(robot, tool, waypoints, path, end, after ? 1 : -1, first, last, max_joint_step, blocked))
+        !resolve(robot, tool, waypoints, path, end, after ? 1 : -1, first, last, max_joint_step, blocked, surface))
       ++failed;
     first = last + 1;
   }

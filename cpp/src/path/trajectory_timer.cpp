@@ -65,9 +65,6 @@ void validate(const RobotModel& robot, const std::vector<Eigen::VectorXd>& joint
   if (!(options.max_angle >= 0) || !(options.offset_tolerance >= 0))
     fail("max_angle and offset_tolerance must be >= 0, got " + std::to_string(options.max_angle) + " rad and " +
          std::to_string(options.offset_tolerance) + " m");
-  if (!options.off_part.empty() && options.off_part.size() != joints.size())
-    fail("off_part has " + std::to_string(options.off_part.size()) + " entries for " + std::to_string(joints.size()) +
-         " waypoints");
 }
 
 // What sample k breaks of the standoff band and alpha, or empty (also where its axis misses the part).
@@ -100,20 +97,6 @@ struct Excess {
 };
 
 const char* rate_name(int order) { return order == 1 ? "velocity" : order == 2 ? "acceleration" : "jerk"; }
-
-// Per sample: 1 where one (`both` false) or both (`both` true) of the waypoints around it have off_part
-// nonzero; all 0 when off_part is empty.
-std::vector<char> samples_off_part(const Trajectory& t, const std::vector<int>& off_part, bool both) {
-  std::vector<char> out(t.time.size(), 0);
-  if (off_part.empty()) return out;
-  for (size_t k = 0; k < t.time.size(); ++k) {
-    const size_t before = std::min(static_cast<size_t>(waypoint_at(t.waypoint_time, t.time[k])), off_part.size() - 1);
-    const size_t after = std::min(before + 1, off_part.size() - 1);
-    const bool a = off_part[before] != 0, b = off_part[after] != 0;
-    out[k] = both ? a && b : a || b;
-  }
-  return out;
-}
 
 class Timer {
  public:
@@ -153,14 +136,14 @@ class Timer {
   bool narrow_blends(Trajectory& out) {
     const bool judged = options_.max_angle > 0;
     if (!judged && !options_.collides) return false;
-    const std::vector<char> run_out = run_out_samples(out, options_.off_part);
+    const std::vector<char> painted = painted_samples(out);
     std::vector<int> narrow, collide;  // a collision narrows its blends to the least share in one round
     const auto narrow_at = [&](std::vector<int>& knots, size_t k) {
       const int knot = curve_.blend_at(sample_s_[k]);
       if (knot >= 0 && (knots.empty() || knots.back() != knot)) knots.push_back(knot);
     };
     for (size_t k = 0; k < out.time.size(); ++k) {
-      if (judged && !run_out[k] && !violation(out, k, options_.offset, options_.offset_tolerance, options_.max_angle).empty())
+      if (judged && painted[k] && !violation(out, k, options_.offset, options_.offset_tolerance, options_.max_angle).empty())
         narrow_at(narrow, k);
       if (options_.collides && k + 1 < out.time.size() && options_.collides(out, k)) {
         narrow_at(collide, k);
@@ -451,15 +434,13 @@ class Timer {
     summarise(t);
   }
 
-  // within_5pct_on_pass, min_on_pass and the slowdown runs. A run-out's samples past the part's edge
-  // (between two off-part waypoints) are left out: the gun speeds up and slows down there, off the part.
+  // within_5pct_on_pass, min_on_pass and the slowdown runs, over the steps between two painted samples:
+  // past the part's edge, where the axis misses it, the gun speeds up and slows down unseen.
   void summarise(Trajectory& t) const {
     const double v = options_.speed;
     const Eigen::Index n = t.q.rows();
-    const std::vector<char> past_edge = samples_off_part(t, options_.off_part, true);
-    auto on_pass = [&](Eigen::Index k) {
-      return k > 0 && t.spray[k] && t.spray[k - 1] && !past_edge[k] && std::isfinite(t.spot_speed[k]);
-    };
+    const std::vector<char> painted = painted_samples(t);
+    auto on_pass = [&](Eigen::Index k) { return k > 0 && painted[k] && painted[k - 1]; };
     auto on_speed = [&](Eigen::Index k) { return std::abs(t.spot_speed[k] - v) <= kOnSpeedBand * v; };
     auto slow = [&](Eigen::Index k) { return t.spot_speed[k] < (1 - kOnSpeedBand) * v; };
     double length = 0, within = 0;
@@ -557,16 +538,17 @@ Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::Vec
   return Timer(robot, joints, spray, options, spot).run();
 }
 
-std::vector<char> run_out_samples(const Trajectory& t, const std::vector<int>& off_part) {
-  return samples_off_part(t, off_part, false);
+std::vector<char> painted_samples(const Trajectory& t) {
+  std::vector<char> out(t.time.size(), 0);
+  for (size_t k = 0; k < out.size(); ++k) out[k] = t.spray[k] != 0 && std::isfinite(t.offset[k]);
+  return out;
 }
 
-std::vector<size_t> violating_samples(const Trajectory& t, double offset, double tolerance, double max_angle,
-                                      const std::vector<int>& off_part) {
+std::vector<size_t> violating_samples(const Trajectory& t, double offset, double tolerance, double max_angle) {
   std::vector<size_t> out;
-  const std::vector<char> run_out = run_out_samples(t, off_part);
+  const std::vector<char> painted = painted_samples(t);
   for (size_t k = 0; k < t.time.size(); ++k)
-    if (!run_out[k] && !violation(t, k, offset, tolerance, max_angle).empty()) out.push_back(k);
+    if (painted[k] && !violation(t, k, offset, tolerance, max_angle).empty()) out.push_back(k);
   return out;
 }
 
@@ -581,10 +563,8 @@ std::string describe_violations(const Trajectory& t, const std::vector<size_t>& 
          std::to_string(t.time.size()) + " samples violate)";
 }
 
-std::string check_samples(const Trajectory& t, double offset, double tolerance, double max_angle,
-                          const std::vector<int>& off_part) {
-  return describe_violations(t, violating_samples(t, offset, tolerance, max_angle, off_part), offset, tolerance,
-                             max_angle);
+std::string check_samples(const Trajectory& t, double offset, double tolerance, double max_angle) {
+  return describe_violations(t, violating_samples(t, offset, tolerance, max_angle), offset, tolerance, max_angle);
 }
 
 }  // namespace freecover

@@ -354,7 +354,7 @@ std::vector<PassEnd> pass_ends(const CellDomain& domain, const std::vector<Step>
   std::vector<PassEnd> out;
   auto add = [&](std::size_t end, std::size_t inner, int sign) {
     const Eigen::Vector2d d = sign * (domain.uv(steps[end].cell) - domain.uv(steps[inner].cell));
-    if (d.norm() > 0) out.push_back({end, inner, d.normalized(), run_out, sign});
+    if (d.norm() > 0) out.push_back({end, inner, d.normalized(), run_out, run_out, sign});
   };
   for_each_run(steps, [&](std::size_t s, std::size_t e) {
     if (e == s) return;
@@ -391,7 +391,44 @@ void extend_ends_to_cover(const CellDomain& domain, const std::vector<Step>& ste
         chosen = &end;
       }
     }
-    if (chosen && best <= max_length) chosen->length = std::min(best + margin, max_length);
+    if (chosen && best <= max_length) chosen->length = chosen->sprayed = std::min(best + margin, max_length);
+  }
+}
+
+void trim_lone_sprays(const CellDomain& domain, const std::vector<Step>& steps, double radius, double du, double dv,
+                      std::vector<PassEnd>& ends, double margin) {
+  const auto lone = [&](const PassEnd& end) {
+    const std::size_t i = end.step;
+    return (i > 0 && steps[i - 1].cell == steps[i].cell && !steps[i - 1].connecting) ||
+           (i + 1 < steps.size() && steps[i + 1].cell == steps[i].cell && !steps[i + 1].connecting);
+  };
+  const std::vector<int> before = uncovered_cells(domain, pass_segments(domain, steps, ends), radius);
+  for (PassEnd& end : ends)
+    if (lone(end))
+      end.sprayed = std::min(end.length, 0.5 * (std::abs(end.direction.x()) * du + std::abs(end.direction.y()) * dv));
+  const double inner = radius - margin;
+  for (int cell : uncovered_cells(domain, pass_segments(domain, steps, ends), radius)) {
+    if (std::binary_search(before.begin(), before.end(), cell)) continue;  // no end covered it before either
+    PassEnd* chosen = nullptr;
+    double best = std::numeric_limits<double>::infinity();
+    for (PassEnd& end : ends) {
+      if (!lone(end)) continue;
+      const Eigen::Vector2d& p = domain.uv(steps[end.step].cell);
+      const Eigen::Vector2d rel = domain.uv(cell) - p;
+      if (distance_to_polyline(domain.uv(cell), {p, p + end.length * end.direction}) > radius) continue;
+      const double along = rel.dot(end.direction);
+      const double slack2 = inner * inner - (rel.squaredNorm() - along * along);  // inner^2 - across^2
+      const double need = slack2 > 0 ? std::min(end.length, along - std::sqrt(slack2) + margin) : end.length;
+      if (need <= end.sprayed) {  // an end sprayed farther for an earlier cell reaches this one too
+        chosen = nullptr;
+        break;
+      }
+      if (need < best) {
+        best = need;
+        chosen = &end;
+      }
+    }
+    if (chosen) chosen->sprayed = best;
   }
 }
 
@@ -404,7 +441,7 @@ std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<S
   });
   for (const PassEnd& end : ends) {
     const Eigen::Vector2d& p = domain.uv(steps[end.step].cell);
-    if (end.length > 0) out.emplace_back(p, p + end.length * end.direction);
+    if (end.sprayed > 0) out.emplace_back(p, p + end.sprayed * end.direction);
   }
   return out;
 }

@@ -130,6 +130,7 @@ struct PassEnd {
   std::size_t inner = 0;                                  ///< the step `direction` is taken from (up to two back)
   Eigen::Vector2d direction = Eigen::Vector2d::UnitX();   ///< unit, uv, outward along the pass's end direction
   double length = 0.0;                                    ///< m the run-out reaches past the end cell's centre
+  double sprayed = 0.0;                                   ///< m of it (from the end) sprayed: coverage counts these
   /// +1: `direction` leads away from `inner`; -1: toward it (a doubled lone step with a piece of its pass on
   /// one side only: its other end runs on along the same line, through the cell).
   int sign = 1;
@@ -155,7 +156,14 @@ std::vector<PassEnd> pass_ends(const CellDomain& domain, const std::vector<Step>
 void extend_ends_to_cover(const CellDomain& domain, const std::vector<Step>& steps, double radius,
                           double max_length, std::vector<PassEnd>& ends, double margin = 0.0);
 
-/// The on-pass segments of `steps` (a lone on-pass step is a point) and the run-out of each end.
+/// A doubled lone step's ends (double_lone_steps) spray only across its own cell (half the cell's extent along
+/// the line each way) and as far on as a cell beside it that no other stretch covers needs (`radius` less
+/// `margin`, then `margin` more, up to the end's length); the rest of the run-out is spray-off motion.
+/// Every cell the ends covered before is still within `radius` of a sprayed stretch. du, dv: m, the cell size.
+void trim_lone_sprays(const CellDomain& domain, const std::vector<Step>& steps, double radius, double du, double dv,
+                      std::vector<PassEnd>& ends, double margin = 0.0);
+
+/// The on-pass segments of `steps` (a lone on-pass step is a point) and the sprayed run-out of each end.
 std::vector<Segment> pass_segments(const CellDomain& domain, const std::vector<Step>& steps,
                                    const std::vector<PassEnd>& ends);
 /// The same with every end's run-out `run_out` m (pass_ends).

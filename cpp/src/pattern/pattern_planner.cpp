@@ -233,9 +233,12 @@ PatternResult PatternPlanner::plan() const {
   pattern_detail::extend_ends_to_cover(domain, steps, result.coverage_radius - kRunOutMargin,
                                        options_.run_out + kMaxExtraRunOut * options_.spacing, ends,
                                        kTipMargin * std::max(grid_.du(), grid_.dv()));
+  pattern_detail::trim_lone_sprays(domain, steps, result.coverage_radius, grid_.du(), grid_.dv(), ends,
+                                   kTipMargin * std::max(grid_.du(), grid_.dv()));
   for (const pattern_detail::PassEnd& end : ends) {
     Waypoint& w = result.waypoints[end.step];
     w.run_out = end.length;
+    w.spray_out = end.sprayed;
     w.line_chord = end.sign * (w.point - result.waypoints[end.inner].point);
     w.line_chord_uv = end.sign * (w.uv - result.waypoints[end.inner].uv);
     if (end.length > options_.run_out) ++result.extended_ends;

@@ -101,9 +101,10 @@ TEST(ComputeMetrics, JointVelocityFractionAndLimitMargin) {
   EXPECT_GT(m.min_joint_limit_margin, 0.0);
 }
 
-TEST(ComputeMetrics, SampleTiltLeavesTheRunOutsOut) {
-  // The samples' tilt as the timer measured it, with the largest ones set on the last segment: judged
-  // while its end waypoint is on the part, left out once that waypoint is a run-out past the edge.
+TEST(ComputeMetrics, SampleTiltIsThePaintedSamplesAndTheSprayOffsApart) {
+  // The samples' tilt as the timer measured it, the largest ones set on the last segment: judged while
+  // they spray, whatever the waypoints are (a run-out over the part paints as its pass does); reported
+  // apart once the spray is off there (no paint); left out where the axis misses the part.
   const RobotModel robot = RobotModel::builtin("panda");
   Planned p = plan_table(1, 0.10);
   Trajectory& tr = p.trajectory;
@@ -113,11 +114,22 @@ TEST(ComputeMetrics, SampleTiltLeavesTheRunOutsOut) {
     if (tr.time[s] > last_segment) tr.psi[s] = 0.5;  // 28.6 deg
     else if (std::isfinite(tr.psi[s])) on_part = std::max(on_part, tr.psi[s]);
   }
-  EXPECT_NEAR(compute_metrics(robot, nozzle(), p.waypoints, p.path, tr).max_psi_samples_deg, 0.5 * 180 / kPi, 1e-9);
-  p.waypoints.back().off_part = true;
-  const PlanMetrics m = compute_metrics(robot, nozzle(), p.waypoints, p.path, tr);
+  p.waypoints.back().off_part = true;  // a flag on the waypoints changes nothing
+  PlanMetrics m = compute_metrics(robot, nozzle(), p.waypoints, p.path, tr);
+  EXPECT_NEAR(m.max_psi_samples_deg, 0.5 * 180 / kPi, 1e-9);
+  EXPECT_EQ(m.max_psi_spray_off_deg, 0.0);
+  for (size_t s = 0; s < tr.psi.size(); ++s)
+    if (tr.time[s] > last_segment) tr.spray[s] = 0;
+  m = compute_metrics(robot, nozzle(), p.waypoints, p.path, tr);
   EXPECT_NEAR(m.max_psi_samples_deg, on_part * 180 / kPi, 1e-9);
   EXPECT_LT(m.max_psi_samples_deg, 10.0);
+  EXPECT_NEAR(m.max_psi_spray_off_deg, 0.5 * 180 / kPi, 1e-9);
+  const int missed = m.samples_off_surface;
+  for (size_t s = 0; s < tr.psi.size(); ++s)
+    if (tr.time[s] > last_segment) tr.psi[s] = tr.offset[s] = std::numeric_limits<double>::quiet_NaN();
+  m = compute_metrics(robot, nozzle(), p.waypoints, p.path, tr);
+  EXPECT_EQ(m.max_psi_spray_off_deg, 0.0);
+  EXPECT_GT(m.samples_off_surface, missed);
 }
 
 TEST(ComputeMetrics, PassSpacingOnAPlaneAndACylinder) {

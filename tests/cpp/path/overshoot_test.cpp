@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <utility>
 
 #include "path/synthetic_paths.hpp"
@@ -177,6 +178,101 @@ TEST(Overshoot, ALoneDoubledStepRunsOutBothWaysInCellSteps) {
   const std::vector<double> expected = {-0.03, -0.02, -0.01, 0.01, 0.02, 0.03};
   ASSERT_EQ(out.size(), expected.size());
   for (std::size_t k = 0; k < out.size(); ++k) EXPECT_NEAR(out[k], expected[k], 1e-9);
+}
+
+// A cylinder of radius 0.1 m about the line along x below `cell`, tangent to the table there, in a strip
+// 5 cm either side of it: the part along a TCP's tool axis.
+SpotFunction cylinder_below(const Eigen::Vector3d& cell) {
+  constexpr double kRadius = 0.10;
+  const Eigen::Vector3d centre = cell - kRadius * Eigen::Vector3d::UnitZ();
+  return [=](const Eigen::Isometry3d& tcp) -> std::optional<Spot> {
+    const Eigen::Vector3d from = tcp.translation() - centre, axis = tcp.linear().col(2);
+    const Eigen::Vector2d f(from.y(), from.z()), a(axis.y(), axis.z());
+    const double qa = a.squaredNorm(), qb = 2 * f.dot(a), qc = f.squaredNorm() - kRadius * kRadius;
+    const double disc = qb * qb - 4 * qa * qc;
+    if (qa < 1e-12 || disc < 0) return std::nullopt;
+    const double t = (-qb - std::sqrt(disc)) / (2 * qa);
+    const Eigen::Vector3d point = tcp.translation() + t * axis;
+    const Eigen::Vector3d normal(0, point.y() - centre.y(), point.z() - centre.z());
+    if (t < 0 || std::abs(point.y() - cell.y()) > 0.05 || normal.z() <= 0) return std::nullopt;
+    return Spot{point, normal.normalized(), t};
+  };
+}
+
+// The lone stroke over a part that curves away under its run-outs: a cylinder of radius 0.1 m about the
+// line along x below the cell, tangent to the table there, in a strip 5 cm either side of the cell. The
+// stroke's tool is held (a pass of one point turns at no rate), so 3 cm out its axis would lean 17 deg from
+// the normal it meets; held to the part (RunOutSurface) each run-out pose over it leans at most max_tilt
+// and meets it at the standoff, its waypoint at that point with the normal there.
+TEST(Overshoot, ALoneStrokesRunOutsOverThePartAreHeldToIt) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  const LoneStroke s = lone_stroke(robot, o);
+  ASSERT_TRUE(s.p.path.feasible) << s.p.path.reason;
+  const Eigen::Vector3d cell = s.p.waypoints[s.lone].point;
+  const SpotFunction bent = cylinder_below(cell);
+  for (const bool held : {false, true}) {
+    SCOPED_TRACE(held ? "held to the part" : "on its line");
+    Planned p = s.p;
+    const RunOutSurface surface = held ? RunOutSurface{bent, 0.5 * o.max_angle, 1e-3} : RunOutSurface{};
+    const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step, {}, 0.0, surface);
+    EXPECT_EQ(r.shortened, 0) << r.note;
+    double worst = 0;
+    int over_part = 0;
+    for (std::size_t i = 0; i < p.waypoints.size(); ++i) {
+      const Waypoint& w = p.waypoints[i];
+      if (!w.off_part || w.connecting || w.pass != 1) continue;
+      const std::optional<Spot> hit = bent(p.path.poses[i]);
+      ASSERT_TRUE(hit.has_value()) << i;
+      ++over_part;
+      worst = std::max(worst, spot_tilt(p.path.poses[i], *hit));
+      EXPECT_LT(((robot.fk(p.path.joints[i]) * o.tool).translation() - p.path.poses[i].translation()).norm(), 1e-6);
+      if (!held) continue;
+      EXPECT_NEAR(hit->distance, o.offset, 1e-9);
+      EXPECT_LT((w.point - hit->point).norm(), 1e-9);
+      EXPECT_LT((w.normal - hit->normal).norm(), 1e-9);
+    }
+    EXPECT_EQ(over_part, 6);
+    if (held) EXPECT_LE(worst, 0.5 * o.max_angle + 1e-9);
+    else EXPECT_GT(worst, 15 * 3.14159265358979323846 / 180);
+  }
+}
+
+// The same stroke with its spray on only across its cell (Waypoint::spray_out 5 mm each way, as Stage C's
+// trim_lone_sprays gives it): each end has one spray-on step, at 5 mm, held to the part; the rest of its
+// run-out is run-up (connecting: spray off), not held, so it leans freely over the cylinder.
+TEST(Overshoot, ALoneStrokeSpraysOnlyAcrossItsCellAndItsRunOutLeansFreely) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  LoneStroke s = lone_stroke(robot, o);
+  ASSERT_TRUE(s.p.path.feasible) << s.p.path.reason;
+  const Eigen::Vector3d cell = s.p.waypoints[s.lone].point;
+  const SpotFunction bent = cylinder_below(cell);
+  Planned p = s.p;
+  p.waypoints[s.lone].spray_out = p.waypoints[s.lone + 1].spray_out = 0.005;
+  const RunOutSurface surface{bent, 0.5 * o.max_angle, 1e-3};
+  const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step, {}, 0.0, surface);
+  EXPECT_EQ(r.shortened, 0) << r.note;
+  int on = 0, off = 0;
+  double worst_off = 0;
+  for (std::size_t i = 0; i < p.waypoints.size(); ++i) {
+    const Waypoint& w = p.waypoints[i];
+    if (!w.off_part || w.pass != 1) continue;
+    const std::optional<Spot> hit = bent(p.path.poses[i]);
+    ASSERT_TRUE(hit.has_value()) << i;
+    if (!w.connecting) {
+      ++on;
+      EXPECT_LE(spot_tilt(p.path.poses[i], *hit), surface.max_tilt + 1e-9);
+      EXPECT_LE(std::abs(hit->distance - o.offset), surface.max_offset_error + 1e-9);  // within the band
+    } else {
+      ++off;
+      EXPECT_TRUE(w.run_up);
+      worst_off = std::max(worst_off, spot_tilt(p.path.poses[i], *hit));
+    }
+  }
+  EXPECT_EQ(on, 2);
+  EXPECT_EQ(off, 6);  // 1, 2 and 3 cm out each way
+  EXPECT_GT(worst_off, 0.5 * o.max_angle);  // not held: no paint lands there
 }
 
 // The lone stroke timed at 10 cm/s: its lead-in lies on the part (the table), so the spot must be at speed

@@ -243,30 +243,55 @@ TEST(TimeTrajectory, SpotSpeedIsHeldOnAStraightPass) {
   }
 }
 
-// A pass whose first and last 3 cm are run-outs past the part's edge (off_part): the start from rest
-// and the stop fall there, and the pass figure counts only the samples with a waypoint on the part.
-TEST(TimeTrajectory, SpotSpeedLeavesOutTheRunOutsPastTheEdge) {
+// A pass whose first and last 3 cm run past the edges of a table that ends at |y| = 0.17 m (the axis misses
+// it there): the start from rest and the stop fall there, and the pass figure counts the steps between two
+// painted samples (spraying, the axis on the part), whatever waypoints they lie between.
+TEST(TimeTrajectory, SpotSpeedLeavesOutTheSamplesPastTheEdge) {
   const RobotModel robot = RobotModel::builtin("panda");
   const auto joints = plan(raster(table_at(0.10), 0.20, 0.0, 0.03, 1, 0.01), panda_ready());
-  TimingOptions o = timing(0.20, 0.005);
-  const Trajectory whole = time_trajectory(robot, joints, {}, o, table_spot(0.10));
-  o.off_part.assign(joints.size(), 0);
-  for (size_t i = 0; i < 4; ++i) o.off_part[i] = o.off_part[joints.size() - 1 - i] = 1;
-  const Trajectory tr = time_trajectory(robot, joints, {}, o, table_spot(0.10));
+  const TimingOptions o = timing(0.20, 0.005);
+  const SpotFunction table = table_spot(0.10);
+  const SpotFunction cut = [&](const Eigen::Isometry3d& tcp) -> std::optional<Spot> {
+    const std::optional<Spot> hit = table(tcp);
+    return hit && std::abs(hit->point.y()) <= 0.17 ? hit : std::nullopt;
+  };
+  const Trajectory whole = time_trajectory(robot, joints, {}, o, table);
+  const Trajectory tr = time_trajectory(robot, joints, {}, o, cut);
+  const std::vector<char> painted = painted_samples(tr);
   double length = 0, within = 0;
   for (size_t s = 1; s < tr.time.size(); ++s) {
-    const auto it = std::upper_bound(tr.waypoint_time.begin(), tr.waypoint_time.end(), tr.time[s]);
-    const size_t before = std::min<size_t>(static_cast<size_t>(it - tr.waypoint_time.begin()) - 1, joints.size() - 2);
-    if (o.off_part[before] && o.off_part[before + 1]) continue;
+    EXPECT_EQ(painted[s], std::isfinite(tr.offset[s]) ? 1 : 0);
+    if (!painted[s] || !painted[s - 1]) continue;
     const double step = tr.spot_speed[s] * (tr.time[s] - tr.time[s - 1]);
     length += step;
     if (std::abs(tr.spot_speed[s] - o.speed) <= 0.05 * o.speed) within += step;
   }
-  EXPECT_NEAR(length, 0.40 - 0.06, 0.006);  // to the middle of the sample steps across the two edges
+  EXPECT_NEAR(length, 0.40 - 0.06, 0.006);  // to the last sample before each edge
   EXPECT_NEAR(tr.within_5pct_on_pass, within / length, 1e-9);
   EXPECT_GT(tr.within_5pct_on_pass, whole.within_5pct_on_pass);
   EXPECT_GE(tr.within_5pct_on_pass, 0.99);
   EXPECT_TRUE(tr.slowdowns.empty());
+}
+
+// The spray's off samples lay no paint: neither the figure nor check_samples judges them, however they
+// lean or stand off; painted ones are judged wherever they lie.
+TEST(TimeTrajectory, OnlyPaintedSamplesAreJudged) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const auto& r = table_raster();
+  const Trajectory tr = time_trajectory(robot, r.joints, r.spray, timing(0.10, 0.01), table_spot(0.10));
+  ASSERT_EQ(check_samples(tr, 0.10, 1e-3, 0.01), "");
+  size_t off = 0, on = 0;
+  while (off < tr.time.size() && tr.spray[off]) ++off;
+  while (on < tr.time.size() && !(tr.spray[on] && on > off)) ++on;
+  ASSERT_LT(on, tr.time.size());
+  Trajectory leaning = tr;
+  leaning.psi[off] = 0.5;
+  leaning.offset[off] = 0.3;
+  EXPECT_EQ(check_samples(leaning, 0.10, 1e-3, 0.01), "") << "a spray-off sample";
+  leaning.psi[on] = 0.5;
+  EXPECT_EQ(violating_samples(leaning, 0.10, 1e-3, 0.01), std::vector<size_t>{on});
+  leaning.offset[on] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(check_samples(leaning, 0.10, 1e-3, 0.01), "") << "its axis misses the part";
 }
 
 TEST(TimeTrajectory, ConnectingMovesAreUncappedAndDoNotSpray) {
@@ -315,13 +340,15 @@ TEST(TimeTrajectory, SamplesAreCheckedForTiltAndStandoff) {
   EXPECT_NE(standoff.find("at t = 0.000 s (waypoints 0-1)"), std::string::npos) << standoff;
   EXPECT_NE(standoff.find("standoff"), std::string::npos) << standoff;
   Trajectory tilted = tr;
-  tilted.psi[tr.time.size() / 2] = 0.2;
+  size_t middle = tr.time.size() / 2;  // a painted sample (a pass's, not a climb's)
+  while (!tr.spray[middle]) ++middle;
+  tilted.psi[middle] = 0.2;
   const std::string tilt = check_samples(tilted, 0.10, 1e-3, 0.1);
   EXPECT_NE(tilt.find("tilts 11.46 deg"), std::string::npos) << tilt;
   EXPECT_NE(tilt.find("(1 of "), std::string::npos) << tilt;
   // Every faulted sample by index (the planner holds the nodes around each): only the tilted one here.
   EXPECT_TRUE(violating_samples(tr, 0.10, 1e-3, 0.01).empty());
-  EXPECT_EQ(violating_samples(tilted, 0.10, 1e-3, 0.1), std::vector<size_t>{tr.time.size() / 2});
+  EXPECT_EQ(violating_samples(tilted, 0.10, 1e-3, 0.1), std::vector<size_t>{middle});
   const std::vector<size_t> off_band = violating_samples(tr, 0.12, 1e-3, 0.01);
   ASSERT_FALSE(off_band.empty());
   EXPECT_EQ(off_band.front(), 0u);

@@ -478,19 +478,80 @@ TEST(Coverage, ALonePassStepIsDoubledAndRunsOutAlongItsLineBothWays) {
   EXPECT_NEAR(first.direction.dot(last.direction), -1.0, 1e-12);
 }
 
+// The cell of column j on a one-row grid's cells `jk`, or -1.
+int row_cell(const std::vector<Eigen::Vector2i>& jk, int j) {
+  const auto it = std::find(jk.begin(), jk.end(), Eigen::Vector2i(j, 0));
+  return it == jk.end() ? -1 : static_cast<int>(it - jk.begin());
+}
+
+// On a one-row grid: pass 0 sprays cells 0-2, then detours (connecting) through 3-5 to a lone step at 6.
+std::vector<Step> detour_to_six(const std::vector<Eigen::Vector2i>& jk) {
+  std::vector<Step> steps;
+  for (int j = 0; j <= 6; ++j) steps.push_back({row_cell(jk, j), 0, j >= 3 && j <= 5});
+  return steps;
+}
+
+// The doubled lone step of ALonePassStepIsDoubledAndRunsOutAlongItsLineBothWays sprays across its own cell
+// only (its neighbours on the row lie on its pass's other pieces): each end half a cell, the rest of its
+// run-out spray off; the other ends spray all of theirs, and no cell is left uncovered that was covered.
+TEST(Coverage, ALoneStepSpraysAcrossItsCellOnlyAndStaysCovered) {
+  const auto jk = cells_where(0.40, 0.20, kCell, [](double, double) { return true; });
+  const int row = jk[raster_steps(make(jk), scan_direction(make(jk), kSpacing, 0.0)).steps.front().cell].y();
+  std::vector<std::pair<int, int>> edges;
+  for (const auto& [a, b] : neighbour_edges(jk)) {
+    const int left = std::min(jk[a].x(), jk[b].x());
+    if (!(jk[a].y() == row && jk[b].y() == row && (left == 9 || left == 10))) edges.emplace_back(a, b);
+  }
+  const CellDomain d(jk, kCell, kCell, Eigen::Vector2d::Zero(), edges);
+  std::vector<Step> steps = raster_steps(d, scan_direction(d, kSpacing, 0.0)).steps;
+  ASSERT_EQ(double_lone_steps(steps), 1);
+  const double radius = 0.5 * kSpacing + 0.5 * std::hypot(kCell, kCell), run_out = 0.03;
+  std::vector<PassEnd> ends = pass_ends(d, steps, run_out);
+  const std::vector<int> before = uncovered_cells(d, pass_segments(d, steps, ends), radius);
+  trim_lone_sprays(d, steps, radius, kCell, kCell, ends);
+  int lone = 0;
+  for (const PassEnd& e : ends) {
+    EXPECT_EQ(e.length, run_out);
+    if (jk[steps[e.step].cell] == Eigen::Vector2i(10, row) && !steps[e.step].connecting) {
+      ++lone;
+      EXPECT_NEAR(e.sprayed, 0.5 * kCell, 1e-12);
+    } else {
+      EXPECT_EQ(e.sprayed, run_out);
+    }
+  }
+  EXPECT_EQ(lone, 2);
+  EXPECT_EQ(uncovered_cells(d, pass_segments(d, steps, ends), radius), before);
+}
+
+// A lone step whose row is cut short past it: a cell on its row that only its run-out reaches (no other
+// pass within the radius) keeps that end sprayed as far as the cell needs, and it stays covered.
+TEST(Coverage, ALoneStepsSprayReachesACellOnlyItsRunOutCovers) {
+  // One row along u, cells 0-2 then 6-8: the lone step at 6 (pass 0 reaches it by a detour through 3-5, which
+  // are not on any pass) sprays on toward 7-8 as the coverage needs.
+  const auto jk = cells_where(0.09, 0.01, kCell, [](double, double) { return true; });
+  const CellDomain d = make(jk);
+  std::vector<Step> steps = detour_to_six(jk);
+  ASSERT_EQ(double_lone_steps(steps), 1);
+  const double radius = 0.5 * kCell, run_out = 0.03;
+  std::vector<PassEnd> ends = pass_ends(d, steps, run_out);
+  const std::vector<int> before = uncovered_cells(d, pass_segments(d, steps, ends), radius);
+  trim_lone_sprays(d, steps, radius, kCell, kCell, ends);
+  EXPECT_EQ(uncovered_cells(d, pass_segments(d, steps, ends), radius), before);
+  const auto run_out_end = std::find_if(ends.begin(), ends.end(), [&](const PassEnd& e) { return e.step == 7; });
+  ASSERT_NE(run_out_end, ends.end());
+  EXPECT_GT(run_out_end->sprayed, 0.5 * kCell);  // on toward cells 7 and 8
+  EXPECT_LE(run_out_end->sprayed, run_out);
+}
+
 TEST(Coverage, ALoneStepAtItsPassEndRunsInAndOutAlongOneLine) {
   // A row along u: pass 0 sprays cells 0-2, detours (connecting) to cell 6 and ends there, then connects
   // to pass 1. The lone step has its pass on one side only: both its ends run along the row, one back
   // toward cells 0-2 (the lead-in), one on past it (the run-out), so its stroke crosses the cell at speed.
   const auto jk = cells_where(0.10, 0.01, kCell, [](double, double) { return true; });
   const CellDomain d = make(jk);
-  const auto at = [&](int j) {
-    for (int c = 0; c < d.size(); ++c)
-      if (jk[c] == Eigen::Vector2i(j, 0)) return c;
-    return -1;
-  };
-  std::vector<Step> steps = {{at(0), 0, false}, {at(1), 0, false}, {at(2), 0, false}, {at(3), 0, true},
-                             {at(4), 0, true},  {at(5), 0, true},  {at(6), 0, false}, {at(7), 1, true}};
+  const auto at = [&](int j) { return row_cell(jk, j); };
+  std::vector<Step> steps = detour_to_six(jk);
+  steps.push_back({at(7), 1, true});
   ASSERT_EQ(double_lone_steps(steps), 1);
   const std::vector<PassEnd> ends = pass_ends(d, steps, 0.03);
   const auto end_at = [&](std::size_t step) {

@@ -19,8 +19,10 @@ struct PlanMetrics {
                                              ///< (negative: a limit is exceeded)
   double pass_spacing_mean = 0;              ///< m, distance between neighbouring passes (0 if < 2 passes)
   double pass_spacing_cv = 0;                ///< coefficient of variation (std / mean) of that spacing
-  double max_psi_samples_deg = 0;            ///< tilt of a from -b at the spot over the timed samples on the
-                                             ///< part, deg (run-outs past its edge left out, as check_samples does)
+  double max_psi_samples_deg = 0;            ///< tilt of a from -b at the spot over the painted timed samples
+                                             ///< (painted_samples: spraying, the axis on the part; check_samples' set), deg
+  double max_psi_spray_off_deg = 0;          ///< the same over the samples whose axis meets the part with the spray
+                                             ///< off (connecting moves, run-ups: no paint, not held to alpha), deg
   int samples_off_surface = 0;               ///< timed samples whose tool axis misses the part
   double spot_within_5pct_on_pass = 1;       ///< Trajectory::within_5pct_on_pass
   double spot_min_on_pass_m_s = 0;           ///< Trajectory::min_on_pass, m/s

@@ -3,6 +3,7 @@
 /// so that the gun is at speed before it reaches the part and after it leaves it.
 
 #include <freecover/path/path_planner.hpp>
+#include <freecover/path/spot.hpp>
 #include <freecover/pattern/pattern_planner.hpp>
 #include <freecover/robot/robot_model.hpp>
 
@@ -15,6 +16,15 @@ namespace freecover {
 
 /// Does the straight joint-space move from `a` to `b` (rad) come too near a body?
 using StepBlocked = std::function<bool(const Eigen::VectorXd& a, const Eigen::VectorXd& b)>;
+
+/// The part a run-out paints where it passes over it with the spray on (a run-out Stage C lengthened over a
+/// ragged boundary; a lone stroke's ends across its cell): there each pose is held to the surface as a pass's
+/// is, so the painted samples keep alpha and the standoff. Past the spray (Waypoint::spray_out) it is not.
+struct RunOutSurface {
+  SpotFunction spot;      ///< the part along a TCP's tool axis (mesh_spot); empty: run-outs keep to their line
+  double max_tilt = 0.0;          ///< rad: the most a run-out's tool axis may lean from the normal where it meets the part
+  double max_offset_error = 0.0;  ///< m: the farthest it may meet the part from its reach (the end's standoff)
+};
 
 struct OvershootResult {
   int ends = 0;         ///< pass ends extended
@@ -50,19 +60,28 @@ struct OvershootResult {
 /// the extension's joint rate (v^2 / a, 5 mm to 5 cm), where that run-up moves on to the path's next waypoint
 /// as well as the extension alone would; so the gun is at speed wherever it sprays, on the part too (a lone
 /// pass step's stroke). 0: no run-up.
+/// The spray goes off Waypoint::spray_out (m in uv) out along an extension where that is shorter (a lone
+/// step's ends, pattern_detail::trim_lone_sprays): a step ends there, and the waypoints beyond are run-up
+/// (connecting, spray off) as past a whole extension, free to lean (no paint lands).
+/// `surface` (optional): up to Waypoint::spray_out, where a pose's tool axis meets the part within half its reach of the standoff but
+/// leans more than RunOutSurface::max_tilt or meets it more than max_offset_error off that reach, the
+/// tool is turned toward the normal there until it leans at most max_tilt and set at the end's reach from
+/// that point (the waypoint's point and normal are that point's; the run-up's too, so its
+/// joints go on as the run-out's did); past the part's edge (or the spray) it is turned and moved as it was there,
+/// so the joint path goes on without a jump. Without it, every pose keeps to its line.
 OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
                               PathResult& path, double overshoot, double max_joint_step = 0.35,
-                              const StepBlocked& blocked = {}, double speed = 0.0);
+                              const StepBlocked& blocked = {}, double speed = 0.0, const RunOutSurface& surface = {});
 
 /// Solves each run-out of `waypoints` (a run of off-part waypoints after a pass's last waypoint or before
 /// its first, as add_overshoot inserts them, its run-up included) again from `path`'s configurations at its pass end, as
-/// add_overshoot does, at the same distances and with the same checks (`blocked` included): for a path
+/// add_overshoot does, at the same distances and with the same checks (`blocked` and `surface` included): for a path
 /// whose nodes moved after add_overshoot (Stage D's node smoothing). A run-out that does not reach its
 /// whole length so, or with a waypoint or its pass end flagged in `keep` (empty, or one flag per
 /// waypoint), keeps its configurations; returns the number kept for a failed check. Updates path.joints
 /// and path.poses (not psi). Throws InvalidInputError when path, waypoints and keep differ in size.
 int resolve_run_outs(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::vector<Waypoint>& waypoints,
                      PathResult& path, double max_joint_step, const StepBlocked& blocked = {},
-                     const std::vector<int>& keep = {});
+                     const std::vector<int>& keep = {}, const RunOutSurface& surface = {});
 
 }  // namespace freecover

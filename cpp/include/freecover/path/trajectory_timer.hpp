@@ -23,12 +23,11 @@ struct TimingOptions {
   double sample_period = 0.01;  ///< s, period of the output samples, > 0
   double offset = 0.10;         ///< m, d: the spot is taken this far along the tool axis where the surface is missed
   Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();  ///< TCP in the tip frame
-  /// What every on-part sample must hold (check_samples): where one tilts more than max_angle or meets
-  /// the surface outside offset +- offset_tolerance inside a corner blend, that blend is narrowed toward
-  /// the straight lines Stage B checked and the path retimed. max_angle 0: no such repair.
+  /// What every painted sample (painted_samples) must hold (check_samples): where one tilts more than
+  /// max_angle or meets the surface outside offset +- offset_tolerance inside a corner blend, that blend is
+  /// narrowed toward the straight lines Stage B checked and the path retimed. max_angle 0: no such repair.
   double max_angle = 0.0;         ///< rad
   double offset_tolerance = 0.0;  ///< m
-  std::vector<int> off_part;      ///< per waypoint, nonzero: a run-out past the part's edge, not judged (empty: none)
   /// Optional (the planner's collision check): does the motion from sample k to k + 1 of the trajectory come
   /// too near a body? The corner blends under both samples are then narrowed the same way (run-outs too).
   std::function<bool(const Trajectory&, std::size_t k)> collides;
@@ -64,9 +63,9 @@ struct Trajectory {
   std::vector<double> offset;        ///< m per sample: TCP to spot along the tool axis (NaN: missed)
   std::vector<double> waypoint_time; ///< s, time at each waypoint (first 0, last the duration)
   std::vector<Slowdown> slowdowns;
-  /// Share of the spot's pass length travelled within +-5 % of the speed; the samples between two
-  /// off-part waypoints (a run-out past the part's edge, TimingOptions::off_part) are left out, here,
-  /// in min_on_pass and in the slowdowns.
+  /// Share of the spot's pass length travelled within +-5 % of the speed, over the steps between two
+  /// painted samples (painted_samples: spraying, the axis on the part; a run-out past the part's edge,
+  /// where the axis misses it, is left out), as are min_on_pass and the slowdowns.
   double within_5pct_on_pass = 1.0;
   double min_on_pass = 0.0;          ///< m/s, lowest spot speed on the passes, start from rest and final stop left out
   int rescale_rounds = 0;            ///< times the limits were lowered locally before every sample held
@@ -97,28 +96,26 @@ Trajectory time_trajectory(const RobotModel& robot, const std::vector<Eigen::Vec
 /// time is <= it, or 0.
 int waypoint_at(const std::vector<double>& waypoint_time, double time);
 
-/// Per sample: 1 where it lies between two waypoints of which one has `off_part[i]` nonzero (a pass's
-/// run-out past the part's edge, where the tool turns on at the pass's rate and the axis may graze the
-/// edge), else 0; all 0 when off_part is empty.
-std::vector<char> run_out_samples(const Trajectory& trajectory, const std::vector<int>& off_part);
+/// Per sample: 1 where the gun paints the part: it sprays (Trajectory::spray) and its tool axis meets the
+/// surface (Trajectory::offset finite), whatever the waypoints around it are (a run-out or a lone stroke's
+/// lead-in over the part is painted, one past its edge is not); else 0. The one "on the part" of the
+/// alpha and standoff checks, the spot-speed figure and the samples' tilt.
+std::vector<char> painted_samples(const Trajectory& trajectory);
 
-/// The samples (indices, ascending) check_samples faults: the tool axis meets the surface farther than
-/// tolerance (m) from offset (m) or tilts more than max_angle (rad); misses and run-outs left out.
-std::vector<size_t> violating_samples(const Trajectory& trajectory, double offset, double tolerance, double max_angle,
-                                      const std::vector<int>& off_part = {});
+/// The samples (indices, ascending) check_samples faults: painted ones (painted_samples) whose tool axis
+/// meets the surface farther than tolerance (m) from offset (m) or tilts more than max_angle (rad).
+std::vector<size_t> violating_samples(const Trajectory& trajectory, double offset, double tolerance, double max_angle);
 
 /// check_samples' message for the violating samples `bad` (indices, ascending, as violating_samples gives
 /// them); empty when `bad` is.
 std::string describe_violations(const Trajectory& trajectory, const std::vector<size_t>& bad, double offset,
                                 double tolerance, double max_angle);
 
-/// The first sample where the tool axis meets the surface farther than tolerance (m) from offset
-/// (m), or tilts more than max_angle (rad) from -normal: names the time and the waypoints around it
-/// and counts the others. Samples whose axis misses the part (past an edge) are not judged here
-/// (PlanMetrics::samples_off_surface counts them), nor are samples next to a waypoint whose
-/// `off_part[i]` is nonzero (a pass's run-out past the part's edge: the tool turns on at the pass's rate
-/// there and the axis may graze the edge; empty = every waypoint on the part). Empty when every sample holds.
-std::string check_samples(const Trajectory& trajectory, double offset, double tolerance, double max_angle,
-                          const std::vector<int>& off_part = {});
+/// The first painted sample (painted_samples) where the tool axis meets the surface farther than tolerance
+/// (m) from offset (m), or tilts more than max_angle (rad) from -normal: names the time and the waypoints
+/// around it and counts the others. Samples whose axis misses the part (past an edge;
+/// PlanMetrics::samples_off_surface counts them) or whose spray is off (they lay no paint;
+/// PlanMetrics::max_psi_spray_off_deg reports their tilt) are not judged. Empty when every sample holds.
+std::string check_samples(const Trajectory& trajectory, double offset, double tolerance, double max_angle);
 
 }  // namespace freecover

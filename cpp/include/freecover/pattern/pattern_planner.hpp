@@ -4,6 +4,7 @@
 #include <freecover/surface/uv_grid.hpp>
 
 #include <Eigen/Core>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -45,6 +46,10 @@ struct Waypoint {
   /// past it along the pass, at least PatternOptions::run_out; longer where Stage C needs it to cover a
   /// ragged boundary's cells beside the pass's line. 0 elsewhere.
   double run_out = 0.0;
+  /// On a pass end: m (in uv) of its run-out or lead-in, from the end, with the spray on (add_overshoot turns it
+  /// off beyond: spray-off motion, free to lean); less than run_out on a lone step's ends (pattern_detail::
+  /// trim_lone_sprays), which spray across their own cell and no farther than the coverage needs. Infinite: all.
+  double spray_out = std::numeric_limits<double>::infinity();
   /// On a pass end where the spray stops: the pass's own line there, the chord from a cell up to two back to
   /// this one over their centres, before Stage D aims the waypoints inside their cells: m, in the frame of
   /// `point` and in uv. add_overshoot runs out along it, as Stage C's coverage counts. Zero elsewhere.
