@@ -238,7 +238,10 @@ PatternResult PatternPlanner::plan() const {
   for (const pattern_detail::PassEnd& end : ends) {
     Waypoint& w = result.waypoints[end.step];
     w.run_out = end.length;
-    w.spray_out = end.sprayed;
+    // An end that sprays all of its run-out sprays however far Stage D runs it out (the overshoot in m, which
+    // may reach a hair past run_out's length in uv): a finite spray_out there turned the spray off a hair
+    // before the tip, a step of no length in the timed path.
+    if (end.sprayed < end.length) w.spray_out = end.sprayed;
     w.line_chord = end.sign * (w.point - result.waypoints[end.inner].point);
     w.line_chord_uv = end.sign * (w.uv - result.waypoints[end.inner].uv);
     if (end.length > options_.run_out) ++result.extended_ends;

@@ -383,6 +383,25 @@ TEST(PatternPlanner, ARaggedBoundaryIsCoveredByRunningPassesOnAlongTheirOwnLine)
   }
 }
 
+// A pass end that sprays all of its run-out leaves Waypoint::spray_out infinite: Stage D runs it out by the
+// overshoot in m, which on a curved part may reach a hair past run_out's length in uv, and the spray must stay
+// on to the tip (a finite spray_out turned it off a hair before it: a step of no length the timer stalled on).
+TEST(PatternPlanner, APassEndThatSpraysItsWholeRunOutSpraysToItsTip) {
+  const Scene s = flat_scene(0.3, 0.2, kCell, [](double, double) { return true; });
+  PatternOptions o;
+  o.spacing = kSpacing;
+  o.run_out = 0.03;
+  const PatternResult r = plan(*s.grid, o);
+  ASSERT_TRUE(r.ok) << r.reason;
+  int ends = 0;
+  for (const Waypoint& w : r.waypoints) {
+    if (w.run_out == 0.0) continue;
+    ++ends;
+    EXPECT_TRUE(std::isinf(w.spray_out)) << w.spray_out;
+  }
+  EXPECT_GE(ends, 2);
+}
+
 TEST(PatternPlanner, RejectsBadInput) {
   const Scene s = flat_scene(0.1, 0.1, 0.05, [](double, double) { return true; });
   PatternOptions o;

@@ -48,7 +48,8 @@ struct Waypoint {
   double run_out = 0.0;
   /// On a pass end: m (in uv) of its run-out or lead-in, from the end, with the spray on (add_overshoot turns it
   /// off beyond: spray-off motion, free to lean); less than run_out on a lone step's ends (pattern_detail::
-  /// trim_lone_sprays), which spray across their own cell and no farther than the coverage needs. Infinite: all.
+  /// trim_lone_sprays), which spray across their own cell and no farther than the coverage needs. Infinite
+  /// elsewhere: all of the run-out, however far Stage D runs it out.
   double spray_out = std::numeric_limits<double>::infinity();
   /// On a pass end where the spray stops: the pass's own line there, the chord from a cell up to two back to
   /// this one over their centres, before Stage D aims the waypoints inside their cells: m, in the frame of
