@@ -323,6 +323,24 @@ double run_up_length(const RobotModel& robot, const Eigen::VectorXd& rate, doubl
   return std::clamp(speed * speed / acceleration, kMinRunUp, kMaxRunUp);
 }
 
+// The spray goes off `spray_end` m out along an extension stepped at `distances` (m, ascending, `step` apart;
+// a lone step's ends, Waypoint::spray_out): a step ends there, the rest of the extension spray-off run-up.
+// The step nearest it moves onto it where it lies within kSnapShare of a step, and a spray_end that near the
+// pass end sprays none of the extension, so no step is shorter than that share: a step of a hair's length
+// between spray on and off is a corner the timer's blend turns in no distance (the profile stalls there).
+// Returns where the spray goes off (0: at the end, past the last distance: all of it sprays).
+constexpr double kSnapShare = 0.25;
+double spray_off_step(std::vector<double>& distances, double step, double spray_end) {
+  if (!(spray_end < distances.back())) return spray_end;
+  if (spray_end < kSnapShare * step) return 0.0;
+  const auto nearest = std::min_element(distances.begin(), distances.end(), [&](double a, double b) {
+    return std::abs(a - spray_end) < std::abs(b - spray_end);
+  });
+  if (std::abs(*nearest - spray_end) <= kSnapShare * step) *nearest = spray_end;
+  else distances.insert(std::lower_bound(distances.begin(), distances.end(), spray_end), spray_end);
+  return spray_end;
+}
+
 // The run-out from waypoint `end` of a pass whose inner neighbour (kTangentChord back, or fewer) is `inner`,
 // at least `min_length` m long (the overshoot) or as far as its Waypoint::run_out reaches in uv;
 // `beyond` is the path's next waypoint past the end (-1 for none), which the path must move on to. With
@@ -344,12 +362,7 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
   const int steps = std::max(1, static_cast<int>(std::ceil(overshoot / std::max(line->last_step, 1e-3) - 1e-9)));
   std::vector<double> distances;
   for (int s = 1; s <= steps; ++s) distances.push_back(overshoot * s / steps);
-  // The spray goes off where Waypoint::spray_out says (a lone step's ends): a step ends there, and the
-  // rest of the extension is spray-off run-up.
-  const double spray_end = std::max(0.0, line->spray_end);
-  if (spray_end > 0 && spray_end < overshoot - 1e-9 &&
-      std::none_of(distances.begin(), distances.end(), [&](double d) { return std::abs(d - spray_end) < 1e-9; }))
-    distances.insert(std::lower_bound(distances.begin(), distances.end(), spray_end), spray_end);
+  const double spray_end = spray_off_step(distances, overshoot / steps, line->spray_end);
   const std::size_t spray_steps = static_cast<std::size_t>(
       std::upper_bound(distances.begin(), distances.end(), spray_end + 1e-9) - distances.begin());
   const Eigen::VectorXd* next = beyond >= 0 ? &path.joints[beyond] : nullptr;

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <optional>
 #include <utility>
+#include <vector>
 
 #include "path/synthetic_paths.hpp"
 
@@ -335,6 +336,56 @@ TEST(Overshoot, ALoneStrokeWithARunUpSpraysAtSpeedFromItsFirstSprayingSample) {
       EXPECT_GE(slowest, 0.95 * kSpeed);
     else
       EXPECT_LT(slowest, 0.95 * kSpeed);
+  }
+}
+
+// Where the spray goes off (Waypoint::spray_out) a hair from one of the extension's 1 cm steps (at its tip,
+// as the overshoot in m and a run_out in uv gave it on curved parts, or inside it), that step moves there:
+// no step between spray on and off is shorter than a quarter step (a hair's step is a corner the timer's
+// blend turns in no distance: its profile stalled, or broke the jerk limit). One that near the pass end
+// sprays none of the extension.
+TEST(Overshoot, TheSprayGoesOffOnAStepNeverAHairFromOne) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  constexpr double kHair = 2e-5, kStep = 0.01;
+  for (const auto& [spray_out, sprayed_to] :
+       std::vector<std::pair<double, double>>{{0.03 - kHair, 0.03 - kHair}, {0.01 + kHair, 0.01 + kHair}, {kHair, 0.0}}) {
+    SCOPED_TRACE("spray_out " + std::to_string(spray_out));
+    Planned p = planned(robot, o);
+    ASSERT_TRUE(p.path.feasible) << p.path.reason;
+    for (Waypoint& w : p.waypoints) w.spray_out = spray_out;  // (the pass ends read it)
+    const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step, {}, 0.10);
+    EXPECT_EQ(r.shortened, 0) << r.note;
+    expect_continuous(robot, o, p);
+    std::vector<int> spray;
+    for (std::size_t i = 0; i < p.waypoints.size(); ++i) {
+      const Waypoint& w = p.waypoints[i];
+      spray.push_back(w.connecting ? 0 : 1);
+      if (i > 0) EXPECT_GE((w.point - p.waypoints[i - 1].point).norm(), 0.25 * kStep - 1e-12) << i;
+    }
+    // Each end's spraying extension reaches sprayed_to out, no farther.
+    std::vector<double> farthest(p.waypoints.size(), 0.0);
+    for (std::size_t i = 0; i < p.waypoints.size(); ++i)
+      if (p.waypoints[i].off_part && !p.waypoints[i].connecting) {
+        const std::size_t end = extended_end(p.waypoints, i);
+        farthest[end] = std::max(farthest[end], (p.waypoints[i].point - p.waypoints[end].point).norm());
+      }
+    int ends = 0;
+    for (std::size_t i = 0; i < p.waypoints.size(); ++i) {
+      const Waypoint& w = p.waypoints[i];
+      const bool end = !w.off_part && !w.connecting &&
+                       (i == 0 || p.waypoints[i - 1].off_part || i + 1 == p.waypoints.size() || p.waypoints[i + 1].off_part);
+      if (!end) continue;
+      ++ends;
+      EXPECT_NEAR(farthest[i], sprayed_to, 1e-9) << i;
+    }
+    EXPECT_EQ(ends, 6);
+    TimingOptions timing;
+    timing.speed = 0.10;
+    timing.tool = o.tool;
+    timing.offset = o.offset;
+    const Trajectory t = time_trajectory(robot, p.path.joints, spray, timing);
+    EXPECT_TRUE(t.fault.empty()) << t.fault;
   }
 }
 
