@@ -75,6 +75,15 @@ constexpr double kDrift = 0.5;
 // the self-motion, and the timed curve between them bowed 0.02 deg past alpha on a patch whose edges were
 // held to alpha itself (wavy_panel-reg-noise-upright-mm of the corpus).
 constexpr double kPatchEdgeShare = 0.95;
+// A growth seeds the IK at a cell from its neighbour's node with every joint within kLimitBand (rad) of a
+// limit moved kBackOff * max_joint_step away from it (not past the band). The pull toward the start
+// posture barely moves a node along the self-motion within a local step's iterations (most end at the
+// cap), so a node follows its seed: seeded from the node itself, a growth that reached a limit held the
+// joint there and, where the pose then needed another posture, had to flip (random corpus draw, seed 1:
+// wavy_panel-reg-upright_side-mm left 207 of 247 cells cut off behind a 1.4 rad panda_joint3 step,
+// panda_joint5 held at its limit over 87 cells; backed off, all 247 in one piece).
+constexpr double kLimitBand = 0.8;
+constexpr double kBackOff = 0.85;
 
 /// How the straight line between two configurations fared.
 struct LinkCheck {
@@ -359,13 +368,15 @@ class ContinuationRun {
     return out;
   }
 
-  /// A node for the unreached `cell` from its reached neighbour's node, linked to it: the tool axis on the
+  /// A node for the unreached `cell` from its reached neighbour's node (the seed backed off the limits,
+  /// backed_off), linked to that node: the tool axis on the
   /// normal first, then tilted; pulled toward the start posture first, then (from a rolled node) toward
   /// the neighbour's drifted toward that first answer, then toward the neighbour's. A node continued from
   /// a rolled one is rolled itself (rolled_) until the start posture's pull links again.
   /// Near the edge of reach the aim moves inside the cell, toward `from` first (any point of a cell covers it).
   std::optional<Eigen::VectorXd> reach(int cell, int from) {
-    const Eigen::VectorXd& q_from = *node_[from];
+    const Eigen::VectorXd& q_node = *node_[from];
+    const Eigen::VectorXd q_from = backed_off(q_node);  // the seed, off the limits
     for (const Eigen::Vector2d& toward : aim_directions(cell, from)) {
       const std::optional<Aim> goal = aim(cell, toward);
       if (!goal) continue;
@@ -374,7 +385,7 @@ class ContinuationRun {
         bool unsolved = false;
         std::optional<Eigen::VectorXd> q =
             solve(cell, *goal, q_from, posture_for(cell, q_from), mode, cone, /*local=*/true, &unsolved);
-        if (q && test_pair(from, cell, q_from, *q).ok) return q;
+        if (q && test_pair(from, cell, q_node, *q).ok) return q;
         // A local IK that never met the pose fails alike pulled toward q_from (the same descent): counted
         // as tried, not run again.
         if (unsolved) {
@@ -383,19 +394,32 @@ class ContinuationRun {
         }
         if (q && rolled_[from]) {
           q = solve(cell, *goal, q_from, drifted(q_from, *q), mode, cone, /*local=*/true);
-          if (q && test_pair(from, cell, q_from, *q).ok) {
+          if (q && test_pair(from, cell, q_node, *q).ok) {
             rolled_[cell] = true;
             return q;
           }
         }
         q = solve(cell, *goal, q_from, q_from, mode, cone, /*local=*/true);
-        if (q && test_pair(from, cell, q_from, *q).ok) {
+        if (q && test_pair(from, cell, q_node, *q).ok) {
           rolled_[cell] = rolled_[cell] || rolled_[from];
           return q;
         }
       }
     }
     return std::nullopt;
+  }
+
+  /// q with each joint within kLimitBand of a limit moved kBackOff * max_joint_step away from it, not past
+  /// the band: the seed a growth continues from, so the arm's self-motion carries it off the limit.
+  Eigen::VectorXd backed_off(const Eigen::VectorXd& q) const {
+    const JointLimits& limits = robot_.limits();
+    const double back_off = kBackOff * options_.max_joint_step;
+    Eigen::VectorXd out = q;
+    for (Eigen::Index i = 0; i < q.size(); ++i) {
+      if (q[i] - limits.lower[i] < kLimitBand) out[i] = std::min(q[i] + back_off, limits.lower[i] + kLimitBand);
+      else if (limits.upper[i] - q[i] < kLimitBand) out[i] = std::max(q[i] - back_off, limits.upper[i] - kLimitBand);
+    }
+    return out;
   }
 
   /// q_from moved toward `target` by at most kDrift * max_joint_step (largest joint): the posture that
