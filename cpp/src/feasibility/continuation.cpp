@@ -1,8 +1,9 @@
 // Stage B by continuation. Each uv-cell gets one configuration (a node of G): the IK at the cell centre
 // (the aimed point TCP + d * a on the centre, a = -b, or tilted within alpha where that has no solution),
 // seeded from the configuration of the neighbour it is reached from and pulled, in the null space, toward
-// the start posture. The pull makes a node nearly a function of its cell, whatever route reached it, so
-// the nodes of neighbouring cells agree and the arm does not drift along its self-motion into a limit.
+// the start posture. The pull makes a node nearly a function of its cell where it settles, so the nodes of
+// neighbouring cells agree; within a local step's iterations it mostly does not, and a node follows its
+// seed: the seed is backed off the joint limits (backed_off), so the arm does not drift into one and hold it.
 // An edge (a, b) of G is the straight joint-space line from a's node to b's node, accepted when no joint
 // moves more than max_joint_step and every point of it one joint step apart meets the task constraints:
 // edges therefore compose, and any walk on G is a continuous joint path within offset, alpha and limits.
@@ -75,15 +76,6 @@ constexpr double kDrift = 0.5;
 // the self-motion, and the timed curve between them bowed 0.02 deg past alpha on a patch whose edges were
 // held to alpha itself (wavy_panel-reg-noise-upright-mm of the corpus).
 constexpr double kPatchEdgeShare = 0.95;
-// A growth seeds the IK at a cell from its neighbour's node with every joint within kLimitBand (rad) of a
-// limit moved kBackOff * max_joint_step away from it (not past the band). The pull toward the start
-// posture barely moves a node along the self-motion within a local step's iterations (most end at the
-// cap), so a node follows its seed: seeded from the node itself, a growth that reached a limit held the
-// joint there and, where the pose then needed another posture, had to flip (random corpus draw, seed 1:
-// wavy_panel-reg-upright_side-mm left 207 of 247 cells cut off behind a 1.4 rad panda_joint3 step,
-// panda_joint5 held at its limit over 87 cells; backed off, all 247 in one piece).
-constexpr double kLimitBand = 0.8;
-constexpr double kBackOff = 0.85;
 
 /// How the straight line between two configurations fared.
 struct LinkCheck {
@@ -376,7 +368,7 @@ class ContinuationRun {
   /// Near the edge of reach the aim moves inside the cell, toward `from` first (any point of a cell covers it).
   std::optional<Eigen::VectorXd> reach(int cell, int from) {
     const Eigen::VectorXd& q_node = *node_[from];
-    const Eigen::VectorXd q_from = backed_off(q_node);  // the seed, off the limits
+    const Eigen::VectorXd q_from = backed_off(robot_.limits(), q_node, options_.max_joint_step);  // the seed
     for (const Eigen::Vector2d& toward : aim_directions(cell, from)) {
       const std::optional<Aim> goal = aim(cell, toward);
       if (!goal) continue;
@@ -407,19 +399,6 @@ class ContinuationRun {
       }
     }
     return std::nullopt;
-  }
-
-  /// q with each joint within kLimitBand of a limit moved kBackOff * max_joint_step away from it, not past
-  /// the band: the seed a growth continues from, so the arm's self-motion carries it off the limit.
-  Eigen::VectorXd backed_off(const Eigen::VectorXd& q) const {
-    const JointLimits& limits = robot_.limits();
-    const double back_off = kBackOff * options_.max_joint_step;
-    Eigen::VectorXd out = q;
-    for (Eigen::Index i = 0; i < q.size(); ++i) {
-      if (q[i] - limits.lower[i] < kLimitBand) out[i] = std::min(q[i] + back_off, limits.lower[i] + kLimitBand);
-      else if (limits.upper[i] - q[i] < kLimitBand) out[i] = std::max(q[i] - back_off, limits.upper[i] - kLimitBand);
-    }
-    return out;
   }
 
   /// q_from moved toward `target` by at most kDrift * max_joint_step (largest joint): the posture that
@@ -818,6 +797,24 @@ class ContinuationRun {
 };
 
 }  // namespace
+
+// A growth seeds the IK at a cell from its neighbour's node backed off the limits. The pull toward the start
+// posture barely moves a node along the self-motion within a local step's iterations (most end at the
+// cap), so a node follows its seed: seeded from the node itself, a growth that reached a limit held the
+// joint there and, where the pose then needed another posture, had to flip (random corpus draw, seed 1:
+// wavy_panel-reg-upright_side-mm left 207 of 247 cells cut off behind a 1.4 rad panda_joint3 step,
+// panda_joint5 held at its limit over 87 cells; backed off, all 247 in one piece). Backed off by 0.85
+// max_joint_step, seeds 1 and 2 of the random draw planned 17 of 30 each in Stage B and one case main
+// planned was cut off; by 0.43, 18 each and none lost (main: 16 and 14).
+Eigen::VectorXd backed_off(const JointLimits& limits, const Eigen::VectorXd& q, double max_joint_step) {
+  const double back_off = kBackOff * max_joint_step;
+  Eigen::VectorXd out = q;
+  for (Eigen::Index i = 0; i < q.size(); ++i) {
+    if (q[i] - limits.lower[i] < kLimitBand) out[i] = std::min(q[i] + back_off, limits.lower[i] + kLimitBand);
+    else if (limits.upper[i] - q[i] < kLimitBand) out[i] = std::max(q[i] - back_off, limits.upper[i] - kLimitBand);
+  }
+  return out;
+}
 
 std::vector<int> nearest_reached(const UvGrid& grid, const std::vector<bool>& reached) {
   std::vector<int> nearest(grid.size(), -1);
