@@ -1,9 +1,8 @@
 // Stage B by continuation. Each uv-cell gets one configuration (a node of G): the IK at the cell centre
 // (the aimed point TCP + d * a on the centre, a = -b, or tilted within alpha where that has no solution),
 // seeded from the configuration of the neighbour it is reached from and pulled, in the null space, toward
-// the start posture. The pull makes a node nearly a function of its cell where it settles, so the nodes of
-// neighbouring cells agree; within a local step's iterations it mostly does not, and a node follows its
-// seed: the seed is backed off the joint limits (backed_off), so the arm does not drift into one and hold it.
+// the start posture. The pull makes a node nearly a function of its cell, whatever route reached it, so
+// the nodes of neighbouring cells agree and the arm does not drift along its self-motion into a limit.
 // An edge (a, b) of G is the straight joint-space line from a's node to b's node, accepted when no joint
 // moves more than max_joint_step and every point of it one joint step apart meets the task constraints:
 // edges therefore compose, and any walk on G is a continuous joint path within offset, alpha and limits.
@@ -360,15 +359,13 @@ class ContinuationRun {
     return out;
   }
 
-  /// A node for the unreached `cell` from its reached neighbour's node (the seed backed off the limits,
-  /// backed_off), linked to that node: the tool axis on the
+  /// A node for the unreached `cell` from its reached neighbour's node, linked to it: the tool axis on the
   /// normal first, then tilted; pulled toward the start posture first, then (from a rolled node) toward
   /// the neighbour's drifted toward that first answer, then toward the neighbour's. A node continued from
   /// a rolled one is rolled itself (rolled_) until the start posture's pull links again.
   /// Near the edge of reach the aim moves inside the cell, toward `from` first (any point of a cell covers it).
   std::optional<Eigen::VectorXd> reach(int cell, int from) {
-    const Eigen::VectorXd& q_node = *node_[from];
-    const Eigen::VectorXd q_from = backed_off(robot_.limits(), q_node, options_.max_joint_step);  // the seed
+    const Eigen::VectorXd& q_from = *node_[from];
     for (const Eigen::Vector2d& toward : aim_directions(cell, from)) {
       const std::optional<Aim> goal = aim(cell, toward);
       if (!goal) continue;
@@ -377,7 +374,7 @@ class ContinuationRun {
         bool unsolved = false;
         std::optional<Eigen::VectorXd> q =
             solve(cell, *goal, q_from, posture_for(cell, q_from), mode, cone, /*local=*/true, &unsolved);
-        if (q && test_pair(from, cell, q_node, *q).ok) return q;
+        if (q && test_pair(from, cell, q_from, *q).ok) return q;
         // A local IK that never met the pose fails alike pulled toward q_from (the same descent): counted
         // as tried, not run again.
         if (unsolved) {
@@ -386,13 +383,13 @@ class ContinuationRun {
         }
         if (q && rolled_[from]) {
           q = solve(cell, *goal, q_from, drifted(q_from, *q), mode, cone, /*local=*/true);
-          if (q && test_pair(from, cell, q_node, *q).ok) {
+          if (q && test_pair(from, cell, q_from, *q).ok) {
             rolled_[cell] = true;
             return q;
           }
         }
         q = solve(cell, *goal, q_from, q_from, mode, cone, /*local=*/true);
-        if (q && test_pair(from, cell, q_node, *q).ok) {
+        if (q && test_pair(from, cell, q_from, *q).ok) {
           rolled_[cell] = rolled_[cell] || rolled_[from];
           return q;
         }
@@ -797,24 +794,6 @@ class ContinuationRun {
 };
 
 }  // namespace
-
-// A growth seeds the IK at a cell from its neighbour's node backed off the limits. The pull toward the start
-// posture barely moves a node along the self-motion within a local step's iterations (most end at the
-// cap), so a node follows its seed: seeded from the node itself, a growth that reached a limit held the
-// joint there and, where the pose then needed another posture, had to flip (random corpus draw, seed 1:
-// wavy_panel-reg-upright_side-mm left 207 of 247 cells cut off behind a 1.4 rad panda_joint3 step,
-// panda_joint5 held at its limit over 87 cells; backed off, all 247 in one piece). Backed off by 0.85
-// max_joint_step, seeds 1 and 2 of the random draw planned 17 of 30 each in Stage B and one case main
-// planned was cut off; by 0.43, 18 each and none lost (main: 16 and 14).
-Eigen::VectorXd backed_off(const JointLimits& limits, const Eigen::VectorXd& q, double max_joint_step) {
-  const double back_off = kBackOff * max_joint_step;
-  Eigen::VectorXd out = q;
-  for (Eigen::Index i = 0; i < q.size(); ++i) {
-    if (q[i] - limits.lower[i] < kLimitBand) out[i] = std::min(q[i] + back_off, limits.lower[i] + kLimitBand);
-    else if (limits.upper[i] - q[i] < kLimitBand) out[i] = std::max(q[i] - back_off, limits.upper[i] - kLimitBand);
-  }
-  return out;
-}
 
 std::vector<int> nearest_reached(const UvGrid& grid, const std::vector<bool>& reached) {
   std::vector<int> nearest(grid.size(), -1);

@@ -18,16 +18,6 @@ FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, c
 std::vector<int> start_candidates(const TaskConstraintEvaluator& constraints, const Eigen::VectorXd& q_start,
                                   int start_cell, int count);
 
-/// rad: a joint of a growth's seed this near a limit is backed off it (backed_off).
-constexpr double kLimitBand = 0.8;
-/// Of max_joint_step: how far backed_off moves such a joint per cell (0.15 rad at the default 0.35).
-constexpr double kBackOff = 0.43;
-
-/// `q` (rad) with each joint within kLimitBand of a limit moved kBackOff * max_joint_step (rad) away from
-/// it, not past the band: the seed a growth continues from, so that the arm's self-motion carries it off
-/// the limit instead of holding the joint there until the pose needs another posture.
-Eigen::VectorXd backed_off(const JointLimits& limits, const Eigen::VectorXd& q, double max_joint_step);
-
 /// For each cell, the nearest cell (in 4-neighbour grid steps) for which `reached` is true, or -1.
 std::vector<int> nearest_reached(const UvGrid& grid, const std::vector<bool>& reached);
 

@@ -1,4 +1,3 @@
-#include "feasibility/continuation.hpp"
 #include "feasibility/plate_scene.hpp"
 
 #include <freecover/collision/collision_world.hpp>
@@ -322,28 +321,6 @@ TEST(FeasibilityChecker, ContinuationEdgesComposeAtTheNodes) {
     EXPECT_EQ(cell_meeting_the_task(scene, chain.front(), r.offset_tolerance), from);
     EXPECT_EQ(cell_meeting_the_task(scene, chain.back(), r.offset_tolerance), to);
   }
-}
-
-// A growth continues from its neighbour's node backed off the joint limits: a joint near a limit moves
-// inward by kBackOff joint steps per cell until it is kLimitBand clear, the others keep their values.
-TEST(FeasibilityChecker, ContinuationSeedsBackOffTheJointLimits) {
-  const JointLimits limits = RobotModel::builtin("panda").limits();
-  const double step = FeasibilityOptions().max_joint_step;
-  Eigen::VectorXd q = ready_configuration();
-  q[3] = limits.lower[3] + 0.01;                        // panda_joint4 at its lower limit
-  q[5] = limits.upper[5] - (detail::kLimitBand - 0.05);  // panda_joint6 just inside the band
-  const Eigen::VectorXd seed = detail::backed_off(limits, q, step);
-  EXPECT_NEAR(seed[3], q[3] + detail::kBackOff * step, 1e-12);
-  EXPECT_NEAR(seed[5], limits.upper[5] - detail::kLimitBand, 1e-12);  // not past the band
-  for (int joint : {0, 1, 2, 4, 6}) EXPECT_EQ(seed[joint], q[joint]) << "joint " << joint;
-  // Cell after cell the seeds leave the limit, each within a joint step of the last, and stay clear.
-  Eigen::VectorXd last = q;
-  for (int cell = 0; cell < 20; ++cell) {
-    const Eigen::VectorXd next = detail::backed_off(limits, last, step);
-    EXPECT_LE((next - last).cwiseAbs().maxCoeff(), step);
-    last = next;
-  }
-  EXPECT_NEAR(last[3] - limits.lower[3], detail::kLimitBand, 1e-12);
 }
 
 TEST(FeasibilityChecker, ContinuationClassifiesWhatItCannotReach) {
