@@ -183,7 +183,7 @@ class ContinuationRun {
     label_components();
     build_regions();
     r.feasible = r.start_cell >= 0 && r.regions.empty();
-    if (!r.feasible) r.reason = (r.start_cell < 0 ? start_failure_ : "") + summary();
+    if (!r.feasible) r.reason = (r.start_cell < 0 ? start_failure_ : "") + regions_summary(r);
     if (progress_) progress_("feasibility", 1.0);
     return std::move(r);
   }
@@ -743,16 +743,6 @@ class ContinuationRun {
     region.reason = text.str();
   }
 
-  std::string summary() const {
-    const FeasibilityResult& r = result_;
-    std::ostringstream text;
-    if (r.num_components > 1) text << "the reachable cells form " << r.num_components << " components; ";
-    constexpr std::size_t kListed = 3;
-    for (std::size_t i = 0; i < std::min(kListed, r.regions.size()); ++i) text << (i ? " | " : "") << r.regions[i].reason;
-    if (r.regions.size() > kListed) text << " | and " << r.regions.size() - kListed << " more regions";
-    return text.str();
-  }
-
   FeasibilityResult finish_cancelled() {
     label_components();
     for (int cell = 0; cell < grid_.size(); ++cell)
@@ -819,6 +809,15 @@ std::string format_m(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.2f", value);
   return buffer;
+}
+
+std::string regions_summary(const FeasibilityResult& r) {
+  std::ostringstream text;
+  if (r.num_components > 1) text << "the reachable cells form " << r.num_components << " components; ";
+  constexpr std::size_t kListed = 3;
+  for (std::size_t i = 0; i < std::min(kListed, r.regions.size()); ++i) text << (i ? " | " : "") << r.regions[i].reason;
+  if (r.regions.size() > kListed) text << " | and " << r.regions.size() - kListed << " more regions";
+  return text.str();
 }
 
 std::string name_cell(const UvGrid& grid, int cell) {

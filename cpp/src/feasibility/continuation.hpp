@@ -24,6 +24,9 @@ std::vector<int> nearest_reached(const UvGrid& grid, const std::vector<bool>& re
 /// "0.42": metres with two decimals, for messages.
 std::string format_m(double value);
 
+/// An infeasible result's reason: its component count, then the first three regions' reasons.
+std::string regions_summary(const FeasibilityResult& r);
+
 /// " (j 3, k 4) at (0.52, -0.10, 0.31) m": a cell named by its grid indices and its world position.
 std::string name_cell(const UvGrid& grid, int cell);
 

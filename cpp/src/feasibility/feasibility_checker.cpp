@@ -23,6 +23,7 @@ using detail::Lattice;
 using detail::PairEnd;
 using detail::PairOutcome;
 using detail::format_m;
+using detail::regions_summary;
 
 SearchVariant search_variant_from_string(const std::string& name) {
   if (name == "paper") return SearchVariant::Paper;
@@ -134,7 +135,7 @@ class FeasibilityRun {
     build_regions(start.has_value());
     count_components();
     r.feasible = start && r.regions.empty() && r.num_components == 1;
-    if (!r.feasible) r.reason = start_failure_ + summary();
+    if (!r.feasible) r.reason = start_failure_ + regions_summary(r);
     fill_configurations();
     if (progress_) progress_("feasibility", 1.0);
     return std::move(r);
@@ -469,16 +470,6 @@ class FeasibilityRun {
     int largest = -1;
     for (int c : result_.component) largest = std::max(largest, c);
     result_.num_components = largest + 1;
-  }
-
-  std::string summary() const {
-    const FeasibilityResult& r = result_;
-    std::ostringstream text;
-    if (r.num_components > 1) text << "the reachable cells form " << r.num_components << " components; ";
-    constexpr std::size_t kListed = 3;
-    for (std::size_t i = 0; i < std::min(kListed, r.regions.size()); ++i) text << (i ? " | " : "") << r.regions[i].reason;
-    if (r.regions.size() > kListed) text << " | and " << r.regions.size() - kListed << " more regions";
-    return text.str();
   }
 
   void finish_cancelled() {
