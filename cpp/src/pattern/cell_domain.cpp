@@ -371,17 +371,35 @@ std::vector<PassEnd> pass_ends(const CellDomain& domain, const std::vector<Step>
   return out;
 }
 
+namespace {
+
+// Where `cell` lies from `end`'s line: `along` it (m, uv, from the end's cell centre) and the shortest run-out
+// whose tip comes within `radius` of the cell (along - sqrt(radius^2 - across^2)); NaN where the cell lies
+// farther than radius from the line.
+struct Reach {
+  double along = 0.0;
+  double need = std::numeric_limits<double>::quiet_NaN();
+};
+Reach line_reach(const CellDomain& domain, const std::vector<Step>& steps, const PassEnd& end, int cell, double radius) {
+  const Eigen::Vector2d rel = domain.uv(cell) - domain.uv(steps[end.step].cell);
+  Reach r;
+  r.along = rel.dot(end.direction);
+  const double slack2 = radius * radius - (rel.squaredNorm() - r.along * r.along);  // radius^2 - across^2
+  if (slack2 > 0) r.need = r.along - std::sqrt(slack2);
+  return r;
+}
+
+}  // namespace
+
 void extend_ends_to_cover(const CellDomain& domain, const std::vector<Step>& steps, double radius,
                           double max_length, std::vector<PassEnd>& ends, double margin) {
   for (int cell : uncovered_cells(domain, pass_segments(domain, steps, ends), radius)) {
     double best = std::numeric_limits<double>::infinity();
     PassEnd* chosen = nullptr;
     for (PassEnd& end : ends) {
-      const Eigen::Vector2d rel = domain.uv(cell) - domain.uv(steps[end.step].cell);
-      const double along = rel.dot(end.direction);
-      const double slack2 = radius * radius - (rel.squaredNorm() - along * along);  // radius^2 - across^2
-      if (along <= 0 || slack2 <= 0) continue;
-      const double need = along - std::sqrt(slack2);  // the shortest run-out that comes within radius of the cell
+      const Reach r = line_reach(domain, steps, end, cell, radius);
+      if (r.along <= 0 || std::isnan(r.need)) continue;
+      const double need = r.need;
       if (need + margin <= end.length) {  // an end lengthened for an earlier cell reaches this one too
         chosen = nullptr;
         break;
@@ -414,11 +432,9 @@ void trim_lone_sprays(const CellDomain& domain, const std::vector<Step>& steps, 
     for (PassEnd& end : ends) {
       if (!lone(end)) continue;
       const Eigen::Vector2d& p = domain.uv(steps[end.step].cell);
-      const Eigen::Vector2d rel = domain.uv(cell) - p;
       if (distance_to_polyline(domain.uv(cell), {p, p + end.length * end.direction}) > radius) continue;
-      const double along = rel.dot(end.direction);
-      const double slack2 = inner * inner - (rel.squaredNorm() - along * along);  // inner^2 - across^2
-      const double need = slack2 > 0 ? std::min(end.length, along - std::sqrt(slack2) + margin) : end.length;
+      const Reach r = line_reach(domain, steps, end, cell, inner);
+      const double need = std::isnan(r.need) ? end.length : std::min(end.length, r.need + margin);
       if (need <= end.sprayed) {  // an end sprayed farther for an earlier cell reaches this one too
         chosen = nullptr;
         break;
