@@ -449,6 +449,34 @@ bool resolve(const RobotModel& robot, const Eigen::Isometry3d& tool, const std::
   return true;
 }
 
+// Is waypoint `end` one of a lone step's twins (pattern_detail::double_lone_steps): Stage C doubled the step, so
+// that its two ends run out along its pass's line; the timer merges the twins into one knot, so it sprays only
+// along those run-outs.
+bool lone_twin(const std::vector<Waypoint>& waypoints, int end) {
+  const auto twin = [&](int i) {
+    return i >= 0 && i < static_cast<int>(waypoints.size()) && on_pass(waypoints[i]) &&
+           waypoints[i].pass == waypoints[end].pass && (waypoints[i].point - waypoints[end].point).norm() < 1e-12;
+  };
+  return twin(end - 1) || twin(end + 1);
+}
+
+// `surface` with its limits raised to what pass end `end` itself leans from the normal and misses its standoff
+// where its axis meets the part (Stage D holds a waypoint within alpha and the band, not within their halves):
+// a run-out held so need not turn the tool upright in its first step.
+RunOutSurface as_held_as(const RunOutSurface& surface, const std::vector<Waypoint>& waypoints, const PathResult& path,
+                         int end) {
+  RunOutSurface out = surface;
+  if (!surface.spot) return out;
+  const Eigen::Isometry3d& pose = path.poses[end];
+  if (const std::optional<Spot> hit = surface.spot(pose)) {
+    constexpr double kSlack = 1e-9;  // rad and m: the end's own pose passes its own test
+    const double reach = (waypoints[end].point - pose.translation()).dot(pose.linear().col(2));
+    out.max_tilt = std::max(out.max_tilt, spot_tilt(pose, *hit) + kSlack);
+    out.max_offset_error = std::max(out.max_offset_error, std::abs(hit->distance - reach) + kSlack);
+  }
+  return out;
+}
+
 }  // namespace
 
 OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
@@ -490,16 +518,24 @@ OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& 
     while (e + 1 < m && on_pass(waypoints[e + 1]) && waypoints[e + 1].pass == waypoints[s].pass) ++e;
     // Only where the spray stops: at the path's ends and next to a connecting move (a spiral's turns
     // run on into each other).
-    if (e > s && (s == 0 || waypoints[s - 1].connecting) && length(s) > 0) {
-      before[s] = extend(robot, tool, waypoints, path, s, inner_of(waypoints, s, -1), s > 0 ? s - 1 : -1,
-                         overshoot, max_joint_step, blocked, speed, surface);
-      record(before[s], s, "start");
-    }
-    if (e > s && (e + 1 == m || waypoints[e + 1].connecting) && length(e) > 0) {
-      after[e] = extend(robot, tool, waypoints, path, e, inner_of(waypoints, e, 1), e + 1 < m ? e + 1 : -1,
-                        overshoot, max_joint_step, blocked, speed, surface);
-      record(after[e], e, "end");
-    }
+    const bool starts = e > s && (s == 0 || waypoints[s - 1].connecting) && length(s) > 0;
+    const bool ends = e > s && (e + 1 == m || waypoints[e + 1].connecting) && length(e) > 0;
+    const auto extend_both = [&](const RunOutSurface& held) {
+      if (starts)
+        before[s] = extend(robot, tool, waypoints, path, s, inner_of(waypoints, s, -1), s > 0 ? s - 1 : -1,
+                           overshoot, max_joint_step, blocked, speed, held);
+      if (ends)
+        after[e] = extend(robot, tool, waypoints, path, e, inner_of(waypoints, e, 1), e + 1 < m ? e + 1 : -1,
+                          overshoot, max_joint_step, blocked, speed, held);
+    };
+    extend_both(surface);
+    // A lone step whose ends spray none of their run-outs paints nothing. Where it leans more than a run-out
+    // may (Stage D holds it within alpha), the first step turned upright can be what no joint motion near it
+    // reaches (a joint at its limit): its ends try again held no more upright than it is.
+    if (e == s + 1 && lone_twin(waypoints, s) && before[s].sprayed == 0 && after[e].sprayed == 0)
+      extend_both(as_held_as(surface, waypoints, path, s));
+    if (starts) record(before[s], s, "start");
+    if (ends) record(after[e], e, "end");
     s = e + 1;
   }
   if (out.added == 0 && out.shortened == 0) return out;
@@ -585,8 +621,12 @@ int resolve_run_outs(const RobotModel& robot, const Eigen::Isometry3d& tool, con
     // A run-out follows its pass's last waypoint; a lead-in comes before its pass's first.
     const bool after = first > 0 && on_pass(waypoints[first - 1]);
     const int end = after ? first - 1 : last + 1;
-    if (end < m && on_pass(waypoints[end]) && !kept(std::min(first, end), std::max(last, end)) &&
-        !resolve(robot, tool, waypoints, path, end, after ? 1 : -1, first, last, max_joint_step, blocked, surface))
+    // A lone step's run-out was held no more upright than its end where add_overshoot found it so.
+    const auto solved = [&](const RunOutSurface& held) {
+      return resolve(robot, tool, waypoints, path, end, after ? 1 : -1, first, last, max_joint_step, blocked, held);
+    };
+    if (end < m && on_pass(waypoints[end]) && !kept(std::min(first, end), std::max(last, end)) && !solved(surface) &&
+        !(lone_twin(waypoints, end) && solved(as_held_as(surface, waypoints, path, end))))
       ++failed;
     first = last + 1;
   }

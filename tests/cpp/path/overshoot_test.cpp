@@ -1,5 +1,6 @@
 // Pass run-out after Stage D on analytic rasters in front of the Panda.
 #include <freecover/error.hpp>
+#include <freecover/path/metrics.hpp>
 #include <freecover/path/overshoot.hpp>
 #include <freecover/path/path_planner.hpp>
 #include <freecover/path/trajectory_timer.hpp>
@@ -337,6 +338,68 @@ TEST(Overshoot, ALoneStrokeWithARunUpSpraysAtSpeedFromItsFirstSprayingSample) {
     else
       EXPECT_LT(slowest, 0.95 * kSpeed);
   }
+}
+
+// The table z = z0 along a TCP's tool axis (normal +z), where the axis points down onto it.
+SpotFunction table_spot(double z0) {
+  return [=](const Eigen::Isometry3d& tcp) -> std::optional<Spot> {
+    const Eigen::Vector3d axis = tcp.linear().col(2);
+    if (axis.z() > -1e-9) return std::nullopt;
+    const double t = (z0 - tcp.translation().z()) / axis.z();
+    if (t < 0) return std::nullopt;
+    return Spot{tcp.translation() + t * axis, Eigen::Vector3d::UnitZ(), t};
+  };
+}
+
+// A lone stroke whose pose leans 8 deg across its line (Stage D holds a waypoint within alpha, 10 deg), its
+// spray on 5 mm each way (trim_lone_sprays), its run-outs held to the table at half alpha, and a check that
+// fails every step turning the tool more than 1 deg toward the normal (as a wrist joint at its limit does on
+// the corpus's wavy panels): both run-outs' first steps, turned upright to 5 deg, fail. The stroke must still
+// paint its cell: its ends go on leaning as it does, and the timed spot sprays across the cell.
+TEST(Overshoot, ALoneStrokeWhoseRunOutsCannotTurnUprightStillPaintsItsCell) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  LoneStroke s = lone_stroke(robot, o);
+  Planned& p = s.p;
+  ASSERT_TRUE(p.path.feasible) << p.path.reason;
+  const Eigen::Vector3d cell = p.waypoints[s.lone].point;
+  Eigen::Isometry3d leant = p.path.poses[s.lone];
+  leant.linear() = Eigen::AngleAxisd(8 * 3.14159265358979323846 / 180, s.along) * leant.linear();
+  leant.translation() = cell - o.offset * leant.linear().col(2);
+  IkOptions ik;
+  ik.tool = o.tool;
+  const IkResult q = solve_ik(robot, leant, p.path.joints[s.lone], ik);
+  ASSERT_TRUE(q.success) << q.reason;
+  for (std::size_t k : {s.lone, s.lone + 1}) {
+    p.path.poses[k] = leant;
+    p.path.joints[k] = q.q;
+    p.waypoints[k].spray_out = 0.005;
+  }
+  const SpotFunction table = table_spot(cell.z());
+  const auto tilt = [&](const Eigen::VectorXd& joints) {
+    const Eigen::Isometry3d tcp = robot.fk(joints) * o.tool;
+    return spot_tilt(tcp, *table(tcp));
+  };
+  const StepBlocked upright = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    return tilt(b) < tilt(a) - 3.14159265358979323846 / 180;
+  };
+  const RunOutSurface surface{table, 0.5 * o.max_angle, 1e-3};
+  add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step, upright, 0.0, surface);
+  std::vector<int> spray;
+  for (const Waypoint& w : p.waypoints) spray.push_back(w.connecting ? 0 : 1);
+  TimingOptions timing;
+  timing.speed = 0.10;
+  timing.tool = o.tool;
+  timing.offset = o.offset;
+  const Trajectory t = time_trajectory(robot, p.path.joints, spray, timing, table);
+  ASSERT_TRUE(t.fault.empty()) << t.fault;
+  UvCell lone;
+  lone.point = cell;
+  // Within 3 mm (passes 0 and 2 spray 3 cm away): the spot sprays across the cell itself.
+  EXPECT_TRUE(cells_missed_by_spot({lone}, spray_spot_path(robot, o.tool, t, o.offset), t.spray, 0.003).empty());
+  const std::vector<char> painted = painted_samples(t);
+  for (std::size_t k = 0; k < painted.size(); ++k)
+    if (painted[k]) EXPECT_LE(t.psi[k], o.max_angle) << "sample " << k;
 }
 
 // Where the spray goes off (Waypoint::spray_out) a hair from one of the extension's 1 cm steps (at its tip,

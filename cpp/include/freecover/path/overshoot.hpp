@@ -68,7 +68,11 @@ struct OvershootResult {
 /// tool is turned toward the normal there until it leans at most max_tilt and set at the end's reach from
 /// that point (the waypoint's point and normal are that point's; the run-up's too, so its
 /// joints go on as the run-out's did); past the part's edge (or the spray) it is turned and moved as it was there,
-/// so the joint path goes on without a jump. Without it, every pose keeps to its line.
+/// so the joint path goes on without a jump. Without it, every pose keeps to its line. A lone step (Stage C's
+/// twins at one point, pattern_detail::double_lone_steps) whose ends spray none of their run-outs so (their
+/// first step, turned upright, fails a check) tries them again held no more upright than it is itself (the
+/// limits raised to its own tilt and standoff error, which Stage D holds within alpha and the band): else it
+/// would paint nothing.
 OvershootResult add_overshoot(const RobotModel& robot, const Eigen::Isometry3d& tool, std::vector<Waypoint>& waypoints,
                               PathResult& path, double overshoot, double max_joint_step = 0.35,
                               const StepBlocked& blocked = {}, double speed = 0.0, const RunOutSurface& surface = {});
