@@ -247,6 +247,28 @@ std::string uncovered_reason(const PatternResult& pattern, const UvGrid& grid, c
   return out.str();
 }
 
+/// Fails `result` at the pattern stage for the uncovered cells (uncovered_reason) and names them in
+/// infeasible_regions as one region of kind not_connected: Stage B connected them, but no sprayed motion
+/// of the path passes within the coverage radius (a pass end whose run-outs were cut).
+void fail_uncovered(PlanResult& result, const UvGrid& grid, const std::string& context = "") {
+  const PatternResult& pattern = result.pattern;
+  fail(result, "pattern", uncovered_reason(pattern, grid, context));
+  UnreachableRegion region;
+  region.status = CellStatus::Connected;
+  region.cells = pattern.uncovered_cells;
+  region.kind = "not_connected";
+  region.uv_min = region.uv_max = grid.cell(region.cells.front()).uv;
+  for (int i : region.cells) {
+    region.uv_min = region.uv_min.cwiseMin(grid.cell(i).uv);
+    region.uv_max = region.uv_max.cwiseMax(grid.cell(i).uv);
+  }
+  region.reason = result.reason;
+  region.evidence = {{"uncovered_cells", static_cast<double>(region.cells.size())},
+                     {"coverage_radius_m", pattern.coverage_radius}};
+  region.blocking = "no sprayed motion passes within the coverage radius";
+  result.feasibility.regions.push_back(std::move(region));
+}
+
 /// The coat is laid by the timed spray spot, not the waypoints: adds to the uncovered cells those farther
 /// than the coverage radius from its path while it sprays (cells_missed_by_spot); false (and `result` failed,
 /// saying where) when any is left and the job does not allow it.
@@ -260,7 +282,7 @@ bool judge_spot_coverage(const PlannerConfig& c, const UvGrid& grid, PlanResult&
   pattern.uncovered_cells = std::move(both);
   pattern.uncovered = static_cast<int>(pattern.uncovered_cells.size());
   if (pattern.uncovered == 0 || c.allow_uncovered) return true;
-  fail(result, "pattern", uncovered_reason(pattern, grid, " along the timed spray spot's path"));
+  fail_uncovered(result, grid, " along the timed spray spot's path");
   return false;
 }
 
@@ -515,7 +537,7 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     return result;
   }
   if (!result.pattern.uncovered_cells.empty() && !c.allow_uncovered) {
-    fail(result, "pattern", uncovered_reason(result.pattern, grid));
+    fail_uncovered(result, grid);
     return result;
   }
   if (cancelled(cancel, result)) return result;
@@ -560,9 +582,8 @@ PlanResult Planner::plan(const Vertices& vertices, const Faces& faces, const Pro
     result.pattern.uncovered_cells = uncovered_cells(grid, result.pattern.waypoints, result.pattern.coverage_radius);
     result.pattern.uncovered = static_cast<int>(result.pattern.uncovered_cells.size());
     if (result.pattern.uncovered > 0 && !c.allow_uncovered) {
-      fail(result, "pattern",
-           uncovered_reason(result.pattern, grid,
-                            overshoot.shortened > 0 ? " once the overshoot was shortened" : " as Stage D aims the waypoints"));
+      fail_uncovered(result, grid,
+                     overshoot.shortened > 0 ? " once the overshoot was shortened" : " as Stage D aims the waypoints");
       return result;
     }
   }

@@ -226,7 +226,7 @@ def build_report(job, mesh, robot, result) -> Dict[str, Any]:
         "versions": versions(),
         "job": job.resolved(),
     }
-    if result.failed_stage == "feasibility":
+    if result.failed_stage in ("feasibility", "pattern"):  # pattern: the cells no sprayed motion covers
         report["infeasible_regions"] = infeasible_regions(result, list(robot.joint_names))
     if stage_ran(result, "pattern"):
         report["pattern"] = {
@@ -288,7 +288,8 @@ def region_evidence(result, region: Dict[str, Any], joint_names: List[str]) -> D
 
 
 def infeasible_regions(result, joint_names: List[str]) -> List[Dict[str, Any]]:
-    """Stage B's regions outside the start's component: cells as [j, k], kind, evidence, reason."""
+    """Stage B's regions outside the start's component (or the pattern stage's uncovered cells): cells as
+    [j, k], kind, evidence, reason."""
     jk = np.asarray(result.cell_jk)
     return [
         {
