@@ -6,7 +6,12 @@ A candidate places the part, resting as the job gives it, with the centre of its
 one: a surface beyond the arm's reach (a sound bound from the joint frames), or a cell of a sample
 that no IK reaches (reach_screen.py: the uv grid is built once in the part's frame and moved).
 The coarse grid of the `placement:` steps is refined around the best candidates, halving the
-steps each round, until a round finds nothing better than those it refined around. Candidates,
+steps each round, until a round finds nothing better than those it refined around. A round plans
+only its most promising candidates in full: each first gets the plan up to its timing (Stages A-D,
+which say no where the full plan would), and those that pass are ranked by an estimate of the
+score's joint-limit margin term (the margin of the untimed path; it is the term that varies most
+between placements) and the best COARSE_PLANS of the coarse grid, RANKED_PLANS of a refinement
+round, are planned in full. Candidates,
 their order and their figures do not depend on where they ran (threads, or a Ray cluster), so
 placements.csv is the same bytes either way.
 """
@@ -36,10 +41,14 @@ from . import reach_screen
 from .reach_screen import ReachScreen
 
 COLUMNS = ("x", "y", "z", "yaw_deg", "outcome", "stage", "score", "level", "exec_time_min", "min_margin_deg",
-           "peak_dq_fraction", "singularities_found", "singularities_fixed", "max_psi_deg", "coat_cv", "reason")
-OUTCOMES = ("feasible", "infeasible", "unreachable")  # the order rows are sorted in
+           "peak_dq_fraction", "singularities_found", "singularities_fixed", "max_psi_deg", "coat_cv",
+           "path_margin_deg", "estimate", "reason")
+# The order rows are sorted in; "passed": planned up to its timing, not in full (ranked below those planned).
+OUTCOMES = ("feasible", "passed", "infeasible", "unreachable")
 REFINE_ROUNDS = 2  # at most, after the coarse grid, each halving the steps
 REFINE_SEEDS = 3  # best candidates refined around, per round
+COARSE_PLANS = 3 * REFINE_SEEDS  # coarse candidates planned in full: the best by their estimate
+RANKED_PLANS = 4  # candidates planned in full per refinement round: the best by their estimate
 # The score, higher is better: a weight per term; each term is printed with its value.
 WEIGHTS = {"time": 1.0, "margin": 1.0, "velocity": 1.0, "singularities": 0.02, "coat": 1.0}
 MARGIN_SATURATION_DEG = 20.0  # more joint-limit margin than this earns nothing more
@@ -185,13 +194,8 @@ class SearchContext:
 
 def evaluate(ctx: SearchContext, c: Candidate) -> Dict[str, Any]:
     """The CSV row of one candidate: the checks without a plan, then a full plan, its figures and its score."""
-    row: Dict[str, Any] = {"x": c.x, "y": c.y, "z": c.z, "yaw_deg": c.yaw_deg, "level": c.level}
-    job = ctx.job_at(c)
-    config = job.to_config()
-    config.feasibility.verdict_only = ctx.verdict_only
-    rejected = rejection(ctx, job, config)
-    if rejected is not None:
-        row.update(outcome="unreachable", stage=rejected[0], reason=rejected[1])
+    row, config = _unplanned(ctx, c)
+    if row.get("outcome") == "unreachable":
         return row
     result = _core.Planner(config).plan(ctx.mesh)
     if not result.feasible:
@@ -210,6 +214,40 @@ def evaluate(ctx: SearchContext, c: Candidate) -> Dict[str, Any]:
     )
     row["score"] = sum(WEIGHTS[k] * v for k, v in score_terms(row).items())
     return row
+
+
+def triage(ctx: SearchContext, c: Candidate) -> Dict[str, Any]:
+    """The row of a candidate planned up to its timing (the plan stopped once Stage D has its path): a no
+    is the row the full plan would give; a yes is outcome "passed" with its untimed path's smallest
+    joint-limit margin and the estimate from it."""
+    row, config = _unplanned(ctx, c)
+    if row.get("outcome") == "unreachable":
+        return row
+    stages: List[str] = []
+    result = _core.Planner(config).plan(ctx.mesh, progress=lambda stage, fraction: stages.append(stage),
+                                        cancel=lambda: "path" in stages)
+    if result.reason != "cancelled":
+        row.update(outcome="infeasible", stage=result.failed_stage, reason=" ".join(result.reason.split()))
+        return row
+    q = np.asarray(result.joints, dtype=float)
+    lower, upper = np.asarray(config.robot.limits.lower), np.asarray(config.robot.limits.upper)
+    margin = math.degrees(float(np.minimum(q - lower, upper - q).min()))
+    row.update(outcome="passed", stage="rank", path_margin_deg=margin,
+               reason="planned up to its timing; not in full: others of its round have a larger estimate",
+               estimate=WEIGHTS["margin"] * min(margin, MARGIN_SATURATION_DEG) / MARGIN_SATURATION_DEG)
+    return row
+
+
+def _unplanned(ctx: SearchContext, c: Candidate):
+    """(row, config) of candidate c: the row "unreachable" when the checks without a plan reject it."""
+    row: Dict[str, Any] = {"x": c.x, "y": c.y, "z": c.z, "yaw_deg": c.yaw_deg, "level": c.level}
+    job = ctx.job_at(c)
+    config = job.to_config()
+    config.feasibility.verdict_only = ctx.verdict_only
+    rejected = rejection(ctx, job, config)
+    if rejected is not None:
+        row.update(outcome="unreachable", stage=rejected[0], reason=rejected[1])
+    return row, config
 
 
 def rejection(ctx: SearchContext, job: Job, config) -> Optional[Tuple[str, str]]:
@@ -255,10 +293,19 @@ class StopSearch(Exception):
 def search(ctx: SearchContext, space: SearchSpace, engine, journal: Optional["Journal"] = None, progress=None,
            max_candidates: Optional[int] = None) -> List[Dict[str, Any]]:
     """The rows of every candidate evaluated, sorted best first. Candidates already in the journal are
-    not planned again; each new one is appended to it as it finishes."""
+    not planned again; each new row is appended to it as it is found (a "passed" row, then its full
+    plan's row if it ranks among its round's best)."""
     journal = journal if journal is not None else Journal(None, "")
     rows: Dict[Tuple, Dict[str, Any]] = {}
     new = 0
+
+    def record(row: Dict[str, Any]) -> None:
+        first = _candidate(row).key not in rows
+        rows[_candidate(row).key] = row
+        journal.append(row)
+        if progress is not None and first:
+            progress.done(row, rows.values())
+
     level_candidates = space.coarse()
     refined_around: List[Tuple] = []
     for level in range(REFINE_ROUNDS + 1):
@@ -269,25 +316,30 @@ def search(ctx: SearchContext, space: SearchSpace, engine, journal: Optional["Jo
         fresh = [c for c in todo if c.key not in rows]
         if progress is not None:
             progress.add(len(todo), sum(1 for c in todo if c.key in rows), rows.values())
-        if max_candidates is not None and new + len(fresh) > max_candidates:
-            fresh = fresh[: max(0, max_candidates - new)]
-            stop = True
-        else:
-            stop = False
-        for i, row in engine.run(evaluate, ctx, fresh):
-            rows[fresh[i].key] = row
-            journal.append(row)
+        stop = max_candidates is not None and new + len(fresh) > max_candidates
+        fresh = fresh[: max(0, max_candidates - new)] if stop else fresh
+        for i, row in engine.run(triage, ctx, fresh):
             new += 1
-            if progress is not None:
-                progress.done(row, rows.values())
+            record(row)
         if stop:
             raise StopSearch(f"stopped after {new} new candidates ({len(rows)} in the journal); rerun to go on")
+        chosen = ranked([rows[c.key] for c in todo], COARSE_PLANS if level == 0 else RANKED_PLANS)
+        for i, row in engine.run(evaluate, ctx, [_candidate(r) for r in chosen]):
+            record(dict(row, path_margin_deg=chosen[i]["path_margin_deg"], estimate=chosen[i]["estimate"]))
         seeds = [r for r in sort_rows(rows.values()) if r["outcome"] == "feasible"][:REFINE_SEEDS]
         if level > 0 and [_candidate(r).key for r in seeds] == refined_around:
             break  # the round found nothing better than the candidates it refined around: a finer one would not
         refined_around = [_candidate(r).key for r in seeds]
         level_candidates = [n for r in seeds for n in space.neighbours(_candidate(r), level + 1)]
     return sort_rows(rows.values())
+
+
+def ranked(round_rows: Sequence[Dict[str, Any]], plans: int) -> List[Dict[str, Any]]:
+    """The rows of a round still to plan in full: of its rows that passed (those planned in full since
+    included), the best `plans` by estimate (ties: the larger margin, then by pose), less those planned."""
+    passed = [r for r in round_rows if r.get("estimate") is not None]
+    key = lambda r: (-r["estimate"], -r["path_margin_deg"], r["yaw_deg"], r["z"], r["x"], r["y"])
+    return [r for r in sorted(passed, key=key)[:plans] if r["outcome"] == "passed"]
 
 
 def _unique(candidates: Iterable[Candidate]) -> List[Candidate]:
@@ -416,7 +468,7 @@ def _header(line: str) -> Optional[str]:
 
 def fingerprint(ctx: SearchContext, space: SearchSpace) -> str:
     data = {"job": ctx.job.resolved(base_dir="/"), "space": space.as_dict(), "columns": COLUMNS,
-            "refine": [REFINE_ROUNDS, REFINE_SEEDS], "weights": WEIGHTS, "version": _core.__version__,
+            "refine": [REFINE_ROUNDS, REFINE_SEEDS, COARSE_PLANS, RANKED_PLANS], "weights": WEIGHTS, "version": _core.__version__,
             "verdict_only": ctx.verdict_only,
             "screen": reach_screen.SETTINGS if ctx.screen is not None else None,
             "mesh": hashlib.sha256(ctx.mesh.vertices.tobytes() + ctx.mesh.faces.tobytes()).hexdigest()}

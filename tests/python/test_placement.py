@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import freecover_cpp as fc
-from freecover_cpp import placement
+from freecover_cpp import examples, placement
 from freecover_cpp.job import JobError, load_job
 
 CONE = Path(fc.__file__).parent / "examples_data" / "cone"
@@ -157,13 +157,19 @@ def test_interrupted_place_resumes_to_the_same_bytes(run_cli, placed, tmp_path):
     assert stopped.returncode == 130 and "rerun to go on" in stopped.stderr
     assert not out.exists()
     journal = placement.staging_dir(out) / placement.JOURNAL
-    assert len(journal.read_text().splitlines()) == 1 + 4
+    assert len({line for line in map(_journal_key, journal.read_text().splitlines()[1:])}) == 4
     resumed = run_cli("place", far_cone, "--out", out, cwd=tmp_path)
     assert resumed.returncode == 0, resumed.stderr
     assert "resuming: 4 candidates" in resumed.stdout
     assert (out / "placements.csv").read_bytes() == (whole / "placements.csv").read_bytes()
-    total = len(rows_of(whole / "placements.csv"))
-    assert len((out / placement.JOURNAL).read_text().splitlines()) == 1 + total  # none planned twice
+    lines = (out / placement.JOURNAL).read_text().splitlines()
+    assert len({_journal_key(line) for line in lines[1:]}) == len(rows_of(whole / "placements.csv"))
+    assert len(lines) == len((whole / placement.JOURNAL).read_text().splitlines())  # none planned twice
+
+
+def _journal_key(line: str):
+    """The candidate of a journal line."""
+    return placement._candidate(json.loads(line)).key
 
 
 @pytest.fixture(scope="module")
@@ -237,3 +243,43 @@ def test_batch_place_searches_each_job(run_cli, far_cone, tmp_path):
     (row,) = rows_of(out / "summary.csv")
     assert row["outcome"] == "feasible" and int(row["feasible_candidates"]) > 0 and row["best_score"]
     assert (out / "cone" / "best_job.yaml").is_file() and (out / "cone" / "placements.csv").is_file()
+
+
+# A cone search wide enough that its rounds have more candidates that pass than they plan in full.
+WIDE = placement.SearchSpace(x=(0.4, 0.6), y=(-0.1, 0.1), z=None, heights=(0.005,), yaw_deg=(-90, 90),
+                             step=(0.1, 0.1, 0.1, 90))
+
+
+def test_a_round_plans_its_best_ranked_candidates_and_finds_the_exhaustive_best(monkeypatch, tmp_path):
+    ctx = placement.load_context(load_job(cone_job(tmp_path / "cone", xyz=FAR)))
+    engine = placement.ThreadEngine(2)
+    ranked, plans = placement.search(ctx, WIDE, engine), {0: placement.COARSE_PLANS, 1: placement.RANKED_PLANS}
+    monkeypatch.setattr(placement, "COARSE_PLANS", 10**6)  # every candidate that passes planned in full
+    monkeypatch.setattr(placement, "RANKED_PLANS", 10**6)
+    exhaustive = placement.search(ctx, WIDE, engine)
+    passed = [r for r in ranked if r["outcome"] == "passed"]
+    assert passed, "every candidate was planned in full: the ranking saved nothing"
+    assert not any(r["outcome"] == "passed" for r in exhaustive)
+    for level in {r["level"] for r in ranked}:  # at most so many full plans a round
+        assert sum(r["level"] == level and r["outcome"] in ("feasible", "infeasible") and r.get("estimate") is not None
+                   for r in ranked) <= plans[min(level, 1)]
+    full = {placement._candidate(r).key: r for r in exhaustive}
+    for r in passed:  # the plan up to its timing says yes where the full plan does
+        assert full[placement._candidate(r).key]["stage"] not in ("feasibility", "pattern", "reach", "screen")
+    assert ranked[0]["outcome"] == "feasible"
+    assert placement._candidate(ranked[0]).key == placement._candidate(exhaustive[0]).key
+    assert ranked[0]["score"] == exhaustive[0]["score"]
+
+
+def test_triage_says_no_where_the_full_plan_does_with_the_same_row():
+    ctx = placement.load_context(load_job(next(e for e in examples.EXAMPLES if e.name == "cone").job(1)))
+    no = yes = 0
+    for c in WIDE.coarse():
+        quick, full = placement.triage(ctx, c), placement.evaluate(ctx, c)
+        if quick["outcome"] == "passed":
+            yes += 1
+            assert full["stage"] not in ("feasibility", "pattern", "reach", "screen"), c
+        else:
+            no += quick["outcome"] == "infeasible"
+            assert quick == full, c
+    assert yes and no, (yes, no)  # both verdicts compared
