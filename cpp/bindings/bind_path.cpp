@@ -84,7 +84,8 @@ py::list slowdown_dicts(const std::vector<Slowdown>& all) {
   py::list out;
   for (const Slowdown& s : all)
     out.append(py::dict(py::arg("from_waypoint") = s.from_waypoint, py::arg("to_waypoint") = s.to_waypoint,
-                        py::arg("speed") = s.speed, py::arg("limit") = s.limit));
+                        py::arg("speed") = s.speed, py::arg("limit") = s.limit,
+                        py::arg("reason") = s.reason));
   return out;
 }
 

@@ -326,7 +326,7 @@ void bind_result(py::module_& m) {
                                for (const Slowdown& s : p.r.trajectory.slowdowns)
                                  out.append(py::dict(py::arg("from_waypoint") = s.from_waypoint,
                                                      py::arg("to_waypoint") = s.to_waypoint, py::arg("speed") = s.speed,
-                                                     py::arg("limit") = s.limit));
+                                                     py::arg("limit") = s.limit, py::arg("reason") = s.reason));
                                return out;
                              })
       .def_property_readonly("metrics", [](const R& p) { return metrics_as_dict(p.r.metrics); })

@@ -219,7 +219,7 @@ def _print_spot_speed(result, speed: float) -> None:
     slowest = sorted(result.slowdowns, key=lambda s: s["speed"])
     for s in slowest[:SLOWDOWNS_SHOWN]:
         print(f"  slowdown: waypoints {s['from_waypoint']}-{s['to_waypoint']} at {100 * s['speed']:.1f} cm/s "
-              f"({s['limit']} limit)")
+              f"({s['limit']} limit; {s['reason']})")
     if len(slowest) > SLOWDOWNS_SHOWN:
         print(f"  and {len(slowest) - SLOWDOWNS_SHOWN} more slowdowns (report.json: path.spot_speed.slowdowns; "
               f"path.png marks them)")

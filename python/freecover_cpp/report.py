@@ -160,7 +160,7 @@ def _draw_slowdowns(ax, job, result) -> None:
             continue
         ax.plot(*spot[run].T, ".", color="darkorange", markersize=3, label="spot slowed by a joint limit" if k == 0 else None)
         slowest = run[np.nanargmin(speed[run])]
-        ax.text(*spot[slowest], f"{100 * s['speed']:.1f} cm/s: {s['limit']}", fontsize=6, color="darkorange")
+        ax.text(*spot[slowest], f"{100 * s['speed']:.1f} cm/s: {s['limit']}, {s['reason']}", fontsize=6, color="darkorange")
 
 
 def _mark_collision(ax, result, poses: np.ndarray) -> None:

@@ -86,7 +86,7 @@ def test_too_fast_a_request_is_slowed_down_and_reported(robot, planned):
     tr = fc.time_trajectory(robot, planned[3].joints, speed=1.5, tool=TOOL)
     assert tr.slowdowns
     first = tr.slowdowns[0]
-    assert set(first) == {"from_waypoint", "to_waypoint", "speed", "limit"}
+    assert set(first) == {"from_waypoint", "to_waypoint", "speed", "limit", "reason"}
     assert first["speed"] < 1.5
     assert first["limit"].split()[0] in {"velocity", "acceleration", "jerk"}
     assert np.all(np.abs(tr.dq) <= robot.limits.velocity * (1 + 1e-9))

@@ -469,17 +469,30 @@ class Timer {
       run.to_waypoint = std::max(run.from_waypoint + 1, waypoint_before(t, t.time[k - 1]) + 1);
       run.to_waypoint = std::min<int>(run.to_waypoint, static_cast<int>(t.waypoint_time.size()) - 1);
       run.limit = most_used_limit(t, start - 1, k - 1);
+      run.reason = slowdown_reason(t, painted, start, k);
       t.min_on_pass = std::min(t.min_on_pass, run.speed);
       if (!t.slowdowns.empty() && run.from_waypoint <= t.slowdowns.back().to_waypoint) {
         // Runs a sample or two apart between the same waypoints are one slowdown, named by its slowest part.
         Slowdown& previous = t.slowdowns.back();
         previous.to_waypoint = std::max(previous.to_waypoint, run.to_waypoint);
-        if (run.speed < previous.speed) previous.speed = run.speed, previous.limit = run.limit;
+        if (run.speed < previous.speed) previous.speed = run.speed, previous.limit = run.limit, previous.reason = run.reason;
         continue;
       }
       t.slowdowns.push_back(run);
     }
     if (!std::isfinite(t.min_on_pass)) t.min_on_pass = 0.0;
+  }
+
+  // Why the slow steps [start, end) are slow: the run meets the spray switching on (sample start - 2 is off) or
+  // off (sample end is off) while the spot is still coming up to speed or slowing down, or neither.
+  static const char* slowdown_reason(const Trajectory& t, const std::vector<char>& painted, Eigen::Index start,
+                                     Eigen::Index end) {
+    const Eigen::Index n = static_cast<Eigen::Index>(t.spray.size());
+    if (end < n && !painted[end] && t.spray[end] == 0 && t.spot_speed[end - 1] < t.spot_speed[start])
+      return kRunUpTooShortAtEnd;
+    if (start >= 2 && !painted[start - 2] && t.spray[start - 2] == 0 && t.spot_speed[start] < t.spot_speed[end - 1])
+      return kRunUpTooShortAtStart;
+    return kJointLimitOnPass;
   }
 
   static int waypoint_before(const Trajectory& t, double time) {

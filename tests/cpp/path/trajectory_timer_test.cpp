@@ -331,6 +331,31 @@ TEST(TimeTrajectory, FastRequestIsSlowedToTheLimitsAndReported) {
   EXPECT_LT(tr.within_5pct_on_pass, 0.95);
 }
 
+// The table raster's passes end in a climb with no run-up past the spray: the spot slows for the corner while
+// it still sprays and comes up to speed after the spray is back on, and the slowdowns say so; none is put
+// down to a joint limit on a pass.
+TEST(TimeTrajectory, SlowdownsAtASprayWithoutARunUpSaySo) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const auto& r = table_raster();
+  const Trajectory tr = time_trajectory(robot, r.joints, r.spray, timing(0.10, 0.005), table_spot(0.10));
+  int at_end = 0, at_start = 0;
+  for (const Slowdown& s : tr.slowdowns) {
+    SCOPED_TRACE("waypoints " + std::to_string(s.from_waypoint) + "-" + std::to_string(s.to_waypoint));
+    at_end += s.reason == kRunUpTooShortAtEnd;
+    at_start += s.reason == kRunUpTooShortAtStart;
+    EXPECT_NE(s.reason, kJointLimitOnPass);
+    // The run lies next to a connecting move: a waypoint at or next to its end (start) does not spray.
+    const auto next_to_climb = [&](int w) {
+      for (int k = std::max(w - 1, 0); k <= std::min<int>(w + 1, static_cast<int>(r.spray.size()) - 1); ++k)
+        if (r.spray[static_cast<size_t>(k)] == 0) return true;
+      return false;
+    };
+    EXPECT_TRUE(next_to_climb(s.reason == kRunUpTooShortAtEnd ? s.to_waypoint : s.from_waypoint));
+  }
+  EXPECT_GE(at_end, 1);
+  EXPECT_GE(at_start, 1);
+}
+
 TEST(TimeTrajectory, SamplesAreCheckedForTiltAndStandoff) {
   const RobotModel robot = RobotModel::builtin("panda");
   const auto& r = table_raster();

@@ -48,7 +48,15 @@ struct Slowdown {
   int to_waypoint = 0;       ///< waypoint after the run's end (> from_waypoint)
   double speed = 0.0;        ///< m/s, lowest spot speed in the run
   std::string limit;         ///< the limit used most over the run: "velocity J4", "acceleration J2", "jerk J7"
+  /// Why the spot is slow there: kRunUpTooShortAtEnd (the run ends where the spray goes off while the spot is
+  /// still slowing for the move after it), kRunUpTooShortAtStart (it starts where the spray comes on before
+  /// the spot is up to speed), else kJointLimitOnPass (`limit` slows it on the pass itself).
+  std::string reason;
 };
+
+inline constexpr const char* kRunUpTooShortAtEnd = "run-up too short: the spray goes off while the spot slows down";
+inline constexpr const char* kRunUpTooShortAtStart = "run-up too short: the spray comes on before the spot is up to speed";
+inline constexpr const char* kJointLimitOnPass = "a joint limit on the pass";
 
 struct Trajectory {
   std::vector<double> time;          ///< s, sample times: 0, sample_period, ..., and the duration
