@@ -1,6 +1,7 @@
 // Stage B by continuation. Each uv-cell gets one configuration (a node of G): the IK at the cell centre
 // (the aimed point TCP + d * a on the centre, a = -b, or tilted within alpha where that has no solution),
-// seeded from the configuration of the neighbour it is reached from and pulled, in the null space, toward
+// seeded from the configuration of the neighbour it is reached from (its joints near a limit backed off
+// the limit) and pulled, in the null space, toward
 // the start posture. The pull makes a node nearly a function of its cell, whatever route reached it, so
 // the nodes of neighbouring cells agree and the arm does not drift along its self-motion into a limit.
 // An edge (a, b) of G is the straight joint-space line from a's node to b's node, accepted when no joint
@@ -75,6 +76,13 @@ constexpr double kDrift = 0.5;
 // the self-motion, and the timed curve between them bowed 0.02 deg past alpha on a patch whose edges were
 // held to alpha itself (wavy_panel-reg-noise-upright-mm of the corpus).
 constexpr double kPatchEdgeShare = 0.95;
+// The IK toward a neighbour starts from the neighbour's node with the joints near a limit backed off it:
+// a seed at a limit held the joint there (63 % of the local steps ended at the iteration cap before the
+// null-space pull settled) until the growth had to flip posture. Joints within kBackOffBand of a limit move
+// kBackOffShare * max_joint_step inward (0.85 lost cove_corner-irr-noise-upright_side~1.17-mm of the
+// corpus); the edge is still tested from the node itself.
+constexpr double kBackOffBand = 0.8;  // rad
+constexpr double kBackOffShare = 0.43;
 
 /// How the straight line between two configurations fared.
 struct LinkCheck {
@@ -359,13 +367,16 @@ class ContinuationRun {
     return out;
   }
 
-  /// A node for the unreached `cell` from its reached neighbour's node, linked to it: the tool axis on the
+  /// A node for the unreached `cell` from its reached neighbour's node (the IK seeded from it backed_off the
+  /// limits), linked to it: the tool axis on the
   /// normal first, then tilted; pulled toward the start posture first, then (from a rolled node) toward
   /// the neighbour's drifted toward that first answer, then toward the neighbour's. A node continued from
   /// a rolled one is rolled itself (rolled_) until the start posture's pull links again.
   /// Near the edge of reach the aim moves inside the cell, toward `from` first (any point of a cell covers it).
   std::optional<Eigen::VectorXd> reach(int cell, int from) {
     const Eigen::VectorXd& q_from = *node_[from];
+    const Eigen::VectorXd seed =
+        backed_off(q_from, robot_.limits(), kBackOffBand, kBackOffShare * options_.max_joint_step);
     for (const Eigen::Vector2d& toward : aim_directions(cell, from)) {
       const std::optional<Aim> goal = aim(cell, toward);
       if (!goal) continue;
@@ -373,7 +384,7 @@ class ContinuationRun {
         const IkMode mode = cone > 0 ? IkMode::ToolZCone : IkMode::FreeToolZ;
         bool unsolved = false;
         std::optional<Eigen::VectorXd> q =
-            solve(cell, *goal, q_from, posture_for(cell, q_from), mode, cone, /*local=*/true, &unsolved);
+            solve(cell, *goal, seed, posture_for(cell, q_from), mode, cone, /*local=*/true, &unsolved);
         if (q && test_pair(from, cell, q_from, *q).ok) return q;
         // A local IK that never met the pose fails alike pulled toward q_from (the same descent): counted
         // as tried, not run again.
@@ -382,13 +393,13 @@ class ContinuationRun {
           continue;
         }
         if (q && rolled_[from]) {
-          q = solve(cell, *goal, q_from, drifted(q_from, *q), mode, cone, /*local=*/true);
+          q = solve(cell, *goal, seed, drifted(q_from, *q), mode, cone, /*local=*/true);
           if (q && test_pair(from, cell, q_from, *q).ok) {
             rolled_[cell] = true;
             return q;
           }
         }
-        q = solve(cell, *goal, q_from, q_from, mode, cone, /*local=*/true);
+        q = solve(cell, *goal, seed, q_from, mode, cone, /*local=*/true);
         if (q && test_pair(from, cell, q_from, *q).ok) {
           rolled_[cell] = rolled_[cell] || rolled_[from];
           return q;
@@ -784,6 +795,18 @@ class ContinuationRun {
 };
 
 }  // namespace
+
+Eigen::VectorXd backed_off(const Eigen::VectorXd& q, const JointLimits& limits, double band, double shift) {
+  Eigen::VectorXd out = q;
+  for (Eigen::Index j = 0; j < q.size(); ++j) {
+    const double middle = 0.5 * (limits.lower[j] + limits.upper[j]);
+    if (q[j] < middle && q[j] < limits.lower[j] + band)
+      out[j] = std::max(q[j], std::min({q[j] + shift, limits.lower[j] + band, middle}));
+    else if (q[j] > limits.upper[j] - band)
+      out[j] = std::min(q[j], std::max({q[j] - shift, limits.upper[j] - band, middle}));
+  }
+  return out;
+}
 
 std::vector<int> nearest_reached(const UvGrid& grid, const std::vector<bool>& reached) {
   std::vector<int> nearest(grid.size(), -1);

@@ -18,6 +18,10 @@ FeasibilityResult run_continuation(const TaskConstraintEvaluator& constraints, c
 std::vector<int> start_candidates(const TaskConstraintEvaluator& constraints, const Eigen::VectorXd& q_start,
                                   int start_cell, int count);
 
+/// q with every joint within `band` (rad) of a position limit moved `shift` (rad) away from it, never
+/// further than `band` from that limit nor past the middle of the joint's range.
+Eigen::VectorXd backed_off(const Eigen::VectorXd& q, const JointLimits& limits, double band, double shift);
+
 /// For each cell, the nearest cell (in 4-neighbour grid steps) for which `reached` is true, or -1.
 std::vector<int> nearest_reached(const UvGrid& grid, const std::vector<bool>& reached);
 

@@ -1,2 +1,3 @@
 freecover_add_test(feasibility task_constraints)
 freecover_add_test(feasibility feasibility_checker)
+freecover_add_test(feasibility continuation)
