@@ -341,6 +341,15 @@ double spray_off_step(std::vector<double>& distances, double step, double spray_
   return spray_end;
 }
 
+// Of an extension of `reached` steps at `distances` (m, ascending) whose first `sprayed` spray, how many spray
+// so that `up` m of spray-off run-up lie between the spray's switch and the tip (the switch moved inward
+// along the extension, at most to the pass end): the spot is at speed where the spray goes on or off.
+std::size_t spray_switch(const std::vector<double>& distances, std::size_t reached, std::size_t sprayed, double up) {
+  const auto at = [&](std::size_t k) { return k == 0 ? 0.0 : distances[k - 1]; };  // m out where k steps end
+  while (sprayed > 0 && at(reached) - at(sprayed) < up - 1e-9) --sprayed;
+  return sprayed;
+}
+
 // The run-out from waypoint `end` of a pass whose inner neighbour (kTangentChord back, or fewer) is `inner`,
 // at least `min_length` m long (the overshoot) or as far as its Waypoint::run_out reaches in uv;
 // `beyond` is the path's next waypoint past the end (-1 for none), which the path must move on to. With
@@ -369,9 +378,10 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
   RunOut r = best_run_out(robot, tool, *line, distances, next, max_joint_step, blocked, false);
   ext.stopped = r.stopped;
   ext.sprayed = r.joints.size();
-  if (speed > 0 && r.stopped.empty() && !r.joints.empty()) {
-    const Eigen::VectorXd rate = (r.joints.back() - line->q).cwiseAbs() / distances.back();
-    const double up = run_up_length(robot, rate, speed);
+  double up = 0.0;  // m of spray-off run-up the spot needs to reach (or leave) the speed
+  if (speed > 0 && !r.joints.empty())
+    up = run_up_length(robot, (r.joints.back() - line->q).cwiseAbs() / distances[r.joints.size() - 1], speed);
+  if (up > 0 && r.stopped.empty()) {
     const int up_steps = std::max(1, static_cast<int>(std::ceil(up / (overshoot / steps) - 1e-9)));
     std::vector<double> longer = distances;
     for (int s = 1; s <= up_steps; ++s) longer.push_back(overshoot + up * s / up_steps);
@@ -382,9 +392,14 @@ Extension extend(const RobotModel& robot, const Eigen::Isometry3d& tool, const s
   }
   ext.joints = std::move(r.joints);
   ext.poses = std::move(r.poses);
+  // Stage C counts on all of a lengthened run-out and of a lone step's spray; the rest of an overshoot paints
+  // past the part's edge and may give its spray up to a run-up the extension is too short for.
+  const bool covers = std::isfinite(line->spray_end) || w.run_out > min_length + 1e-9;
+  std::size_t switch_at = std::min(ext.sprayed, spray_steps);
+  if (up > 0 && !covers) switch_at = spray_switch(distances, ext.joints.size(), switch_at, up);
   for (std::size_t s = 0; s < ext.joints.size(); ++s) {
     const double d = distances[s];
-    const bool run_up = s >= std::min(ext.sprayed, spray_steps);
+    const bool run_up = s >= switch_at;
     Waypoint x = w;
     x.cell = -1;
     x.face = -1;

@@ -467,6 +467,40 @@ TEST(Overshoot, AnExtensionOutOfReachIsShortenedAndSaidSo) {
   for (const Waypoint& w : p.waypoints) EXPECT_LT(std::abs(w.point.y()), 0.10 + 1.5);
 }
 
+// Every run-out cut short 2 cm past its pass end (a check blocks each step whose TCP goes farther), so no
+// run-up fits beyond it: timed at 10 cm/s, the spot must still be at speed wherever the spray is on, the
+// switch moved inward along the cut run-out, and the run-outs still spray from their pass ends.
+TEST(Overshoot, ARunOutCutShortSwitchesTheSprayWhereTheSpotIsAtSpeed) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  constexpr double kSpeed = 0.10, kCut = 0.02;
+  Planned p = planned(robot, o);
+  ASSERT_TRUE(p.path.feasible) << p.path.reason;
+  const StepBlocked past_cut = [&](const Eigen::VectorXd&, const Eigen::VectorXd& b) {
+    return std::abs((robot.fk(b) * o.tool).translation().y()) > 0.10 + kCut + 1e-6;
+  };
+  const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, 0.05, o.max_joint_step, past_cut, kSpeed);
+  EXPECT_EQ(r.shortened, r.ends) << r.note;
+  expect_continuous(robot, o, p);
+  std::vector<int> spray;
+  int sprayed_out = 0;  // run-out waypoints that still spray
+  for (const Waypoint& w : p.waypoints) {
+    spray.push_back(w.connecting ? 0 : 1);
+    if (w.off_part && !w.connecting) ++sprayed_out;
+  }
+  EXPECT_GT(sprayed_out, 0);
+  TimingOptions timing;
+  timing.speed = kSpeed;
+  timing.tool = o.tool;
+  timing.offset = o.offset;
+  const Trajectory t = time_trajectory(robot, p.path.joints, spray, timing);
+  ASSERT_TRUE(t.fault.empty()) << t.fault;
+  double slowest = INFINITY;
+  for (std::size_t k = 1; k < t.time.size(); ++k)
+    if (t.spray[k] && t.spray[k - 1]) slowest = std::min(slowest, t.spot_speed[k]);
+  EXPECT_GE(slowest, 0.95 * kSpeed);
+}
+
 TEST(Overshoot, PassesThatRunOnIntoEachOtherAreExtendedOnlyAtThePathsEnds) {
   // As a spiral's turns: no connecting move between the passes, so the spray never stops in between.
   const RobotModel robot = RobotModel::builtin("panda");

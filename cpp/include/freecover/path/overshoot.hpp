@@ -59,7 +59,10 @@ struct OvershootResult {
 /// before the spray comes on (or down from it after it goes off) within the joints' acceleration limits at
 /// the extension's joint rate (v^2 / a, 5 mm to 5 cm), where that run-up moves on to the path's next waypoint
 /// as well as the extension alone would; so the gun is at speed wherever it sprays, on the part too (a lone
-/// pass step's stroke). 0: no run-up.
+/// pass step's stroke). Where less than that lies past the spray (a check cut the extension or its run-up),
+/// the spray goes off that much farther in along the extension, at most at the pass end, so it never switches
+/// as the spot stops at the tip: not on a lone step's ends or an end Stage C lengthened (Waypoint::run_out
+/// longer than `overshoot`), whose spray its coverage counts on. 0: no run-up.
 /// The spray goes off Waypoint::spray_out (m in uv) out along an extension where that is shorter (a lone
 /// step's ends, pattern_detail::trim_lone_sprays): a step ends there, and the waypoints beyond are run-up
 /// (connecting, spray off) as past a whole extension, free to lean (no paint lands).
