@@ -37,6 +37,15 @@ PathOptions nozzle_options() {
   return o;
 }
 
+// The timer at `speed` m/s for the nozzle of nozzle_options.
+TimingOptions nozzle_timing(const PathOptions& o, double speed) {
+  TimingOptions timing;
+  timing.speed = speed;
+  timing.tool = o.tool;
+  timing.offset = o.offset;
+  return timing;
+}
+
 // Three passes along y on the table; the climb between passes (world x between two passes' lines) connects.
 std::vector<Waypoint> table_raster() {
   std::vector<Waypoint> w = raster(table_at(0.10), 0.10, kZ0, kSpacing, 3, 0.01);
@@ -315,10 +324,7 @@ TEST(Overshoot, ALoneStrokeWithARunUpSpraysAtSpeedFromItsFirstSprayingSample) {
     EXPECT_NEAR(first, -0.03, 1e-9);
     EXPECT_NEAR(last, 0.03, 1e-9);
     EXPECT_EQ(run_ups > 0, run_up_speed > 0);
-    TimingOptions timing;
-    timing.speed = kSpeed;
-    timing.tool = o.tool;
-    timing.offset = o.offset;
+    const TimingOptions timing = nozzle_timing(o, kSpeed);
     const Trajectory t = time_trajectory(robot, p.path.joints, spray, timing);
     ASSERT_TRUE(t.fault.empty()) << t.fault;
     // The stroke's spraying samples: the spot within 3 cm of the cell along pass 1's line.
@@ -387,10 +393,7 @@ TEST(Overshoot, ALoneStrokeWhoseRunOutsCannotTurnUprightStillPaintsItsCell) {
   add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step, upright, 0.0, surface);
   std::vector<int> spray;
   for (const Waypoint& w : p.waypoints) spray.push_back(w.connecting ? 0 : 1);
-  TimingOptions timing;
-  timing.speed = 0.10;
-  timing.tool = o.tool;
-  timing.offset = o.offset;
+  const TimingOptions timing = nozzle_timing(o, 0.10);
   const Trajectory t = time_trajectory(robot, p.path.joints, spray, timing, table);
   ASSERT_TRUE(t.fault.empty()) << t.fault;
   UvCell lone;
@@ -443,10 +446,7 @@ TEST(Overshoot, TheSprayGoesOffOnAStepNeverAHairFromOne) {
       EXPECT_NEAR(farthest[i], sprayed_to, 1e-9) << i;
     }
     EXPECT_EQ(ends, 6);
-    TimingOptions timing;
-    timing.speed = 0.10;
-    timing.tool = o.tool;
-    timing.offset = o.offset;
+    const TimingOptions timing = nozzle_timing(o, 0.10);
     const Trajectory t = time_trajectory(robot, p.path.joints, spray, timing);
     EXPECT_TRUE(t.fault.empty()) << t.fault;
   }
@@ -489,10 +489,7 @@ TEST(Overshoot, ARunOutCutShortSwitchesTheSprayWhereTheSpotIsAtSpeed) {
     if (w.off_part && !w.connecting) ++sprayed_out;
   }
   EXPECT_GT(sprayed_out, 0);
-  TimingOptions timing;
-  timing.speed = kSpeed;
-  timing.tool = o.tool;
-  timing.offset = o.offset;
+  const TimingOptions timing = nozzle_timing(o, kSpeed);
   const Trajectory t = time_trajectory(robot, p.path.joints, spray, timing);
   ASSERT_TRUE(t.fault.empty()) << t.fault;
   double slowest = INFINITY;
