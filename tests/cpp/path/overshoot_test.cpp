@@ -37,6 +37,15 @@ PathOptions nozzle_options() {
   return o;
 }
 
+// The timer at `speed` m/s for the nozzle of nozzle_options.
+TimingOptions nozzle_timing(const PathOptions& o, double speed) {
+  TimingOptions timing;
+  timing.speed = speed;
+  timing.tool = o.tool;
+  timing.offset = o.offset;
+  return timing;
+}
+
 // Three passes along y on the table; the climb between passes (world x between two passes' lines) connects.
 std::vector<Waypoint> table_raster() {
   std::vector<Waypoint> w = raster(table_at(0.10), 0.10, kZ0, kSpacing, 3, 0.01);
@@ -315,10 +324,7 @@ TEST(Overshoot, ALoneStrokeWithARunUpSpraysAtSpeedFromItsFirstSprayingSample) {
     EXPECT_NEAR(first, -0.03, 1e-9);
     EXPECT_NEAR(last, 0.03, 1e-9);
     EXPECT_EQ(run_ups > 0, run_up_speed > 0);
-    TimingOptions timing;
-    timing.speed = kSpeed;
-    timing.tool = o.tool;
-    timing.offset = o.offset;
+    const TimingOptions timing = nozzle_timing(o, kSpeed);
     const Trajectory t = time_trajectory(robot, p.path.joints, spray, timing);
     ASSERT_TRUE(t.fault.empty()) << t.fault;
     // The stroke's spraying samples: the spot within 3 cm of the cell along pass 1's line.
@@ -387,10 +393,7 @@ TEST(Overshoot, ALoneStrokeWhoseRunOutsCannotTurnUprightStillPaintsItsCell) {
   add_overshoot(robot, o.tool, p.waypoints, p.path, 0.03, o.max_joint_step, upright, 0.0, surface);
   std::vector<int> spray;
   for (const Waypoint& w : p.waypoints) spray.push_back(w.connecting ? 0 : 1);
-  TimingOptions timing;
-  timing.speed = 0.10;
-  timing.tool = o.tool;
-  timing.offset = o.offset;
+  const TimingOptions timing = nozzle_timing(o, 0.10);
   const Trajectory t = time_trajectory(robot, p.path.joints, spray, timing, table);
   ASSERT_TRUE(t.fault.empty()) << t.fault;
   UvCell lone;
@@ -443,10 +446,7 @@ TEST(Overshoot, TheSprayGoesOffOnAStepNeverAHairFromOne) {
       EXPECT_NEAR(farthest[i], sprayed_to, 1e-9) << i;
     }
     EXPECT_EQ(ends, 6);
-    TimingOptions timing;
-    timing.speed = 0.10;
-    timing.tool = o.tool;
-    timing.offset = o.offset;
+    const TimingOptions timing = nozzle_timing(o, 0.10);
     const Trajectory t = time_trajectory(robot, p.path.joints, spray, timing);
     EXPECT_TRUE(t.fault.empty()) << t.fault;
   }
@@ -465,6 +465,37 @@ TEST(Overshoot, AnExtensionOutOfReachIsShortenedAndSaidSo) {
   EXPECT_EQ(p.waypoints.size(), m + r.added);
   expect_continuous(robot, o, p);
   for (const Waypoint& w : p.waypoints) EXPECT_LT(std::abs(w.point.y()), 0.10 + 1.5);
+}
+
+// Every run-out cut short 2 cm past its pass end (a check blocks each step whose TCP goes farther), so no
+// run-up fits beyond it: timed at 10 cm/s, the spot must still be at speed wherever the spray is on, the
+// switch moved inward along the cut run-out, and the run-outs still spray from their pass ends.
+TEST(Overshoot, ARunOutCutShortSwitchesTheSprayWhereTheSpotIsAtSpeed) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const PathOptions o = nozzle_options();
+  constexpr double kSpeed = 0.10, kCut = 0.02;
+  Planned p = planned(robot, o);
+  ASSERT_TRUE(p.path.feasible) << p.path.reason;
+  const StepBlocked past_cut = [&](const Eigen::VectorXd&, const Eigen::VectorXd& b) {
+    return std::abs((robot.fk(b) * o.tool).translation().y()) > 0.10 + kCut + 1e-6;
+  };
+  const OvershootResult r = add_overshoot(robot, o.tool, p.waypoints, p.path, 0.05, o.max_joint_step, past_cut, kSpeed);
+  EXPECT_EQ(r.shortened, r.ends) << r.note;
+  expect_continuous(robot, o, p);
+  std::vector<int> spray;
+  int sprayed_out = 0;  // run-out waypoints that still spray
+  for (const Waypoint& w : p.waypoints) {
+    spray.push_back(w.connecting ? 0 : 1);
+    if (w.off_part && !w.connecting) ++sprayed_out;
+  }
+  EXPECT_GT(sprayed_out, 0);
+  const TimingOptions timing = nozzle_timing(o, kSpeed);
+  const Trajectory t = time_trajectory(robot, p.path.joints, spray, timing);
+  ASSERT_TRUE(t.fault.empty()) << t.fault;
+  double slowest = INFINITY;
+  for (std::size_t k = 1; k < t.time.size(); ++k)
+    if (t.spray[k] && t.spray[k - 1]) slowest = std::min(slowest, t.spot_speed[k]);
+  EXPECT_GE(slowest, 0.95 * kSpeed);
 }
 
 TEST(Overshoot, PassesThatRunOnIntoEachOtherAreExtendedOnlyAtThePathsEnds) {
