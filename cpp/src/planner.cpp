@@ -257,10 +257,12 @@ void fail_uncovered(PlanResult& result, const UvGrid& grid, const std::string& c
   region.status = CellStatus::Connected;
   region.cells = pattern.uncovered_cells;
   region.kind = "not_connected";
+  // The cells' extents (centre +- half a cell), as Stage B's regions give theirs.
+  const Eigen::Vector2d half(0.5 * grid.du(), 0.5 * grid.dv());
   region.uv_min = region.uv_max = grid.cell(region.cells.front()).uv;
   for (int i : region.cells) {
-    region.uv_min = region.uv_min.cwiseMin(grid.cell(i).uv);
-    region.uv_max = region.uv_max.cwiseMax(grid.cell(i).uv);
+    region.uv_min = region.uv_min.cwiseMin(grid.cell(i).uv - half);
+    region.uv_max = region.uv_max.cwiseMax(grid.cell(i).uv + half);
   }
   region.reason = result.reason;
   region.evidence = {{"uncovered_cells", static_cast<double>(region.cells.size())},
